@@ -1,0 +1,101 @@
+# loadkit: one build for the whole engine. Determinism flags live here, once.
+cmake_minimum_required(VERSION 3.25)
+project(loadkit VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  # Optimized by default: the product is a fast simulator; tests run on the same code.
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+option(LOADKIT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(LOADKIT_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(LOADKIT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(LOADKIT_BUILD_BENCH "Build Google Benchmark targets" ON)
+
+# ---- determinism flags (applied to every project target through loadkit_flags) ----
+add_library(loadkit_flags INTERFACE)
+target_compile_options(loadkit_flags INTERFACE
+  # a*b+c must round twice on every machine; fused multiply-add would change bits.
+  -ffp-contract=off
+  # never -ffast-math: it licenses reassociation, i.e. different sums per build.
+  -fno-fast-math
+  # one fixed ISA level, never -march=native: same instructions on every x86-64-v3 host.
+  -march=x86-64-v3
+  # errno from sqrt etc. is not state we want; it also blocks inlining sqrt.
+  -fno-math-errno
+  # project code is warning-clean.
+  -Wall -Wextra -Werror)
+target_compile_definitions(loadkit_flags INTERFACE
+  # Eigen's fast paths (e.g. vectorized sin/cos) change bits; keep exact ones.
+  EIGEN_FAST_MATH=0
+  # one thread per learner: no OpenMP-split reductions inside Eigen.
+  EIGEN_DONT_PARALLELIZE
+  # lets the allocation guard forbid Eigen heap use in hot paths.
+  EIGEN_RUNTIME_NO_MALLOC)
+
+if(LOADKIT_SANITIZE)
+  target_compile_options(loadkit_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                         -fno-sanitize-recover=undefined)
+  target_link_options(loadkit_flags INTERFACE -fsanitize=address,undefined)
+  target_compile_definitions(loadkit_flags INTERFACE LOADKIT_SANITIZE=1)
+endif()
+if(LOADKIT_FUZZ)
+  # Every project object is coverage-instrumented; fuzz targets add -fsanitize=fuzzer.
+  target_compile_options(loadkit_flags INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                         -fno-omit-frame-pointer)
+  target_link_options(loadkit_flags INTERFACE -fsanitize=address,undefined)
+  target_compile_definitions(loadkit_flags INTERFACE LOADKIT_SANITIZE=1 LOADKIT_FUZZ=1)
+endif()
+
+# ---- dependencies: Debian packages only (scripts/setup.sh installs them) ----
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(fcl REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CCD REQUIRED IMPORTED_TARGET ccd)
+find_package(PNG REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+if(LOADKIT_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(LOADKIT_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+endif()
+
+# Dependency headers are SYSTEM so -Werror applies to our code only.
+get_target_property(_eigen_inc Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+set_target_properties(Eigen3::Eigen PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES "${_eigen_inc}")
+
+# Helper: one static library per module from the sources in its folder.
+# Sources are globbed so that modules grow without editing a shared list.
+function(loadkit_module name dir)
+  file(GLOB _srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+  if(NOT _srcs)  # a module that has only headers so far
+    set(_srcs ${PROJECT_BINARY_DIR}/generated/empty_${name}.cc)
+    file(WRITE ${_srcs} "// no sources yet\n")
+  endif()
+  add_library(${name} STATIC ${_srcs})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/generated)
+  target_link_libraries(${name} PUBLIC loadkit_flags)
+endfunction()
+
+add_subdirectory(arena)
+add_subdirectory(engine)
+add_subdirectory(kitchen)
+add_subdirectory(nets)
+add_subdirectory(agent)
+add_subdirectory(cli)
+if(LOADKIT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(LOADKIT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(LOADKIT_FUZZ)
+  add_subdirectory(fuzz)
+endif()

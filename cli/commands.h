@@ -1,0 +1,20 @@
+// The `loadkit` subcommands. Each *_command.cc defines one add_*_command that registers
+// its CLI11 subcommand and a callback; main.cc calls them in the order --help lists them.
+//
+// Errors: a callback throws cli::Error (or any std::exception) with a one-line message;
+// main prints "loadkit: error: <message>" and exits with status 1. Usage errors exit 2.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <stdexcept>
+
+namespace cli {
+
+class Error : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+void add_version_command(CLI::App& app);
+
+}  // namespace cli

@@ -1,0 +1,37 @@
+// loadkit: the command-line front end. See `loadkit --help`.
+#include <cstdio>
+#include <exception>
+
+#include "cli/commands.h"
+#include "engine/fingerprint.h"
+
+int main(int argc, char** argv) {
+  engine::pin_eigen_cache_sizes();
+  CLI::App app{"loadkit: deterministic object-interaction RL from first-person pixels"};
+  app.require_subcommand(1);
+  app.set_help_all_flag("--help-all", "Help for every subcommand");
+  cli::add_version_command(app);
+  if (argc > 1 && argv[1][0] != '-') {
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+      known |= sub->get_name() == argv[1];
+    if (!known) {
+      std::fprintf(stderr, "loadkit: unknown subcommand '%s' (see loadkit --help)\n", argv[1]);
+      return 2;
+    }
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "loadkit: %s (see loadkit --help)\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "loadkit: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,1 @@
+# fuzz targets are added by the fuzzing issue

@@ -1,0 +1,2 @@
+loadkit_module(loadkit_kitchen kitchen)
+target_link_libraries(loadkit_kitchen PUBLIC loadkit_engine)

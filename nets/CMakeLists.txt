@@ -1,0 +1,2 @@
+loadkit_module(loadkit_nets nets)
+target_link_libraries(loadkit_nets PUBLIC loadkit_engine)

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Installs exactly the Debian 12 packages loadkit needs that are missing. Idempotent:
+# runs apt-get update only when something must be installed. Run as root (or with sudo).
+set -euo pipefail
+
+packages=(
+  cmake make g++ pkg-config git      # toolchain
+  libeigen3-dev                      # nets: tensors and GEMM
+  libfcl-dev libccd-dev              # engine: collision queries
+  libgtest-dev libgmock-dev          # tests
+  libbenchmark-dev                   # bench
+  libcli11-dev                       # cli: option parsing
+  libpng-dev                         # PNG output (frames, plots)
+  clang-14 libclang-rt-14-dev        # libFuzzer targets and sanitizers
+  python3 python3-torch python3-sklearn python3-numpy  # cross-checks against peers
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#packages[@]} packages present"
+  exit 0
+fi
+
+echo "setup: installing ${missing[*]}"
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

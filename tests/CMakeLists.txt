@@ -1,0 +1,26 @@
+# tests/<module>/<file>_test.cc mirror the source tree; one GoogleTest binary per module.
+include(GoogleTest)
+file(GLOB _support_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cc)
+foreach(module arena engine kitchen nets agent cli)
+  file(GLOB _test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cc)
+  if(NOT _test_srcs)
+    continue()
+  endif()
+  add_executable(${module}_tests ${_test_srcs} ${_support_srcs})
+  target_include_directories(${module}_tests PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${module}_tests PRIVATE loadkit_agent loadkit_kitchen loadkit_nets
+                        loadkit_engine loadkit_arena GTest::gtest GTest::gtest_main PNG::PNG)
+  target_compile_definitions(${module}_tests PRIVATE
+    LOADKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" LOADKIT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 120
+                       WORKING_DIRECTORY ${PROJECT_BINARY_DIR} PROPERTIES LABELS ${module})
+endforeach()
+
+# The CLI is tested as a user runs it: bad input must give one line and a non-zero exit.
+add_test(NAME cli.version_prints_fingerprint COMMAND ${PROJECT_BINARY_DIR}/loadkit version)
+set_tests_properties(cli.version_prints_fingerprint PROPERTIES
+  PASS_REGULAR_EXPRESSION "fingerprint [0-9a-f]+" LABELS cli)
+add_test(NAME cli.unknown_subcommand_fails COMMAND ${PROJECT_BINARY_DIR}/loadkit frobnicate)
+set_tests_properties(cli.unknown_subcommand_fails PROPERTIES WILL_FAIL TRUE LABELS cli)
+add_test(NAME cli.help_lists_version COMMAND ${PROJECT_BINARY_DIR}/loadkit --help)
+set_tests_properties(cli.help_lists_version PROPERTIES PASS_REGULAR_EXPRESSION "version" LABELS cli)
