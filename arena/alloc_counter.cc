@@ -19,7 +19,9 @@ inline void note(std::size_t n) {
 }  // namespace
 
 #if defined(LOADKIT_SANITIZE)
-#include <sanitizer/allocator_interface.h>
+// Declared here because GCC ships the sanitizer runtime but not this header.
+extern "C" int __sanitizer_install_malloc_and_free_hooks(
+    void (*malloc_hook)(const volatile void*, std::size_t), void (*free_hook)(const volatile void*));
 namespace {
 void on_malloc(const volatile void*, std::size_t n) { note(n); }
 void on_free(const volatile void*) {}

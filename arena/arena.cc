@@ -1,5 +1,7 @@
 #include "arena/arena.h"
 
+#include "arena/heap_redirect.h"
+
 #include <cstdlib>
 #include <cstring>
 #include <new>
@@ -11,7 +13,10 @@ namespace {
 std::size_t round_up(std::size_t n, std::size_t a) { return (n + a - 1) & ~(a - 1); }
 }  // namespace
 
-Arena::~Arena() { std::free(base_); }
+Arena::~Arena() {
+  forget_redirect_arena(this);
+  std::free(base_);
+}
 
 Arena::Arena(Arena&& o) noexcept
     : base_(std::exchange(o.base_, nullptr)),
@@ -22,6 +27,7 @@ Arena::Arena(Arena&& o) noexcept
 
 Arena& Arena::operator=(Arena&& o) noexcept {
   if (this != &o) {
+    forget_redirect_arena(this);
     std::free(base_);
     base_ = std::exchange(o.base_, nullptr);
     capacity_ = std::exchange(o.capacity_, 0);

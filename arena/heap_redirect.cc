@@ -42,6 +42,14 @@ HeapRedirect::~HeapRedirect() {
 
 std::size_t redirected_allocations() { return t_redirected; }
 
+void forget_redirect_arena(const Arena* a) {
+  int k = 0;
+  for (int i = 0; i < t_known_count; ++i)
+    if (t_known[i] != a) t_known[k++] = t_known[i];
+  for (int i = k; i < t_known_count; ++i) t_known[i] = nullptr;
+  t_known_count = k;
+}
+
 void* redirected_new(std::size_t n, std::size_t align) {
   HeapRedirect* r = t_active;
   ++t_redirected;

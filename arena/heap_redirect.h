@@ -35,6 +35,10 @@ class HeapRedirect {
   friend void* redirected_new(std::size_t, std::size_t);
 };
 
+// Called by ~Arena: a destroyed arena's range no longer counts as redirect memory.
+// (Arenas used for redirection are destroyed on the thread that used them.)
+void forget_redirect_arena(const Arena* a);
+
 // Number of operator-new requests served from redirect arenas on this thread (for tests).
 std::size_t redirected_allocations();
 
