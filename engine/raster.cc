@@ -201,6 +201,15 @@ void draw_triangle(Raster& r, const std::int32_t fx[3], const std::int32_t fy[3]
 
 }  // namespace
 
+Camera camera_from_pose(const Pose& p) {
+  Camera c;
+  c.eye = p.p;
+  c.right = rotate(p.q, {1, 0, 0});
+  c.up = rotate(p.q, {0, 1, 0});
+  c.forward = rotate(p.q, {0, 0, 1});
+  return c;
+}
+
 void mesh_finish(Mesh& mesh, Vec3* normals_out) {
   Vec3 lo{1e30f, 1e30f, 1e30f}, hi{-1e30f, -1e30f, -1e30f};
   for (std::uint32_t i = 0; i < mesh.num_vertices; ++i) {
@@ -262,6 +271,7 @@ void raster_begin(Raster& r, const Camera& camera) {
   double s, c;
   detmath::sincos(0.5 * camera.fov_x, &s, &c);
   r.focal = static_cast<float>(r.cx * c / s);
+  r.front_positive = dot(cross(camera.right, camera.up), camera.forward) > 0;
   for (int t = 0; t < 2; ++t) {
     for (int k = 0; k < 3; ++k) r.tag_rgb[t][k] = r.background[k];
     r.tag_gray[t] = luma_bt601(r.background[0], r.background[1], r.background[2]);
@@ -277,8 +287,15 @@ void raster_draw(Raster& r, const DrawItem& item) {
   if (mesh.num_vertices > static_cast<std::uint32_t>(kMaxMeshVertices))
     arena::throw_capacity("raster_draw: kMaxMeshVertices", kMaxMeshVertices);
   // mesh local -> view: inverse(camera) * pose
-  const Pose to_view = compose(inverse(r.camera.pose), item.pose);
-  const Mat3 rot = to_matrix(to_view.q);
+  const Camera& cam = r.camera;
+  const Mat3 pr = to_matrix(item.pose.q);
+  Mat3 rot;  // rows: right, up, forward applied after the pose rotation
+  const Vec3 basis[3] = {cam.right, cam.up, cam.forward};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      rot.m[i][j] = basis[i].x * pr.m[0][j] + basis[i].y * pr.m[1][j] + basis[i].z * pr.m[2][j];
+  const Vec3 rel = item.pose.p - cam.eye;
+  const Pose to_view{{dot(basis[0], rel), dot(basis[1], rel), dot(basis[2], rel)}, quat_identity()};
   // whole-draw culling: bounding sphere against near and the four frustum sides
   {
     const Vec3 c = apply(rot, mesh.center, to_view.p);
@@ -294,13 +311,14 @@ void raster_draw(Raster& r, const DrawItem& item) {
   // light in mesh-local coordinates: one rotation per draw instead of one per triangle
   const Vec3 light_local = rotate(conjugate(item.pose.q), normalize(r.light.direction));
   const float gx = kGuard * r.cx / r.focal, gy = kGuard * r.cy / r.focal;
+  const std::int64_t sgn = r.front_positive ? -1 : 1;  // makes front faces negative
   for (std::uint32_t i = 0; i < mesh.num_vertices; ++i) {
     const Vec3 v = apply(rot, mesh.vertices[i], to_view.p);
     r.view[i] = v;
     if (v.z >= r.camera.near && v.x <= gx * v.z && -v.x <= gx * v.z && v.y <= gy * v.z &&
         -v.y <= gy * v.z) {
       const float inv = 1.0f / v.z;
-      r.screen[i][0] = to_fixed(r.cx - r.focal * v.x * inv);
+      r.screen[i][0] = to_fixed(r.cx + r.focal * v.x * inv);
       r.screen[i][1] = to_fixed(r.cy - r.focal * v.y * inv);
     } else {
       r.screen[i][0] = INT32_MIN;  // marks "needs clipping"
@@ -340,16 +358,16 @@ void raster_draw(Raster& r, const DrawItem& item) {
       for (int k = 0; k < n; ++k) {
         const Vec3 v = poly[k].view;
         const float inv = 1.0f / v.z;
-        fx[k] = to_fixed(r.cx - r.focal * v.x * inv);
+        fx[k] = to_fixed(r.cx + r.focal * v.x * inv);
         fy[k] = to_fixed(r.cy - r.focal * v.y * inv);
         iz[k] = inv;
         loc[k] = poly[k].local;
       }
     }
-    // back-face culling on the exact fixed-point winding of the first fan triangle;
-    // front faces (counter-clockwise from outside) come out with negative area2 here
-    const std::int64_t area2 = std::int64_t(fx[1] - fx[0]) * (fy[2] - fy[0]) -
-                               std::int64_t(fy[1] - fy[0]) * (fx[2] - fx[0]);
+    // back-face culling on the exact fixed-point winding (front faces are counter-clockwise
+    // from outside; their projected sign depends on the camera basis handedness)
+    const std::int64_t area2 = sgn * (std::int64_t(fx[1] - fx[0]) * (fy[2] - fy[0]) -
+                                      std::int64_t(fy[1] - fy[0]) * (fx[2] - fx[0]));
     if (area2 >= 0 && n == 3) continue;
     // one slot per source triangle: its shade and instance
     if (r.slots_used > kMaxFrameTriangles)
@@ -371,8 +389,8 @@ void raster_draw(Raster& r, const DrawItem& item) {
     for (int k = 1; k + 1 < n; ++k) {
       const std::int32_t tx[3] = {fx[0], fx[k], fx[k + 1]};
       const std::int32_t ty[3] = {fy[0], fy[k], fy[k + 1]};
-      const std::int64_t a2 = std::int64_t(tx[1] - tx[0]) * (ty[2] - ty[0]) -
-                              std::int64_t(ty[1] - ty[0]) * (tx[2] - tx[0]);
+      const std::int64_t a2 = sgn * (std::int64_t(tx[1] - tx[0]) * (ty[2] - ty[0]) -
+                                     std::int64_t(ty[1] - ty[0]) * (tx[2] - tx[0]));
       if (a2 >= 0) continue;  // back-facing or degenerate piece
       const float tz[3] = {iz[0], iz[k], iz[k + 1]};
       const Vec3 tl[3] = {loc[0], loc[k], loc[k + 1]};

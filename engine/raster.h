@@ -17,8 +17,6 @@
 //   and instance ids by table lookup: the inner loop stays a tight depth test.
 // - Depth is stored as 1/z (view-space metres^-1): it interpolates linearly in screen
 //   space, 0 means "nothing drawn", and nearer means larger.
-// Camera frame: the camera looks along its local +z with +y up; image right is local -x
-// (this keeps the image unmirrored in loadkit's right-handed, y-up world).
 #pragma once
 
 #include <cstddef>
@@ -79,11 +77,19 @@ struct DrawItem {
   std::uint16_t instance;   // written to the id buffer; 0 is reserved for "nothing"
 };
 
+// A pinhole camera given by its eye and orthonormal basis: a point p projects to
+// u = W/2 + f * dot(p - eye, right) / z, v = H/2 - f * dot(p - eye, up) / z with
+// z = dot(p - eye, forward) and f = (W/2) / tan(fov_x / 2). Either handedness of the
+// basis is accepted (kitchen::camera() uses right x up = forward); back faces are found
+// from the projected winding accordingly.
 struct Camera {
-  Pose pose;                          // camera local -> world (looks along local +z)
+  Vec3 eye{0, 0, 0};
+  Vec3 right{1, 0, 0}, up{0, 1, 0}, forward{0, 0, 1};
   double fov_x = 1.5707963267948966;  // horizontal field of view, radians (90 deg)
   float near = 0.05f;                 // metres; geometry nearer than this is clipped away
 };
+// Camera at pose p looking along its local +z, local +y up, image right = local +x.
+Camera camera_from_pose(const Pose& p);
 
 // Light: one directional light plus ambient; shade = ambient + diffuse * max(0, n . -dir).
 struct Light {
@@ -114,6 +120,7 @@ struct Raster {
   Camera camera;
   Light light;
   float focal = 0, cx = 0, cy = 0;
+  bool front_positive = true;  // sign of a front face's projected area (basis handedness)
   std::uint8_t background[3] = {24, 24, 28};
   RasterStats stats;
 };

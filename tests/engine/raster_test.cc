@@ -136,9 +136,8 @@ struct Scene {
     }
   }
   engine::Camera camera_at(engine::Vec3 p, double yaw, double pitch) const {
-    engine::Camera c;
-    c.pose = {p, engine::quat_from_yaw(yaw) * engine::quat_from_axis_angle({1, 0, 0}, pitch)};
-    return c;
+    return engine::camera_from_pose(
+        {p, engine::quat_from_yaw(yaw) * engine::quat_from_axis_angle({1, 0, 0}, pitch)});
   }
   void draw_default(const engine::Camera& cam) {
     engine::raster_begin(r, cam);
@@ -167,7 +166,7 @@ struct Scene {
 TEST(RasterScene, GoldenHash) {
   Scene s;
   s.draw_default(s.camera_at({0, 0.9f, 0}, 0.0, 0.45));
-  const std::uint64_t kGolden = 0x769b6d6a2e370252ull;
+  const std::uint64_t kGolden = 0x636811217b1342acull;
   EXPECT_EQ(s.hash(), kGolden) << std::hex << "actual 0x" << s.hash();
   // and it is not trivially empty: all three instances are on screen
   EXPECT_GT(s.count(1), 500);
