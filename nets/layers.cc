@@ -1,5 +1,11 @@
 #include "nets/layers.h"
 
+// Eigen's GEMM packs blocks of its operands into buffers it allocates per product: on the
+// stack (alloca) up to this many bytes, on the heap past it. Every product here goes
+// through the chunked helpers below, which keep each block under ~1.1 MB, so with this
+// limit no product touches the heap (tests/nets/models_test.cc proves it with AllocGuard).
+// Only this file multiplies large matrices; it must be defined before Eigen is included.
+#define EIGEN_STACK_ALLOCATION_LIMIT (2 << 20)
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
@@ -12,7 +18,6 @@ namespace nets {
 namespace {
 
 using MatR = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-using Map = Eigen::Map<MatR, Eigen::Aligned16>;
 using CMap = Eigen::Map<const MatR, Eigen::Unaligned>;
 using MMap = Eigen::Map<MatR, Eigen::Unaligned>;
 using CVec = Eigen::Map<const Eigen::VectorXf, Eigen::Unaligned>;
@@ -84,6 +89,62 @@ void col2im(const Conv2d& c, const float* cols, int cn, float* dx) {
   }
 }
 
+// Rows (and columns) per GEMM call: Eigen packs a whole mc x kc panel of the left operand
+// and kc x nc of the right; chunks of 512 bound them to 512 x ~288 floats (~0.6 MB) each.
+constexpr std::int64_t kGemmChunk = 512;
+
+// Y[m, n] (+)= X[m, k] * W[n, k]^T, chunked over rows of X.
+void gemm_xwt(const float* x, const float* w, float* y, std::int64_t m, std::int64_t k,
+              std::int64_t n, bool accumulate) {
+  CMap W(w, n, k);
+  for (std::int64_t i0 = 0; i0 < m; i0 += kGemmChunk) {
+    const std::int64_t rows = std::min(kGemmChunk, m - i0);
+    CMap X(x + i0 * k, rows, k);
+    MMap Y(y + i0 * n, rows, n);
+    for (std::int64_t j0 = 0; j0 < n; j0 += kGemmChunk) {
+      const std::int64_t cols = std::min(kGemmChunk, n - j0);
+      if (accumulate)
+        Y.middleCols(j0, cols).noalias() += X * W.middleRows(j0, cols).transpose();
+      else
+        Y.middleCols(j0, cols).noalias() = X * W.middleRows(j0, cols).transpose();
+    }
+  }
+}
+
+// DX[m, k] (+)= DY[m, n] * W[n, k], chunked over rows of DY and columns of W.
+void gemm_dyw(const float* dy, const float* w, float* dx, std::int64_t m, std::int64_t n,
+              std::int64_t k, bool accumulate) {
+  CMap W(w, n, k);
+  for (std::int64_t i0 = 0; i0 < m; i0 += kGemmChunk) {
+    const std::int64_t rows = std::min(kGemmChunk, m - i0);
+    CMap DY(dy + i0 * n, rows, n);
+    MMap DX(dx + i0 * k, rows, k);
+    for (std::int64_t j0 = 0; j0 < k; j0 += kGemmChunk) {
+      const std::int64_t cols = std::min(kGemmChunk, k - j0);
+      if (accumulate)
+        DX.middleCols(j0, cols).noalias() += DY * W.middleCols(j0, cols);
+      else
+        DX.middleCols(j0, cols).noalias() = DY * W.middleCols(j0, cols);
+    }
+  }
+}
+
+// DW[n, k] += DY[m, n]^T * X[m, k], chunked over both output dimensions.
+void gemm_dytx(const float* dy, const float* x, float* dw, std::int64_t m, std::int64_t n,
+               std::int64_t k) {
+  CMap DY(dy, m, n);
+  CMap X(x, m, k);
+  MMap DW(dw, n, k);
+  for (std::int64_t i0 = 0; i0 < n; i0 += kGemmChunk) {
+    const std::int64_t rows = std::min(kGemmChunk, n - i0);
+    for (std::int64_t j0 = 0; j0 < k; j0 += kGemmChunk) {
+      const std::int64_t cols = std::min(kGemmChunk, k - j0);
+      DW.block(i0, j0, rows, cols).noalias() +=
+          DY.middleCols(i0, rows).transpose() * X.middleCols(j0, cols);
+    }
+  }
+}
+
 int images_per_chunk(const Conv2d& c) {
   const std::int64_t per = static_cast<std::int64_t>(c.hout) * c.wout * c.k * c.k * c.cin;
   std::int64_t n = static_cast<std::int64_t>(kConvColumnFloats) / std::max<std::int64_t>(per, 1);
@@ -110,30 +171,19 @@ void init(Params& p, const Linear& l, engine::Rng& rng) {
 }
 
 void forward(const Params& p, const Linear& l, const float* x, int rows, float* y) {
-  CMap X(x, rows, l.in);
-  CMap W(value(p, l.w), l.out, l.in);
   MMap Y(y, rows, l.out);
   CVec b(value(p, l.b), l.out);
   Y.rowwise() = b.transpose();
-  Y.noalias() += X * W.transpose();
+  gemm_xwt(x, value(p, l.w), y, rows, l.in, l.out, true);
 }
 
 void backward(Params& p, const Linear& l, const float* x, const float* dy, int rows, float* dx,
               bool accumulate) {
-  CMap X(x, rows, l.in);
   CMap DY(dy, rows, l.out);
-  MMap DW(grad(p, l.w), l.out, l.in);
   MVec db(grad(p, l.b), l.out);
-  DW.noalias() += DY.transpose() * X;
+  gemm_dytx(dy, x, grad(p, l.w), rows, l.out, l.in);
   db.noalias() += DY.colwise().sum().transpose();
-  if (dx != nullptr) {
-    CMap W(value(p, l.w), l.out, l.in);
-    MMap DX(dx, rows, l.in);
-    if (accumulate)
-      DX.noalias() += DY * W;
-    else
-      DX.noalias() = DY * W;
-  }
+  if (dx != nullptr) gemm_dyw(dy, value(p, l.w), dx, rows, l.out, l.in, accumulate);
 }
 
 // ---- Conv2d ----
@@ -173,17 +223,15 @@ void forward(const Params& p, const Conv2d& c, const float* x, int n, float* y,
   const int kk = c.k * c.k * c.cin;
   const int pos = c.hout * c.wout;
   const int chunk = images_per_chunk(c);
-  CMap W(value(p, c.w), c.cout, kk);
   CVec b(value(p, c.b), c.cout);
   arena::Mark mark(scratch);
   float* cols = LK_ALLOC(scratch, float, static_cast<std::size_t>(std::min(chunk, n)) * pos * kk);
   for (int i0 = 0; i0 < n; i0 += chunk) {
     const int cn = std::min(chunk, n - i0);
     im2col(c, x + i0 * in_size(c), cn, cols);
-    CMap C(cols, static_cast<std::int64_t>(cn) * pos, kk);
     MMap Y(y + i0 * out_size(c), static_cast<std::int64_t>(cn) * pos, c.cout);
     Y.rowwise() = b.transpose();
-    Y.noalias() += C * W.transpose();
+    gemm_xwt(cols, value(p, c.w), Y.data(), static_cast<std::int64_t>(cn) * pos, kk, c.cout, true);
   }
 }
 
@@ -192,7 +240,6 @@ void backward(Params& p, const Conv2d& c, const float* x, const float* dy, int n
   const int kk = c.k * c.k * c.cin;
   const int pos = c.hout * c.wout;
   const int chunk = images_per_chunk(c);
-  CMap W(value(p, c.w), c.cout, kk);
   MMap DW(grad(p, c.w), c.cout, kk);
   MVec db(grad(p, c.b), c.cout);
   arena::Mark mark(scratch);
@@ -204,13 +251,11 @@ void backward(Params& p, const Conv2d& c, const float* x, const float* dy, int n
     const int cn = std::min(chunk, n - i0);
     const std::int64_t rows = static_cast<std::int64_t>(cn) * pos;
     im2col(c, x + i0 * in_size(c), cn, cols);
-    CMap C(cols, rows, kk);
     CMap DY(dy + i0 * out_size(c), rows, c.cout);
-    DW.noalias() += DY.transpose() * C;
+    gemm_dytx(DY.data(), cols, DW.data(), rows, c.cout, kk);
     db.noalias() += DY.colwise().sum().transpose();
     if (dx != nullptr) {
-      MMap DC(dcols, rows, kk);
-      DC.noalias() = DY * W;
+      gemm_dyw(DY.data(), value(p, c.w), dcols, rows, c.cout, kk, false);
       col2im(c, dcols, cn, dx + i0 * in_size(c));
     }
   }
