@@ -28,7 +28,10 @@ target_compile_options(loadkit_flags INTERFACE
   # errno from sqrt etc. is not state we want; it also blocks inlining sqrt.
   -fno-math-errno
   # project code is warning-clean.
-  -Wall -Wextra -Werror)
+  -Wall -Wextra -Werror
+  # ...except GCC 12's -Wmaybe-uninitialized, which fires inside Eigen/FCL templates
+  # (reported at our inlining sites, so SYSTEM includes do not silence it).
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 target_compile_definitions(loadkit_flags INTERFACE
   # Eigen's fast paths (e.g. vectorized sin/cos) change bits; keep exact ones.
   EIGEN_FAST_MATH=0
@@ -69,6 +72,10 @@ endif()
 # Dependency headers are SYSTEM so -Werror applies to our code only.
 get_target_property(_eigen_inc Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
 set_target_properties(Eigen3::Eigen PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES "${_eigen_inc}")
+get_target_property(_fcl_inc fcl INTERFACE_INCLUDE_DIRECTORIES)
+if(_fcl_inc)
+  set_target_properties(fcl PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES "${_fcl_inc}")
+endif()
 
 # Helper: one static library per module from the sources in its folder.
 # Sources are globbed so that modules grow without editing a shared list.
@@ -96,6 +103,5 @@ endif()
 if(LOADKIT_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
-if(LOADKIT_FUZZ)
-  add_subdirectory(fuzz)
-endif()
+# Always: libFuzzer binaries with LOADKIT_FUZZ, regression replays in ctest otherwise.
+add_subdirectory(fuzz)
