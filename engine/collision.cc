@@ -1,0 +1,151 @@
+// FCL narrow phase for posed primitives, run inside a heap redirect (see collision.h).
+#include "engine/collision.h"
+
+#include <algorithm>
+
+// FCL's header-only box-box code (instantiated in this file) trips gcc 12's
+// -Wmaybe-uninitialized false positive on an Eigen temporary; our code is otherwise clean.
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <fcl/geometry/shape/box.h>
+#include <fcl/geometry/shape/cylinder.h>
+#include <fcl/geometry/shape/sphere.h>
+#include <fcl/narrowphase/collision.h>
+
+#include "arena/arena.h"
+#include "arena/heap_redirect.h"
+
+namespace engine {
+
+namespace {
+
+// Scratch for FCL's internal vectors during one query: measured use is a few hundred bytes
+// per box-box call (DESIGN.md); 256 KiB leaves room for any nesting. Overflow throws
+// arena::ArenaOverflow naming this arena.
+constexpr std::size_t kCollisionScratchBytes = 256 << 10;
+
+arena::Arena& scratch() {
+  thread_local arena::Arena a(kCollisionScratchBytes, "collision scratch");
+  return a;
+}
+
+fcl::Transform3f to_fcl(const Primitive& p, const Pose& pose) {
+  fcl::Transform3f tf = fcl::Transform3f::Identity();
+  const Eigen::Quaternionf q(pose.q.w, pose.q.x, pose.q.y, pose.q.z);
+  Eigen::Matrix3f r = q.toRotationMatrix();
+  if (p.kind == ShapeKind::Cylinder) {
+    // FCL cylinders run along local z; ours along y: rotate z onto y (-90° about x).
+    Eigen::Matrix3f z_to_y;
+    z_to_y << 1, 0, 0, 0, 0, 1, 0, -1, 0;
+    r = r * z_to_y;
+  }
+  tf.linear() = r;
+  const Vec3 c = transform(pose, p.local);
+  tf.translation() = Eigen::Vector3f(c.x, c.y, c.z);
+  return tf;
+}
+
+// Calls f(const fcl::CollisionGeometryf*) with a stack-built FCL shape for p.
+template <class F>
+auto with_fcl_shape(const Primitive& p, F&& f) {
+  switch (p.kind) {
+    case ShapeKind::Box: {
+      fcl::Boxf s(2 * p.half.x, 2 * p.half.y, 2 * p.half.z);
+      return f(static_cast<const fcl::CollisionGeometryf*>(&s));
+    }
+    case ShapeKind::Cylinder: {
+      fcl::Cylinderf s(p.half.x, 2 * p.half.y);
+      return f(static_cast<const fcl::CollisionGeometryf*>(&s));
+    }
+    case ShapeKind::Sphere:
+    default: {
+      fcl::Spheref s(p.half.x);
+      return f(static_cast<const fcl::CollisionGeometryf*>(&s));
+    }
+  }
+}
+
+// One FCL query between two primitives; contacts (if wanted) appended to out.
+int query(const Primitive& a, const Pose& pa, const Primitive& b, const Pose& pb,
+          bool want_contacts, std::uint16_t id_a, std::uint16_t id_b, ContactList* out,
+          float* max_depth) {
+  arena::HeapRedirect redirect(scratch(), "engine::collision query");
+  fcl::CollisionRequestf req(want_contacts ? kMaxContacts : 1, want_contacts);
+  req.gjk_solver_type = fcl::GST_INDEP;
+  fcl::CollisionResultf res;
+  const fcl::Transform3f ta = to_fcl(a, pa), tb = to_fcl(b, pb);
+  const std::size_t n = with_fcl_shape(a, [&](const fcl::CollisionGeometryf* ga) {
+    return with_fcl_shape(b, [&](const fcl::CollisionGeometryf* gb) {
+      return fcl::collide(ga, ta, gb, tb, req, res);
+    });
+  });
+  if (!want_contacts) return n > 0 ? 1 : 0;
+  int added = 0;
+  for (std::size_t i = 0; i < res.numContacts(); ++i) {
+    const fcl::Contactf& c = res.getContact(i);
+    const float depth = std::max(0.0f, static_cast<float>(c.penetration_depth));
+    if (max_depth != nullptr) *max_depth = std::max(*max_depth, depth);
+    if (out == nullptr) continue;
+    Contact k{id_a,
+              id_b,
+              {c.pos.x(), c.pos.y(), c.pos.z()},
+              {c.normal.x(), c.normal.y(), c.normal.z()},
+              depth};
+    if (!out->items.try_push_back(k)) {
+      out->truncated = true;
+      // keep the deepest: replace the shallowest if this one is deeper (first wins ties)
+      int worst = 0;
+      for (int j = 1; j < static_cast<int>(out->items.size()); ++j)
+        if (out->items[j].depth < out->items[worst].depth) worst = j;
+      if (out->items[worst].depth < depth) out->items[worst] = k;
+      continue;
+    }
+    ++added;
+  }
+  return added;
+}
+
+}  // namespace
+
+void warm_up_collision() {
+  (void)scratch();
+}
+
+bool overlap(const Primitive& a, const Pose& pa, const Primitive& b, const Pose& pb) {
+  if (!overlaps(world_aabb(a, pa), world_aabb(b, pb))) return false;
+  return query(a, pa, b, pb, false, 0, 0, nullptr, nullptr) > 0;
+}
+
+bool overlap(const Compound& a, const Pose& pa, const Compound& b, const Pose& pb) {
+  if (!overlaps(world_aabb(a, pa), world_aabb(b, pb))) return false;
+  for (const Primitive& x : a)
+    for (const Primitive& y : b)
+      if (overlap(x, pa, y, pb)) return true;
+  return false;
+}
+
+int collide(const Compound& a, const Pose& pa, std::uint16_t id_a, const Compound& b,
+            const Pose& pb, std::uint16_t id_b, ContactList& out) {
+  // canonical order: the lower id is always body a, so the list never depends on call order
+  if (id_b < id_a) return collide(b, pb, id_b, a, pa, id_a, out);
+  if (!overlaps(world_aabb(a, pa), world_aabb(b, pb))) return 0;
+  int added = 0;
+  for (const Primitive& x : a)
+    for (const Primitive& y : b) {
+      if (!overlaps(world_aabb(x, pa), world_aabb(y, pb))) continue;
+      added += query(x, pa, y, pb, true, id_a, id_b, &out, nullptr);
+    }
+  return added;
+}
+
+float max_penetration(const Compound& a, const Pose& pa, const Compound& b, const Pose& pb) {
+  float depth = 0;
+  if (!overlaps(world_aabb(a, pa), world_aabb(b, pb))) return 0;
+  for (const Primitive& x : a)
+    for (const Primitive& y : b) {
+      if (!overlaps(world_aabb(x, pa), world_aabb(y, pb))) continue;
+      query(x, pa, y, pb, true, 0, 1, nullptr, &depth);
+    }
+  return depth;
+}
+
+}  // namespace engine

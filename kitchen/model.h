@@ -1,0 +1,129 @@
+// kitchen::Model: everything about one task's kitchen that never changes during episodes.
+//
+//   kitchen::TaskId task;
+//   if (!kitchen::parse_task("cook-potato", &task)) ...        // unknown slug: false
+//   kitchen::Model m = kitchen::build_model(task, kitchen::KitchenConfig{});
+//   for (int i = 0; i < m.num_objects; ++i) m.objects[i].type, m.objects[i].shape ...
+//
+// Object ids are indices into m.objects (and into every per-object array of Data): the
+// fixed furniture first, then the task's small objects, then the preallocated slice slots.
+// `interactable` marks the paper's interactable types for this task: only those can appear
+// in d.visible (the rest is scenery: it blocks, occludes and is drawn, but is never a
+// target). Build once; the model is read-only afterwards (no mutable state at all).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "engine/math.h"
+#include "engine/shape.h"
+#include "kitchen/catalog.h"
+
+namespace kitchen {
+
+// Objects per kitchen: the largest task (slice-apple-potato-lettuce: 26 fixtures + 11 small
+// objects + 22 slice slots = 59) plus headroom; build_model throws arena::CapacityError past it.
+inline constexpr int kMaxObjects = 80;
+// Visible objects offered to the agent per step (the paper: up to 20); extra ones are dropped
+// in the documented order (docs/kitchen.md "Visibility").
+inline constexpr int kMaxVisible = 20;
+// Per-object ground-truth features (the paper's 14; encoding in step.h oracle_features).
+inline constexpr int kOracleFeatures = 14;
+inline constexpr std::uint16_t kNone = 0xFFFF;  // "no object" (parent, held)
+
+// clang-format off
+#define LK_TASKS(X)                                                      \
+  X(SliceBread, "slice-bread")                                           \
+  X(SliceLettuceTomato, "slice-lettuce-tomato")                          \
+  X(SliceApplePotatoLettuce, "slice-apple-potato-lettuce")               \
+  X(CookPotato, "cook-potato")                                           \
+  X(FillCup, "fill-cup")                                                 \
+  X(ToastBread, "toast-bread")                                           \
+  X(ApplePlateTable, "apple-plate-table")                                \
+  X(MakeSalad, "make-salad")
+// clang-format on
+enum class TaskId : std::uint8_t {
+#define LK_X(name, slug) name,
+  LK_TASKS(LK_X)
+#undef LK_X
+};
+inline constexpr int kNumTasks = 8;
+const char* task_slug(TaskId t);
+bool parse_task(const std::string& slug, TaskId* out);
+// "slice-bread, slice-lettuce-tomato, ..." for error messages.
+std::string task_list();
+
+// How d.visible is produced: by kitchen's geometric test in reset/step, or by the
+// renderer's observe() from the instance buffer (then step/reset leave it alone).
+enum class Visibility : std::uint8_t { Geometric = 0, Rendered = 1 };
+
+struct KitchenConfig {
+  Visibility visibility = Visibility::Geometric;
+  int max_steps = 500;         // the paper's episode limit; then truncated
+  float step_penalty = 0.04f;  // the paper's time-step penalty
+  float success_reward = 1.0f;
+};
+
+// Agent and camera constants (the paper's AI2-THOR settings where it gives them).
+inline constexpr float kGridStep = 0.25f;        // m per move
+inline constexpr float kAgentRadius = 0.2f;      // agent body cylinder
+inline constexpr float kAgentHeight = 1.6f;      // agent body cylinder height
+inline constexpr float kEyeHeight = 1.5f;        // camera height above the floor
+inline constexpr float kMaxInteractDist = 1.5f;  // eye to nearest point of the target's bounds
+inline constexpr float kFovDeg = 90.0f;          // vertical = horizontal (square image)
+inline constexpr int kImageSize = 300;           // the frame the 50-pixel threshold refers to
+inline constexpr float kMinVisiblePixels = 50.0f;
+inline constexpr int kNumPitches = 5;  // pitch index 0..4 = -60,-30,0,+30,+60 degrees
+inline constexpr int kPitchZeroIndex = 2;
+// Room grid: cell centres at x,z = (i - kGridHalf) * kGridStep, i in [0, kGridCells).
+inline constexpr int kGridHalf = 9;
+inline constexpr int kGridCells = 2 * kGridHalf + 1;  // 19 x 19 cells over the 5 m room
+inline constexpr int kNumSpawns = 81;                 // the paper's 81 spawn positions
+inline constexpr float kRoomHalf = 2.5f;              // room is [-2.5, 2.5]^2, walls outside
+
+// One object instance of this kitchen.
+struct ObjectSpec {
+  ObjectType type;
+  bool interactable;       // one of the task's interactable objects (may be in d.visible)
+  bool initially_active;   // false for slice slots not yet produced
+  engine::Pose pose0;      // pose at reset
+  engine::Compound shape;  // collision shape in the object frame (whole, unsliced object)
+  engine::Vec3 half;       // half extents of the bounds, object frame
+  Regions regions;         // receptacle regions, object frame
+  // slicing: the slots of this object's slices (first_slice .. first_slice+num_slices-1)
+  std::uint16_t first_slice;
+  std::uint8_t num_slices;
+  std::uint16_t slice_of;  // for a slice slot: the object it comes from (else kNone)
+  std::uint16_t link;      // StoveKnob: the burner it lights; StoveBurner: its knob
+  // initial states (docs/kitchen.md "Initial state")
+  bool dirty0, sliced0, open0;
+};
+
+struct Model {
+  TaskId task;
+  KitchenConfig cfg;
+  int num_objects = 0;
+  ObjectSpec objects[kMaxObjects];
+  // navigation: a cell is walkable when the agent cylinder misses all static furniture
+  // (computed with FCL cylinder-vs-box at build time). Index = ix * kGridCells + iz.
+  bool walkable[kGridCells * kGridCells];
+  std::uint16_t spawn_cells[kNumSpawns];  // cell indices of the 81 spawn positions
+  // occluders for geometric visibility: boxes of static furniture, world frame
+  int num_occluders = 0;
+  engine::Aabb occluders[kMaxObjects * 2];
+  std::uint16_t occluder_owner[kMaxObjects * 2];
+  // task objects by role (ids, kNone when absent), used by predicates and solvers
+  std::uint16_t dining_table, plate, sink_basin, toaster, pot, fridge, microwave;
+};
+
+Model build_model(TaskId task, const KitchenConfig& cfg);
+
+// Cell helpers.
+inline float cell_coord(int i) {
+  return static_cast<float>(i - kGridHalf) * kGridStep;
+}
+inline int cell_index(int ix, int iz) {
+  return ix * kGridCells + iz;
+}
+
+}  // namespace kitchen
