@@ -11,9 +11,12 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Help for every subcommand");
   cli::add_version_command(app);
+  cli::add_solve_command(app);
   // `loadkit bench <what>`: each module adds its benchmark as a sub-subcommand here.
   CLI::App* bench = app.add_subcommand("bench", "Measure speed and allocations (JSON output)");
   bench->require_subcommand(1);
+  cli::add_bench_env_command(*bench);
+  cli::add_bench_nets_command(*bench);
   (void)bench;
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;

@@ -1,0 +1,144 @@
+#include "nets/benchmark.h"
+
+#include <Eigen/Core>
+#include <chrono>
+#include <cstdio>
+#include <vector>
+
+#include "arena/alloc_counter.h"
+#include "engine/rng.h"
+
+namespace nets {
+
+namespace {
+
+double now_ms() {
+  using namespace std::chrono;
+  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
+}
+
+void fill(std::vector<float>& v, engine::Rng& rng, float lo, float hi) {
+  for (float& x : v) x = rng.uniformf(lo, hi);
+}
+
+double measure_sgemm_gflops() {
+  const int n = 1024;
+  Eigen::MatrixXf a = Eigen::MatrixXf::Random(n, n), b = Eigen::MatrixXf::Random(n, n), c(n, n);
+  c.noalias() = a * b;  // warm-up
+  const int reps = 4;
+  const double t0 = now_ms();
+  for (int i = 0; i < reps; ++i) c.noalias() = a * b;
+  const double ms = (now_ms() - t0) / reps;
+  volatile float sink = c(0, 0);
+  (void)sink;
+  return 2.0 * n * n * n / (ms * 1e6);
+}
+
+// Every conv layer of the model, forward + backward at the update's shapes.
+double time_convs(Model& m, int B, int reps) {
+  const int BN = B * m.cfg.max_objects;
+  std::vector<float> x, y, dx;
+  double total = 0;
+  for (int pass = 0; pass < 2; ++pass) {
+    const Conv2d* convs = pass == 0 ? m.ego_conv : m.obj_conv;
+    const int n = pass == 0 ? m.n_ego_conv : m.n_obj_conv;
+    const int rows = pass == 0 ? B : BN;
+    for (int i = 0; i < n; ++i) {
+      const Conv2d& c = convs[i];
+      x.assign(static_cast<std::size_t>(rows) * in_size(c), 0.5f);
+      y.assign(static_cast<std::size_t>(rows) * out_size(c), 0.25f);
+      dx.assign(x.size(), 0.0f);
+      forward(m.params, c, x.data(), rows, y.data(), m.scratch);  // warm-up
+      const double t0 = now_ms();
+      for (int r = 0; r < reps; ++r) {
+        forward(m.params, c, x.data(), rows, y.data(), m.scratch);
+        backward(m.params, c, x.data(), y.data(), rows, i > 0 ? dx.data() : nullptr, m.scratch);
+      }
+      total += (now_ms() - t0) / reps;
+    }
+  }
+  return total;
+}
+
+}  // namespace
+
+BenchResult run_update_bench(const BenchOptions& o) {
+  ModelConfig cfg = config_by_name(o.preset.c_str());
+  cfg.variant = o.variant;
+  cfg.max_batch = o.batch;
+  cfg.max_objects = o.objects;
+  Model m(cfg, 1);
+  const int B = o.batch, N = o.objects;
+  engine::Rng rng = engine::Rng::from_seed(2);
+  std::vector<float> ego(static_cast<std::size_t>(B) * cfg.ego_size * cfg.ego_size), loc(B * 6),
+      patches(static_cast<std::size_t>(B) * N * cfg.patch * cfg.patch), mask(B * N, 1.0f),
+      dqi(B * N * cfg.n_int), dqn(B * cfg.n_nav);
+  fill(ego, rng, 0, 1);
+  fill(loc, rng, -1, 1);
+  fill(patches, rng, 0, 1);
+  fill(dqi, rng, -0.01f, 0.01f);
+  fill(dqn, rng, -0.01f, 0.01f);
+  Batch in{ego.data(), loc.data(), patches.data(), nullptr, mask.data(), B};
+  AdamState adam;
+  AdamConfig acfg;
+  auto update = [&] {
+    forward(m, in);
+    zero_grad(m.params);
+    backward(m, dqi.data(), dqn.data());
+    clip_grad_norm(m.params, 0.076f);
+    adam_step(m.params, adam, acfg);
+  };
+  update();  // warm-up
+  BenchResult r;
+  r.preset = o.preset;
+  r.batch = B;
+  r.objects = N;
+  r.updates = o.updates;
+  for (const ParamInfo& t : m.params.tensors) r.params += t.ref.size;
+  {
+    arena::AllocGuard guard;
+    const double t0 = now_ms();
+    for (int i = 0; i < o.updates; ++i) update();
+    r.ms_per_update = (now_ms() - t0) / o.updates;
+    r.allocs_per_update = static_cast<double>(guard.allocations()) / o.updates;
+  }
+  {
+    const double t0 = now_ms();
+    for (int i = 0; i < o.updates; ++i) forward(m, in);
+    r.ms_forward = (now_ms() - t0) / o.updates;
+  }
+  r.scratch_high_water = m.scratch.high_water();
+  r.scratch_capacity = m.scratch.capacity();
+  const FlopCount f = count_flops(m, B);
+  r.gflop_per_update = f.update / 1e9;
+  r.gflops = f.update / (r.ms_per_update * 1e6);
+  r.conv_ms_per_update = time_convs(m, B, std::max(1, o.updates / 2));
+  r.conv_gflops = f.conv_update / (r.conv_ms_per_update * 1e6);
+  r.conv_share_of_update = r.conv_ms_per_update / r.ms_per_update;
+  if (o.measure_sgemm) {
+    r.sgemm_gflops = measure_sgemm_gflops();
+    r.conv_fraction_of_sgemm = r.conv_gflops / r.sgemm_gflops;
+  }
+  return r;
+}
+
+std::string to_json(const BenchResult& r) {
+  char buf[1024];
+  std::snprintf(buf, sizeof buf,
+                "{\"bench\": \"nets\", \"preset\": \"%s\", \"batch\": %d, \"objects\": %d, "
+                "\"updates\": %d, \"params\": %llu, \"ms_per_update\": %.3f, "
+                "\"ms_forward\": %.3f, \"gflop_per_update\": %.4f, \"gflops\": %.3f, "
+                "\"allocs_per_update\": %.3f, \"scratch_high_water\": %llu, "
+                "\"scratch_capacity\": %llu, \"conv_ms_per_update\": %.3f, "
+                "\"conv_gflops\": %.3f, \"conv_share_of_update\": %.3f, "
+                "\"sgemm_gflops\": %.3f, \"conv_fraction_of_sgemm\": %.3f}",
+                r.preset.c_str(), r.batch, r.objects, r.updates,
+                static_cast<unsigned long long>(r.params), r.ms_per_update, r.ms_forward,
+                r.gflop_per_update, r.gflops, r.allocs_per_update,
+                static_cast<unsigned long long>(r.scratch_high_water),
+                static_cast<unsigned long long>(r.scratch_capacity), r.conv_ms_per_update,
+                r.conv_gflops, r.conv_share_of_update, r.sgemm_gflops, r.conv_fraction_of_sgemm);
+  return buf;
+}
+
+}  // namespace nets
