@@ -72,6 +72,11 @@ const engine::Compound& object_shape(const Model& m, const Data& d, int id) {
 }
 
 void refresh_bounds(const Model& m, Data& d, int id) {
+  // fixtures keep their layout bounds (the sink basin's are its cavity, not its floor slab)
+  if (catalog(m.objects[id].type).flags & kStatic) {
+    d.aabb[id] = {d.pose[id].p - m.objects[id].half, d.pose[id].p + m.objects[id].half};
+    return;
+  }
   d.aabb[id] = engine::world_aabb(object_shape(m, d, id), d.pose[id]);
 }
 
