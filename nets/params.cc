@@ -75,15 +75,23 @@ void adam_step(Params& p, AdamState& s, const AdamConfig& cfg) {
   }
 }
 
-double clip_grad_norm(Params& p, float max_norm) {
+double clip_grad_norm(Params* const* sets, int n, float max_norm) {
   double ss = 0.0;
-  for (std::size_t i = 0; i < p.total; ++i) ss += static_cast<double>(p.g[i]) * p.g[i];
+  for (int k = 0; k < n; ++k)
+    for (std::size_t i = 0; i < sets[k]->total; ++i)
+      ss += static_cast<double>(sets[k]->g[i]) * sets[k]->g[i];
   const double total = std::sqrt(ss);
   double coef = static_cast<double>(max_norm) / (total + 1e-6);
   if (coef > 1.0) coef = 1.0;
   const float c = static_cast<float>(coef);
-  for (std::size_t i = 0; i < p.total; ++i) p.g[i] *= c;
+  for (int k = 0; k < n; ++k)
+    for (std::size_t i = 0; i < sets[k]->total; ++i) sets[k]->g[i] *= c;
   return total;
+}
+
+double clip_grad_norm(Params& p, float max_norm) {
+  Params* one = &p;
+  return clip_grad_norm(&one, 1, max_norm);
 }
 
 void soft_update(Params& target, const Params& source, float tau) {

@@ -87,6 +87,8 @@ void adam_step(Params& p, AdamState& s, const AdamConfig& cfg);
 // in double here), coef = max_norm / (total + 1e-6), grads *= min(coef, 1) — always
 // multiplied, as PyTorch does. Returns the total norm before clipping.
 double clip_grad_norm(Params& p, float max_norm);
+// The same over several parameter sets at once (e.g. DQN + auxiliary head): one joint norm.
+double clip_grad_norm(Params* const* sets, int n, float max_norm);
 
 // Polyak averaging, rlkit's soft_update_from_to: target = target * (1 - tau) + source * tau.
 void soft_update(Params& target, const Params& source, float tau);
