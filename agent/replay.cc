@@ -1,0 +1,264 @@
+#include "agent/replay.h"
+
+#include <algorithm>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+#include "agent/serialize.h"
+#include "engine/hash.h"
+
+namespace agent {
+
+namespace {
+
+std::size_t frame_bytes(const ReplayLayout& l) {
+  return static_cast<std::size_t>(l.ego_bytes) + sizeof(float) * kLocFloats +
+         sizeof(std::uint64_t) + 3 + sizeof(float) + 1;
+}
+
+void evict_oldest(Replay& r) {
+  if (r.flags[slot(r, r.tail)] & kValid) --r.valid;
+  ++r.tail;
+}
+
+std::uint64_t push_frame(Replay& r, const FrameView& f) {
+  const int n = f.count;
+  if (n < 0 || n > r.layout.max_objects)
+    arena::throw_capacity("replay frame objects (ReplayLayout::max_objects)", r.layout.max_objects);
+  if (r.head - r.tail >= r.frames) evict_oldest(r);
+  // object records are contiguous per frame: skip the ring's tail end when it is too short
+  const std::uint64_t pos = r.obj_head % r.records;
+  if (pos + static_cast<std::uint64_t>(n) > r.records) r.obj_head += r.records - pos;
+  while (r.tail < r.head &&
+         r.obj_head + static_cast<std::uint64_t>(n) - r.obj_start[slot(r, r.tail)] > r.records) {
+    evict_oldest(r);
+    ++r.evicted_early;
+  }
+  const std::uint64_t seq = r.head;
+  const std::uint32_t s = slot(r, seq);
+  std::memcpy(r.ego + static_cast<std::size_t>(s) * r.layout.ego_bytes, f.ego,
+              static_cast<std::size_t>(r.layout.ego_bytes));
+  std::memcpy(r.loc + static_cast<std::size_t>(s) * kLocFloats, f.loc, sizeof(float) * kLocFloats);
+  r.obj_start[s] = r.obj_head;
+  r.obj_count[s] = static_cast<std::uint8_t>(n);
+  r.act_type[s] = 0;
+  r.act_target[s] = 0;
+  r.reward[s] = 0;
+  r.flags[s] = 0;
+  std::uint8_t* rec = r.objs + (r.obj_head % r.records) * r.record_bytes;
+  for (int k = 0; k < n; ++k, rec += r.record_bytes) {
+    if (r.layout.patch_bytes > 0)
+      std::memcpy(rec, f.patches + static_cast<std::size_t>(k) * f.patch_stride,
+                  static_cast<std::size_t>(r.layout.patch_bytes));
+    if (r.layout.oracle)
+      std::memcpy(rec + r.layout.patch_bytes,
+                  reinterpret_cast<const std::uint8_t*>(f.oracle) +
+                      static_cast<std::size_t>(k) * f.oracle_stride,
+                  sizeof(float) * kOracleFloats);
+  }
+  r.obj_head += static_cast<std::uint64_t>(n);
+  ++r.head;
+  return seq;
+}
+
+}  // namespace
+
+void replay_init(Replay& r, const ReplayLayout& layout, std::uint32_t frames, std::uint64_t records,
+                 const char* name) {
+  if (frames < 2 || records < static_cast<std::uint64_t>(layout.max_objects))
+    throw std::invalid_argument(std::string("replay ") + name + ": capacity too small");
+  r.layout = layout;
+  r.record_bytes =
+      layout.patch_bytes + (layout.oracle ? static_cast<int>(sizeof(float)) * kOracleFloats : 0);
+  if (r.record_bytes == 0) r.record_bytes = 1;  // keeps the record arithmetic uniform
+  r.frames = frames;
+  r.records = records;
+  if (layout.patch_bytes % 4 != 0)
+    throw std::invalid_argument("replay: patch bytes must be a multiple of 4 (float rows follow)");
+  const std::size_t bytes = frames * frame_bytes(layout) +
+                            records * static_cast<std::size_t>(r.record_bytes) + 10 * arena::kAlign;
+  r.mem.init(bytes, name);
+  r.ego = LK_ALLOC(r.mem, std::uint8_t, static_cast<std::size_t>(frames) * layout.ego_bytes);
+  r.loc = LK_ALLOC(r.mem, float, static_cast<std::size_t>(frames) * kLocFloats);
+  r.obj_start = LK_ALLOC(r.mem, std::uint64_t, frames);
+  r.obj_count = LK_ALLOC(r.mem, std::uint8_t, frames);
+  r.act_type = LK_ALLOC(r.mem, std::uint8_t, frames);
+  r.act_target = LK_ALLOC(r.mem, std::uint8_t, frames);
+  r.reward = LK_ALLOC(r.mem, float, frames);
+  r.flags = LK_ALLOC(r.mem, std::uint8_t, frames);
+  r.objs = LK_ALLOC(r.mem, std::uint8_t, records * static_cast<std::size_t>(r.record_bytes));
+  replay_clear(r);
+}
+
+void replay_clear(Replay& r) {
+  r.head = r.tail = r.obj_head = r.valid = r.evicted_early = 0;
+}
+
+std::uint64_t replay_begin(Replay& r, const FrameView& first) {
+  return push_frame(r, first);
+}
+
+std::uint64_t replay_step(Replay& r, std::uint8_t type, std::uint8_t target, float reward,
+                          bool terminal, const FrameView& next) {
+  if (r.head == r.tail) throw std::logic_error("replay_step before replay_begin");
+  const std::uint64_t prev = r.head - 1;
+  // push first: if pushing evicts `prev` (a ring of 1 frame) the transition is dropped
+  const std::uint64_t seq = push_frame(r, next);
+  if (prev >= r.tail) {
+    const std::uint32_t s = slot(r, prev);
+    r.act_type[s] = type;
+    r.act_target[s] = target;
+    r.reward[s] = reward;
+    r.flags[s] = static_cast<std::uint8_t>(kValid | (terminal ? kTerminal : 0));
+    ++r.valid;
+  }
+  return seq;
+}
+
+bool replay_sample(const Replay& r, engine::Rng& rng, std::uint64_t* seq) {
+  if (r.valid == 0) return false;
+  const std::uint32_t live = static_cast<std::uint32_t>(r.head - r.tail);
+  // rejection: invalid frames are one per episode (its last), so this ends in ~1 draw
+  for (int tries = 0; tries < 4096; ++tries) {
+    const std::uint64_t s = r.tail + rng.below(live);
+    if (r.flags[slot(r, s)] & kValid) {
+      *seq = s;
+      return true;
+    }
+  }
+  for (std::uint64_t s = r.tail; s < r.head; ++s) {  // pathological: almost nothing valid
+    if (r.flags[slot(r, s)] & kValid) {
+      *seq = s;
+      return true;
+    }
+  }
+  return false;
+}
+
+FrameView replay_frame(const Replay& r, std::uint64_t seq) {
+  const std::uint32_t s = slot(r, seq);
+  FrameView f;
+  f.ego = r.ego + static_cast<std::size_t>(s) * r.layout.ego_bytes;
+  f.loc = r.loc + static_cast<std::size_t>(s) * kLocFloats;
+  f.count = r.obj_count[s];
+  const std::uint8_t* rec = r.objs + (r.obj_start[s] % r.records) * r.record_bytes;
+  f.patches = r.layout.patch_bytes > 0 ? rec : nullptr;
+  f.oracle = r.layout.oracle ? reinterpret_cast<const float*>(rec + r.layout.patch_bytes) : nullptr;
+  f.patch_stride = r.record_bytes;
+  f.oracle_stride = r.record_bytes;
+  return f;
+}
+
+void replay_copy_episode(const Replay& src, std::uint64_t from, Replay& dst) {
+  if (from < src.tail) from = src.tail;
+  if (from >= src.head) return;
+  replay_begin(dst, replay_frame(src, from));
+  for (std::uint64_t s = from; s + 1 < src.head; ++s) {
+    const std::uint32_t k = slot(src, s);
+    if (!(src.flags[k] & kValid)) break;
+    replay_step(dst, src.act_type[k], src.act_target[k], src.reward[k],
+                (src.flags[k] & kTerminal) != 0, replay_frame(src, s + 1));
+  }
+}
+
+namespace {
+
+// Calls f(ptr, bytes) for the live part of a per-slot array of `stride` bytes per slot.
+template <class F>
+void live_slots(const Replay& r, const void* base, std::size_t stride, F&& f) {
+  const auto* b = static_cast<const std::uint8_t*>(base);
+  std::uint64_t s = r.tail;
+  while (s < r.head) {
+    const std::uint32_t k = slot(r, s);
+    const std::uint64_t run = std::min<std::uint64_t>(r.head - s, r.frames - k);
+    f(b + k * stride, run * stride);
+    s += run;
+  }
+}
+
+template <class F>
+void live_records(const Replay& r, F&& f) {
+  if (r.head == r.tail) return;
+  std::uint64_t s = r.obj_start[slot(r, r.tail)];
+  while (s < r.obj_head) {
+    const std::uint64_t k = s % r.records;
+    const std::uint64_t run = std::min<std::uint64_t>(r.obj_head - s, r.records - k);
+    f(r.objs + k * r.record_bytes, run * r.record_bytes);
+    s += run;
+  }
+}
+
+template <class F>
+void for_each_live(const Replay& r, F&& f) {
+  live_slots(r, r.ego, r.layout.ego_bytes, f);
+  live_slots(r, r.loc, sizeof(float) * kLocFloats, f);
+  live_slots(r, r.obj_start, sizeof(std::uint64_t), f);
+  live_slots(r, r.obj_count, 1, f);
+  live_slots(r, r.act_type, 1, f);
+  live_slots(r, r.act_target, 1, f);
+  live_slots(r, r.reward, sizeof(float), f);
+  live_slots(r, r.flags, 1, f);
+  live_records(r, f);
+}
+
+}  // namespace
+
+void replay_save(const Replay& r, Writer& w) {
+  w.pod(r.layout);
+  w.pod(r.frames);
+  w.pod(r.records);
+  w.pod(r.head);
+  w.pod(r.tail);
+  w.pod(r.obj_head);
+  w.pod(r.valid);
+  w.pod(r.evicted_early);
+  for_each_live(r, [&](const void* p, std::size_t n) { w.bytes(p, n); });
+}
+
+void replay_load(Replay& r, Reader& rd) {
+  ReplayLayout l;
+  std::uint32_t frames = 0;
+  std::uint64_t records = 0;
+  rd.pod(&l);
+  rd.pod(&frames);
+  rd.pod(&records);
+  if (std::memcmp(&l, &r.layout, sizeof l) != 0 || frames != r.frames || records != r.records)
+    throw FormatError(rd.path() + ": replay layout differs from this run's configuration");
+  rd.pod(&r.head);
+  rd.pod(&r.tail);
+  rd.pod(&r.obj_head);
+  rd.pod(&r.valid);
+  rd.pod(&r.evicted_early);
+  if (r.tail > r.head || r.head - r.tail > r.frames)
+    throw FormatError(rd.path() + ": malformed replay counters");
+  // per-slot arrays first (obj_start is needed to locate the records)
+  auto read_slots = [&](void* base, std::size_t stride) {
+    live_slots(r, base, stride,
+               [&](const void* p, std::size_t n) { rd.bytes(const_cast<void*>(p), n); });
+  };
+  read_slots(r.ego, r.layout.ego_bytes);
+  read_slots(r.loc, sizeof(float) * kLocFloats);
+  read_slots(r.obj_start, sizeof(std::uint64_t));
+  read_slots(r.obj_count, 1);
+  read_slots(r.act_type, 1);
+  read_slots(r.act_target, 1);
+  read_slots(r.reward, sizeof(float));
+  read_slots(r.flags, 1);
+  if (r.head > r.tail && (r.obj_start[slot(r, r.tail)] > r.obj_head ||
+                          r.obj_head - r.obj_start[slot(r, r.tail)] > r.records))
+    throw FormatError(rd.path() + ": malformed replay records");
+  live_records(r, [&](const void* p, std::size_t n) { rd.bytes(const_cast<void*>(p), n); });
+}
+
+std::uint64_t replay_hash(const Replay& r) {
+  engine::Hasher h;
+  h.add_pod(r.head);
+  h.add_pod(r.tail);
+  h.add_pod(r.obj_head);
+  h.add_pod(r.valid);
+  for_each_live(r, [&](const void* p, std::size_t n) { h.add(p, n); });
+  return h.finish();
+}
+
+}  // namespace agent

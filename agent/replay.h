@@ -1,0 +1,116 @@
+// Replay memory of frames stored once, compactly (uint8 pixels), transitions by index.
+//
+//   agent::Replay r;
+//   agent::replay_init(r, layout, agent::kReplayFrames, agent::kReplayFrames *
+//                      agent::kObjectsPerFrameBudget, "replay");   // the only allocation
+//   agent::replay_begin(r, first_frame);                        // episode start
+//   agent::replay_step(r, type, target, reward, terminal, next_frame);   // every step
+//   std::uint64_t seq;
+//   if (agent::replay_sample(r, rng, &seq)) {                  // uniform over transitions
+//     agent::FrameView s = agent::replay_frame(r, seq), s2 = agent::replay_frame(r, seq + 1);
+//     r.act_type[agent::slot(r, seq)], r.reward[...], r.flags[...] & agent::kTerminal;
+//   }
+//
+// Layout: a ring of frame slots (ego pixels, location, action/reward/flags of the
+// transition that leaves the frame) and a ring of object records (patch pixels and/or
+// oracle features) holding only the objects present in each frame; a frame's next state is
+// the following slot. Frames and records are evicted oldest first, so the ring holds at
+// most `frames` frames, fewer when the frames average more than the object budget.
+// Sequence numbers are monotonic (never reused); slot = seq % frames.
+#pragma once
+
+#include <cstdint>
+
+#include "arena/arena.h"
+#include "engine/rng.h"
+
+namespace agent {
+
+// Paper appendix table: regular replay 150,000 and self-imitation buffer 50,000 transitions.
+inline constexpr std::uint32_t kReplayFrames = 150000;
+inline constexpr std::uint32_t kSilFrames = 50000;
+// Object records per frame slot, on average (the paper allows up to 20 detections; our
+// kitchen shows far fewer per frame). Past it the oldest frames are evicted early and
+// Replay::evicted_early counts them, so a crowded run holds fewer than `frames` frames.
+inline constexpr std::uint32_t kObjectsPerFrameBudget = 10;
+inline constexpr int kLocFloats = 6;
+inline constexpr int kOracleFloats = 14;
+
+// What a frame holds; pointers are views (into an observation or into replay storage).
+struct FrameView {
+  const std::uint8_t* ego = nullptr;      // [ego_bytes]
+  const float* loc = nullptr;             // [6]
+  int count = 0;                          // objects present, <= max_objects
+  const std::uint8_t* patches = nullptr;  // [count, patch_bytes] (record stride in replay)
+  const float* oracle = nullptr;          // [count, 14]
+  int patch_stride = 0;                   // bytes between consecutive patches
+  int oracle_stride = 0;                  // bytes between consecutive oracle rows
+};
+
+struct ReplayLayout {
+  int ego_bytes = 84 * 84;
+  int patch_bytes = 32 * 32;  // 0 when the agent does not see pixels of objects
+  bool oracle = false;        // store the 14 ground-truth features per object
+  int max_objects = 20;
+};
+
+enum : std::uint8_t {
+  kValid = 1,     // the frame has a recorded transition to the next slot
+  kTerminal = 2,  // that transition ended the episode with success (no bootstrap)
+};
+
+struct Replay {
+  ReplayLayout layout;
+  int record_bytes = 0;  // patch_bytes + 14 floats when oracle
+  std::uint32_t frames = 0;
+  std::uint64_t records = 0;
+  arena::Arena mem;
+  // per frame slot
+  std::uint8_t* ego = nullptr;         // [frames, ego_bytes]
+  float* loc = nullptr;                // [frames, 6]
+  std::uint64_t* obj_start = nullptr;  // [frames] monotonic record index
+  std::uint8_t* obj_count = nullptr;   // [frames]
+  std::uint8_t* act_type = nullptr;    // [frames] kitchen::ActionType of the transition
+  std::uint8_t* act_target = nullptr;  // [frames]
+  float* reward = nullptr;             // [frames]
+  std::uint8_t* flags = nullptr;       // [frames] kValid | kTerminal
+  std::uint8_t* objs = nullptr;        // [records, record_bytes]
+  // counters (plain data; checkpointed with the live contents)
+  std::uint64_t head = 0, tail = 0;  // frames [tail, head) are live
+  std::uint64_t obj_head = 0;        // next free record (monotonic)
+  std::uint64_t valid = 0;           // live frames with kValid
+  std::uint64_t evicted_early = 0;   // frames evicted for lack of object records
+};
+
+void replay_init(Replay& r, const ReplayLayout& layout, std::uint32_t frames, std::uint64_t records,
+                 const char* name);
+void replay_clear(Replay& r);
+inline std::uint32_t slot(const Replay& r, std::uint64_t seq) {
+  return static_cast<std::uint32_t>(seq % r.frames);
+}
+inline std::uint64_t live_frames(const Replay& r) {
+  return r.head - r.tail;
+}
+
+// Starts an episode with its first frame (returns its seq).
+std::uint64_t replay_begin(Replay& r, const FrameView& first);
+// Records the transition from the last frame with (type, target, reward, terminal) and
+// appends the next frame (returns its seq). Truncation is not terminal.
+std::uint64_t replay_step(Replay& r, std::uint8_t type, std::uint8_t target, float reward,
+                          bool terminal, const FrameView& next);
+// Uniform over valid transitions (rejection over live frames); false when there is none.
+bool replay_sample(const Replay& r, engine::Rng& rng, std::uint64_t* seq);
+// A view of a live frame's storage.
+FrameView replay_frame(const Replay& r, std::uint64_t seq);
+// Appends frames [from, src.head) of src (one episode, its last frame without transition)
+// to dst as an episode; frames older than src.tail are skipped.
+void replay_copy_episode(const Replay& src, std::uint64_t from, Replay& dst);
+
+// Checkpointing of the live contents (counters + live slots + live records).
+class Writer;
+class Reader;
+void replay_save(const Replay& r, Writer& w);
+void replay_load(Replay& r, Reader& rd);     // r must be initialized with the same layout
+std::uint64_t replay_hash(const Replay& r);  // hash of the live contents
+
+}  // namespace agent

@@ -1,0 +1,73 @@
+// Small shapes for agent tests: the same code paths as the presets, a fraction of the cost.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "agent/replay.h"
+#include "nets/models.h"
+
+namespace agent_test {
+
+inline nets::ModelConfig tiny_net() {
+  nets::ModelConfig c;
+  c.preset = "tiny";
+  c.max_objects = 3;
+  c.ego_size = 12;
+  c.patch = 8;
+  c.ego.convs.push_back({4, 4, 4, 0});  // 12 -> 3
+  c.ego.fc_out = 8;
+  c.obj.convs.push_back({4, 4, 4, 0});  // 8 -> 2
+  c.obj.fc_out = 8;
+  c.loc_hidden = 8;
+  c.loc_out = 8;
+  c.oracle_hidden = 8;
+  c.q_hidden = 16;
+  c.d_k = 4;
+  return c;
+}
+
+inline agent::ReplayLayout tiny_layout(bool oracle = false) {
+  agent::ReplayLayout l;
+  l.ego_bytes = 12 * 12;
+  l.patch_bytes = oracle ? 0 : 8 * 8;
+  l.oracle = oracle;
+  l.max_objects = 3;
+  return l;
+}
+
+// Owns the bytes of one synthetic frame.
+struct FrameBuf {
+  std::vector<std::uint8_t> ego, patches;
+  std::vector<float> loc, oracle;
+  int count = 0;
+  agent::FrameView view(const agent::ReplayLayout& l) const {
+    agent::FrameView f;
+    f.ego = ego.data();
+    f.loc = loc.data();
+    f.count = count;
+    f.patches = patches.data();
+    f.patch_stride = l.patch_bytes;
+    f.oracle = oracle.data();
+    f.oracle_stride = sizeof(float) * agent::kOracleFloats;
+    return f;
+  }
+};
+
+// Frame whose every byte derives from `tag` (so frames can be told apart after a copy).
+inline FrameBuf make_frame(const agent::ReplayLayout& l, int count, int tag) {
+  FrameBuf b;
+  b.count = count;
+  b.ego.resize(l.ego_bytes);
+  for (int i = 0; i < l.ego_bytes; ++i) b.ego[i] = static_cast<std::uint8_t>(tag * 7 + i);
+  b.loc.resize(6);
+  for (int i = 0; i < 6; ++i) b.loc[i] = static_cast<float>(tag) + 0.1f * i;
+  b.patches.resize(static_cast<std::size_t>(l.max_objects) * (l.patch_bytes + 1));
+  for (std::size_t i = 0; i < b.patches.size(); ++i)
+    b.patches[i] = static_cast<std::uint8_t>(tag * 13 + i * 3);
+  b.oracle.resize(static_cast<std::size_t>(l.max_objects) * agent::kOracleFloats);
+  for (std::size_t i = 0; i < b.oracle.size(); ++i) b.oracle[i] = static_cast<float>(tag * 100 + i);
+  return b;
+}
+
+}  // namespace agent_test
