@@ -1,0 +1,354 @@
+#include "agent/learner.h"
+
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include "agent/serialize.h"
+#include "engine/hash.h"
+
+namespace agent {
+
+namespace {
+
+nets::ModelConfig configured(nets::ModelConfig net, const AgentSpec& spec, int batch) {
+  apply(spec, net);
+  net.max_batch = batch;
+  return net;
+}
+
+void alloc_batch(arena::Arena& mem, StagedBatch& b, int B, int N, int ego, int objf) {
+  b.ego = LK_ALLOC_ZEROED(mem, float, static_cast<std::size_t>(B) * ego);
+  b.loc = LK_ALLOC_ZEROED(mem, float, static_cast<std::size_t>(B) * kLocFloats);
+  b.objects = LK_ALLOC_ZEROED(mem, float, static_cast<std::size_t>(B) * N * objf);
+  b.mask = LK_ALLOC_ZEROED(mem, float, static_cast<std::size_t>(B) * N);
+  b.count = LK_ALLOC_ZEROED(mem, int, B);
+}
+
+nets::Batch as_batch(const Learner& L, const StagedBatch& s, int B) {
+  nets::Batch in;
+  in.ego = s.ego;
+  in.loc = s.loc;
+  if (L.online.cfg.objects == nets::ObjectInput::kPixels)
+    in.patches = s.objects;
+  else
+    in.oracle = s.objects;
+  in.mask = s.mask;
+  in.B = B;
+  return in;
+}
+
+// Masked argmax over row b of the Q outputs; ties go to the lowest action index.
+int argmax_row(const nets::QOut& q, int b, int N, int count, float* best) {
+  const int nI = kitchen::kNumInteractions, nN = kitchen::kNumNavActions;
+  int arg = 0;
+  float m = q.q_nav[b * nN];
+  for (int j = 1; j < nN; ++j)
+    if (q.q_nav[b * nN + j] > m) m = q.q_nav[b * nN + j], arg = j;
+  for (int k = 0; k < count; ++k)
+    for (int j = 0; j < nI; ++j) {
+      const float v = q.q_int[(b * N + k) * nI + j];
+      if (v > m) m = v, arg = nN + k * nI + j;
+    }
+  if (best != nullptr) *best = m;
+  return arg;
+}
+
+float q_at(const nets::QOut& q, int b, int N, int a) {
+  const int nI = kitchen::kNumInteractions, nN = kitchen::kNumNavActions;
+  if (a < nN) return q.q_nav[b * nN + a];
+  return q.q_int[(b * N + (a - nN) / nI) * nI + (a - nN) % nI];
+}
+
+}  // namespace
+
+LearnerConfig learner_config_for(const nets::ModelConfig& net) {
+  LearnerConfig c;
+  // the object model scales with the preset: the paper's d_a = 64 and hidden 256 for the
+  // paper preset; half of both for compact (its Q heads are 128 wide)
+  c.model.d_a = net.q_hidden >= 256 ? 64 : 32;
+  c.model.hidden = net.q_hidden;
+  return c;
+}
+
+Learner::Learner(const nets::ModelConfig& net, const AgentSpec& sp, const LearnerConfig& c,
+                 std::uint64_t seed)
+    : spec(sp),
+      cfg(c),
+      online(configured(net, sp, c.batch), seed),
+      target(configured(net, sp, c.batch), seed) {
+  nets::copy_values(target.params, online.params);
+  rng = engine::Rng::from_seed(seed, 0x6c6561726eull /* "learn" */);
+  const int B = cfg.batch, N = online.cfg.max_objects, d_o = online.d_o;
+  const int ego = online.cfg.ego_size * online.cfg.ego_size;
+  obj_floats = online.obj_in_floats;
+  if (sp.aux == Aux::kCobra)
+    throw std::invalid_argument("agent 'cobra': the COBRA object model is not implemented yet");
+  if (sp.aux == Aux::kObjectModel) {
+    nets::ObjectModelConfig mc = cfg.model;
+    mc.attention = sp.model_attention;
+    head = std::make_unique<nets::ObjectModel>(online, mc, seed);
+  }
+  const std::size_t BN = static_cast<std::size_t>(B) * N;
+  const std::size_t floats = 2 * (B * (ego + kLocFloats + 1) + BN * (obj_floats + 1)) +
+                             BN * kitchen::kNumInteractions + B * kitchen::kNumNavActions + 2 * B +
+                             3 * BN * d_o;
+  mem.init(floats * sizeof(float) + 20 * B + 64 * arena::kAlign, "learner");
+  alloc_batch(mem, s, B, N, ego, obj_floats);
+  alloc_batch(mem, s2, B, N, ego, obj_floats);
+  dq_int = LK_ALLOC_ZEROED(mem, float, BN* kitchen::kNumInteractions);
+  dq_nav = LK_ALLOC_ZEROED(mem, float, static_cast<std::size_t>(B) * kitchen::kNumNavActions);
+  y = LK_ALLOC_ZEROED(mem, float, B);
+  rew = LK_ALLOC_ZEROED(mem, float, B);
+  term = LK_ALLOC_ZEROED(mem, std::uint8_t, B);
+  z_next = LK_ALLOC_ZEROED(mem, float, BN* d_o);
+  dz = LK_ALLOC_ZEROED(mem, float, BN* d_o);
+  dattn = LK_ALLOC_ZEROED(mem, float, BN* d_o);
+  type = LK_ALLOC_ZEROED(mem, std::uint8_t, B);
+  tgt = LK_ALLOC_ZEROED(mem, std::uint8_t, B);
+  best_next = LK_ALLOC_ZEROED(mem, int, B);
+  chosen = LK_ALLOC_ZEROED(mem, int, B);
+  int_action = LK_ALLOC_ZEROED(mem, int, B);
+}
+
+kitchen::Action decode_action(int a) {
+  const int nN = kitchen::kNumNavActions, nI = kitchen::kNumInteractions;
+  if (a < nN) return {static_cast<std::uint8_t>(a), 0};
+  return {static_cast<std::uint8_t>(nN + (a - nN) % nI), static_cast<std::uint8_t>((a - nN) / nI)};
+}
+
+int encode_action(kitchen::Action a) {
+  const int nN = kitchen::kNumNavActions, nI = kitchen::kNumInteractions;
+  if (a.type < nN) return a.type;
+  return nN + a.target * nI + (a.type - nN);
+}
+
+void stage_frame(const Learner& L, const FrameView& f, StagedBatch& out, int b) {
+  const int N = L.online.cfg.max_objects, ego = L.online.cfg.ego_size * L.online.cfg.ego_size;
+  const int of = L.obj_floats;
+  constexpr float k255 = 1.0f / 255.0f;
+  float* e = out.ego + static_cast<std::size_t>(b) * ego;
+  for (int i = 0; i < ego; ++i) e[i] = static_cast<float>(f.ego[i]) * k255;
+  std::memcpy(out.loc + b * kLocFloats, f.loc, sizeof(float) * kLocFloats);
+  const int n = f.count < N ? f.count : N;
+  out.count[b] = n;
+  float* o = out.objects + static_cast<std::size_t>(b) * N * of;
+  const bool pixels = L.online.cfg.objects == nets::ObjectInput::kPixels;
+  for (int k = 0; k < N; ++k) {
+    float* row = o + static_cast<std::size_t>(k) * of;
+    out.mask[b * N + k] = k < n ? 1.0f : 0.0f;
+    if (k >= n) {
+      std::memset(row, 0, sizeof(float) * of);
+    } else if (pixels) {
+      const std::uint8_t* p = f.patches + static_cast<std::size_t>(k) * f.patch_stride;
+      for (int i = 0; i < of; ++i) row[i] = static_cast<float>(p[i]) * k255;
+    } else {
+      std::memcpy(row,
+                  reinterpret_cast<const std::uint8_t*>(f.oracle) +
+                      static_cast<std::size_t>(k) * f.oracle_stride,
+                  sizeof(float) * of);
+    }
+  }
+}
+
+int greedy_action(Learner& L, const FrameView& f) {
+  stage_frame(L, f, L.s, 0);
+  const nets::QOut q = nets::forward(L.online, as_batch(L, L.s, 1));
+  return argmax_row(q, 0, L.online.cfg.max_objects, L.s.count[0], nullptr);
+}
+
+int act(Learner& L, const FrameView& f, float epsilon, engine::Rng& rng) {
+  const int n = f.count < L.online.cfg.max_objects ? f.count : L.online.cfg.max_objects;
+  if (rng.uniform01f() < epsilon) return static_cast<int>(rng.below(num_actions(n)));
+  return greedy_action(L, f);
+}
+
+UpdateStats update(Learner& L, const Replay& main, const Replay& sil) {
+  const int B = L.cfg.batch, N = L.online.cfg.max_objects;
+  UpdateStats st;
+  if (main.valid + sil.valid == 0) throw std::logic_error("update: replay is empty");
+
+  // sample: each row from the SIL buffer with probability 1/8 (7:1), when it has data
+  for (int b = 0; b < B; ++b) {
+    const bool use_sil =
+        sil.valid > 0 && (main.valid == 0 || L.rng.uniform01f() < L.cfg.sil_fraction);
+    const Replay& r = use_sil ? sil : main;
+    std::uint64_t seq = 0;
+    replay_sample(r, L.rng, &seq);
+    st.from_sil += use_sil ? 1 : 0;
+    const std::uint32_t k = slot(r, seq);
+    stage_frame(L, replay_frame(r, seq), L.s, b);
+    stage_frame(L, replay_frame(r, seq + 1), L.s2, b);
+    L.type[b] = r.act_type[k];
+    L.tgt[b] = r.act_target[k];
+    L.rew[b] = r.reward[k];
+    L.term[b] = (r.flags[k] & kTerminal) ? 1 : 0;
+  }
+
+  // Double DQN target: a* = argmax_a Q(s', a; online), y = r + gamma Q(s', a*; target)
+  {
+    const nets::QOut q = nets::forward(L.online, as_batch(L, L.s2, B));
+    for (int b = 0; b < B; ++b) L.best_next[b] = argmax_row(q, b, N, L.s2.count[b], nullptr);
+    if (L.head != nullptr || L.spec.aux == Aux::kOcn)
+      std::memcpy(L.z_next, nets::z_objects(L.online),
+                  sizeof(float) * static_cast<std::size_t>(B) * N * L.online.d_o);
+  }
+  {
+    const nets::QOut qt = nets::forward(L.target, as_batch(L, L.s2, B));
+    for (int b = 0; b < B; ++b) {
+      // success is terminal (no bootstrap); time-limit truncation is not
+      L.y[b] = L.term[b] ? L.rew[b] : L.rew[b] + L.cfg.gamma * q_at(qt, b, N, L.best_next[b]);
+    }
+  }
+
+  // TD loss on Q(s, a): mean over the batch of (Q - y)^2
+  const nets::QOut q = nets::forward(L.online, as_batch(L, L.s, B));
+  std::memset(L.dq_int, 0,
+              sizeof(float) * static_cast<std::size_t>(B) * N * kitchen::kNumInteractions);
+  std::memset(L.dq_nav, 0, sizeof(float) * static_cast<std::size_t>(B) * kitchen::kNumNavActions);
+  double loss = 0.0, qsum = 0.0;
+  for (int b = 0; b < B; ++b) {
+    const int a = encode_action({L.type[b], L.tgt[b]});
+    const float qa = q_at(q, b, N, a);
+    const float diff = qa - L.y[b];
+    loss += static_cast<double>(diff) * diff;
+    qsum += qa;
+    const float g = 2.0f * diff / static_cast<float>(B);
+    if (a < kitchen::kNumNavActions)
+      L.dq_nav[b * kitchen::kNumNavActions + a] = g;
+    else
+      L.dq_int[(b * N + (a - kitchen::kNumNavActions) / kitchen::kNumInteractions) *
+                   kitchen::kNumInteractions +
+               (a - kitchen::kNumNavActions) % kitchen::kNumInteractions] = g;
+  }
+  st.td_loss = static_cast<float>(loss / B);
+  st.q_mean = static_cast<float>(qsum / B);
+
+  nets::zero_grad(L.online.params);
+  nets::ExtraGrads extra;
+  const nets::ExtraGrads* ex = nullptr;
+  if (L.head != nullptr || L.spec.aux == Aux::kOcn) {
+    const std::size_t n = static_cast<std::size_t>(B) * N * L.online.d_o;
+    std::memset(L.dz, 0, sizeof(float) * n);
+    std::memset(L.dattn, 0, sizeof(float) * n);
+    const int nN = kitchen::kNumNavActions;
+    if (L.head != nullptr) {
+      for (int b = 0; b < B; ++b) {
+        const bool nav = L.type[b] < nN;
+        L.chosen[b] = nav ? -1 : L.tgt[b];
+        L.int_action[b] = nav ? 0 : L.type[b] - nN;
+      }
+      nets::ObjectModelBatch in;
+      in.z = nets::z_objects(L.online);
+      in.attn = nets::attention_objects(L.online);
+      in.mask = L.s.mask;
+      in.chosen = L.chosen;
+      in.action = L.int_action;
+      in.z_next = L.z_next;
+      in.mask_next = L.s2.mask;
+      in.B = B;
+      nets::zero_grad(L.head->params);
+      st.aux_loss = nets::object_model_loss(*L.head, in, L.cfg.model_beta, L.dz,
+                                            L.head->cfg.attention ? L.dattn : nullptr);
+      extra.dattention = L.head->cfg.attention ? L.dattn : nullptr;
+    } else {
+      st.aux_loss = nets::ocn_loss(nets::z_objects(L.online), L.s.mask, L.z_next, L.s2.mask, B, N,
+                                   L.online.d_o, L.cfg.ocn_temperature, L.cfg.ocn_cap,
+                                   L.cfg.ocn_beta, L.dz, L.online.scratch);
+    }
+    extra.dz_objects = L.dz;
+    ex = &extra;
+  }
+  nets::backward(L.online, L.dq_int, L.dq_nav, ex);
+
+  nets::Params* ps[2] = {&L.online.params, L.head != nullptr ? &L.head->params : nullptr};
+  st.grad_norm =
+      static_cast<float>(nets::clip_grad_norm(ps, L.head != nullptr ? 2 : 1, L.cfg.clip));
+  nets::adam_step(L.online.params, L.adam, L.cfg.adam);
+  if (L.head != nullptr) nets::adam_step(L.head->params, L.head_adam, L.cfg.adam);
+  nets::soft_update(L.target.params, L.online.params, L.cfg.tau);
+  ++L.updates;
+  return st;
+}
+
+std::uint64_t weights_hash(const Learner& L) {
+  std::uint64_t h =
+      engine::hash_combine(nets::hash_values(L.online.params), nets::hash_values(L.target.params));
+  if (L.head != nullptr) h = engine::hash_combine(h, nets::hash_values(L.head->params));
+  return h;
+}
+
+std::uint64_t learner_hash(const Learner& L) {
+  engine::Hasher h;
+  h.add_pod(weights_hash(L));
+  h.add_pod(nets::hash_all(L.online.params));
+  h.add_pod(L.adam);
+  h.add_pod(L.rng);
+  h.add_pod(L.updates);
+  if (L.head != nullptr) {
+    h.add_pod(nets::hash_all(L.head->params));
+    h.add_pod(L.head_adam);
+    h.add_pod(L.head->rng);
+  }
+  return h.finish();
+}
+
+namespace {
+void save_params(const nets::Params& p, Writer& w, bool moments) {
+  w.pod(static_cast<std::uint64_t>(p.total));
+  w.bytes(p.w, p.total * sizeof(float));
+  if (moments) {
+    w.bytes(p.m, p.total * sizeof(float));
+    w.bytes(p.v, p.total * sizeof(float));
+  }
+}
+void load_params(nets::Params& p, Reader& r, bool moments) {
+  std::uint64_t total = 0;
+  r.pod(&total);
+  if (total != p.total) throw FormatError(r.path() + ": parameter count differs from the model");
+  r.bytes(p.w, p.total * sizeof(float));
+  if (moments) {
+    r.bytes(p.m, p.total * sizeof(float));
+    r.bytes(p.v, p.total * sizeof(float));
+  }
+  std::memset(p.g, 0, p.total * sizeof(float));
+}
+}  // namespace
+
+void learner_save(const Learner& L, Writer& w) {
+  w.pod(nets::hash_config(L.online.cfg));
+  save_params(L.online.params, w, true);
+  save_params(L.target.params, w, false);
+  w.pod(L.adam);
+  w.pod(L.rng);
+  w.pod(L.updates);
+  w.pod(static_cast<std::uint8_t>(L.head != nullptr));
+  if (L.head != nullptr) {
+    save_params(L.head->params, w, true);
+    w.pod(L.head_adam);
+    w.pod(L.head->rng);
+  }
+}
+
+void learner_load(Learner& L, Reader& r) {
+  std::uint64_t cfg_hash = 0;
+  r.pod(&cfg_hash);
+  if (cfg_hash != nets::hash_config(L.online.cfg))
+    throw FormatError(r.path() + ": network configuration differs from this run's");
+  load_params(L.online.params, r, true);
+  load_params(L.target.params, r, false);
+  r.pod(&L.adam);
+  r.pod(&L.rng);
+  r.pod(&L.updates);
+  std::uint8_t has_head = 0;
+  r.pod(&has_head);
+  if ((has_head != 0) != (L.head != nullptr))
+    throw FormatError(r.path() + ": auxiliary head differs from this run's agent");
+  if (L.head != nullptr) {
+    load_params(L.head->params, r, true);
+    r.pod(&L.head_adam);
+    r.pod(&L.head->rng);
+  }
+}
+
+}  // namespace agent

@@ -1,0 +1,112 @@
+// The DQN learner: Double DQN with a Polyak target network over nets::Model, MSE TD loss,
+// Adam, global gradient-norm clipping, replay + self-imitation sampling 7:1, and the
+// agent's auxiliary loss (LOAD object model or OCN).
+//
+//   agent::Learner L(net_cfg, agent::agent_spec(agent::AgentId::Load), agent::LearnerConfig{},
+//                    /*seed=*/1);                            // every buffer allocated here
+//   int a = agent::act(L, frame, epsilon, explore_rng);     // epsilon-greedy, masked argmax
+//   kitchen::Action act = agent::decode_action(a);
+//   agent::UpdateStats st = agent::update(L, replay, sil);  // one gradient step, no heap
+//
+// Action indices: 0..7 navigation (kitchen::ActionType order), then 8 + 8*k + j is
+// interaction j (Pickup..Fill) on object k of the frame; indices of absent objects are
+// never chosen (masked in the argmax, the max and the random draw).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+
+#include "agent/agents.h"
+#include "agent/replay.h"
+#include "engine/rng.h"
+#include "kitchen/action.h"
+#include "nets/models.h"
+#include "nets/object_model.h"
+
+namespace agent {
+
+struct LearnerConfig {
+  float gamma = 0.99f;            // paper appendix table
+  float tau = 0.00067f;           // target smoothing coefficient
+  float clip = 0.076f;            // max gradient norm (over all trained parameters)
+  int batch = 50;                 // batch size
+  float sil_fraction = 0.125f;    // regular:SIL = 7:1, drawn per sample
+  nets::AdamConfig adam;          // lr 1.8e-5
+  nets::ObjectModelConfig model;  // LOAD head: d_a, hidden, K = 20, tau 8.75e-5, m = 85
+  float model_beta = 1e-3f;       // beta^model
+  float ocn_temperature = 5e-5f;  // OCN tau
+  float ocn_beta = 0.0047f;       // beta^ocn
+  float ocn_cap = 85.0f;          // same logit upper bound as the object model (paper silent)
+};
+
+// The learner's sizes for a preset (d_a and f_model hidden follow the preset's widths).
+LearnerConfig learner_config_for(const nets::ModelConfig& net);
+
+struct UpdateStats {
+  float td_loss = 0;    // mean (Q(s,a) - y)^2 over the batch
+  float aux_loss = 0;   // unscaled auxiliary loss (0 without one)
+  float grad_norm = 0;  // total norm before clipping
+  float q_mean = 0;     // mean Q(s,a)
+  int from_sil = 0;     // samples drawn from the SIL buffer
+};
+
+// Float batch of frames in the network's input layout.
+struct StagedBatch {
+  float* ego = nullptr;      // [B, S*S]
+  float* loc = nullptr;      // [B, 6]
+  float* objects = nullptr;  // [B, N, obj_floats] (patches or oracle features)
+  float* mask = nullptr;     // [B, N]
+  int* count = nullptr;      // [B]
+};
+
+class Learner {
+ public:
+  Learner(const nets::ModelConfig& net, const AgentSpec& spec, const LearnerConfig& cfg,
+          std::uint64_t seed);
+  Learner(const Learner&) = delete;
+  Learner& operator=(const Learner&) = delete;
+
+  AgentSpec spec;
+  LearnerConfig cfg;
+  nets::Model online;
+  nets::Model target;
+  nets::AdamState adam;
+  std::unique_ptr<nets::ObjectModel> head;  // object model (load, load-noattn) or null
+  nets::AdamState head_adam;
+  engine::Rng rng;  // batch sampling and negatives
+  std::uint64_t updates = 0;
+
+  arena::Arena mem;  // staging and gradient buffers, sized at construction
+  StagedBatch s, s2;
+  float *dq_int = nullptr, *dq_nav = nullptr, *y = nullptr, *rew = nullptr;
+  float *z_next = nullptr, *dz = nullptr, *dattn = nullptr;
+  std::uint8_t *type = nullptr, *tgt = nullptr, *term = nullptr;
+  int *best_next = nullptr, *chosen = nullptr, *int_action = nullptr;
+  int obj_floats = 0;
+};
+
+inline int num_actions(int count) {
+  return kitchen::kNumNavActions + kitchen::kNumInteractions * count;
+}
+kitchen::Action decode_action(int a);
+int encode_action(kitchen::Action a);
+
+// Writes a frame into row b of a staged batch (pixels / 255, absent objects zero).
+void stage_frame(const Learner& L, const FrameView& f, StagedBatch& out, int b);
+// Greedy action of the online network on one frame (masked argmax; ties -> lowest index).
+int greedy_action(Learner& L, const FrameView& f);
+// Epsilon-greedy: a uniform valid action with probability epsilon, else greedy.
+int act(Learner& L, const FrameView& f, float epsilon, engine::Rng& rng);
+// One gradient step on a batch drawn from main and sil (needs main.valid + sil.valid > 0).
+UpdateStats update(Learner& L, const Replay& main, const Replay& sil);
+
+// Hash of everything the learner will compute with: weights, moments, target, head, rng.
+std::uint64_t learner_hash(const Learner& L);
+std::uint64_t weights_hash(const Learner& L);  // online + target (+ head) weights
+
+class Writer;
+class Reader;
+void learner_save(const Learner& L, Writer& w);
+void learner_load(Learner& L, Reader& r);
+
+}  // namespace agent

@@ -1,0 +1,181 @@
+#include "agent/learner.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "arena/alloc_counter.h"
+#include "tests/agent/tiny_config.h"
+
+namespace {
+
+using agent_test::FrameBuf;
+using agent_test::tiny_layout;
+using agent_test::tiny_net;
+
+agent::AgentSpec spec(const char* slug) {
+  agent::AgentSpec s;
+  EXPECT_TRUE(agent::parse_agent(slug, &s));
+  return s;
+}
+
+// A contextual one-step task: two objects, one bright and one dark, in random slots.
+// Pickup on the bright one succeeds (+1, terminal); any other action ends with 0.
+FrameBuf bandit_frame(const agent::ReplayLayout& l, int bright_slot) {
+  FrameBuf f;
+  f.count = 2;
+  f.ego.assign(l.ego_bytes, 100);
+  f.loc.assign(6, 0.0f);
+  f.patches.assign(static_cast<std::size_t>(l.max_objects) * l.patch_bytes, 0);
+  for (int i = 0; i < l.patch_bytes; ++i) f.patches[bright_slot * l.patch_bytes + i] = 250;
+  for (int i = 0; i < l.patch_bytes; ++i) f.patches[(1 - bright_slot) * l.patch_bytes + i] = 10;
+  f.oracle.assign(static_cast<std::size_t>(l.max_objects) * agent::kOracleFloats, 0.0f);
+  return f;
+}
+
+agent::LearnerConfig fast_config() {
+  agent::LearnerConfig c;
+  c.batch = 32;
+  c.adam.lr = 1e-3f;  // the paper's 1.8e-5 needs ~1e5 updates; the mechanics are the same
+  c.clip = 10.0f;
+  c.tau = 0.05f;
+  return c;
+}
+
+TEST(Learner, ActionEncodingRoundTrips) {
+  for (int a = 0; a < agent::num_actions(20); ++a)
+    EXPECT_EQ(agent::encode_action(agent::decode_action(a)), a);
+  const kitchen::Action p = agent::decode_action(8 + 8 * 3 + 6);
+  EXPECT_EQ(p.type, static_cast<int>(kitchen::ActionType::Slice));
+  EXPECT_EQ(p.target, 3);
+}
+
+TEST(Learner, RandomActionsNeverTargetAbsentObjects) {
+  agent::Learner L(tiny_net(), spec("aodqn"), fast_config(), 1);
+  const agent::ReplayLayout l = tiny_layout();
+  FrameBuf f = bandit_frame(l, 0);
+  f.count = 1;
+  engine::Rng rng = engine::Rng::from_seed(2);
+  for (int i = 0; i < 2000; ++i) {
+    const int a = agent::act(L, f.view(l), i % 2 == 0 ? 1.0f : 0.0f, rng);
+    ASSERT_LT(a, agent::num_actions(1));
+  }
+}
+
+TEST(Learner, DoubleDqnLearnsTheRewardingInteraction) {
+  const agent::ReplayLayout l = tiny_layout();
+  agent::Learner L(tiny_net(), spec("aodqn"), fast_config(), 7);
+  agent::Replay main, sil;
+  agent::replay_init(main, l, 4096, 4096 * 3, "main");
+  agent::replay_init(sil, l, 64, 192, "sil");
+  engine::Rng env = engine::Rng::from_seed(11);
+  const FrameBuf end = bandit_frame(l, 0);
+  for (int i = 0; i < 1500; ++i) {
+    const int slot = static_cast<int>(env.below(2));
+    const FrameBuf f = bandit_frame(l, slot);
+    const int a = static_cast<int>(env.below(agent::num_actions(2)));
+    const kitchen::Action act = agent::decode_action(a);
+    const bool win =
+        act.type == static_cast<int>(kitchen::ActionType::Pickup) && act.target == slot;
+    agent::replay_begin(main, f.view(l));
+    agent::replay_step(main, act.type, act.target, win ? 1.0f : 0.0f, true, end.view(l));
+  }
+  for (int u = 0; u < 600; ++u) agent::update(L, main, sil);
+  int correct = 0;
+  for (int slot = 0; slot < 2; ++slot) {
+    const FrameBuf f = bandit_frame(l, slot);
+    const kitchen::Action a = agent::decode_action(agent::greedy_action(L, f.view(l)));
+    correct += a.type == static_cast<int>(kitchen::ActionType::Pickup) && a.target == slot;
+  }
+  EXPECT_EQ(correct, 2);
+}
+
+// Truncation is not terminal: a non-terminal transition bootstraps from the target net,
+// so with reward 0 its TD target is gamma * Q_target(s', a*) rather than 0.
+TEST(Learner, NonTerminalTransitionsBootstrap) {
+  const agent::ReplayLayout l = tiny_layout();
+  agent::LearnerConfig c = fast_config();
+  c.adam.lr = 0.0f;  // keep the network fixed: we look at the loss only
+  agent::Learner L(tiny_net(), spec("aodqn"), c, 3);
+  agent::Replay a, b, sil;
+  agent::replay_init(a, l, 8, 24, "terminal");
+  agent::replay_init(b, l, 8, 24, "bootstrap");
+  agent::replay_init(sil, l, 8, 24, "sil");
+  const FrameBuf f = bandit_frame(l, 0), g = bandit_frame(l, 1);
+  agent::replay_begin(a, f.view(l));
+  agent::replay_step(a, 0, 0, 0.0f, true, g.view(l));
+  agent::replay_begin(b, f.view(l));
+  agent::replay_step(b, 0, 0, 0.0f, false, g.view(l));
+  const float q = agent::update(L, a, sil).q_mean;
+  const agent::UpdateStats st_a = agent::update(L, a, sil);
+  const agent::UpdateStats st_b = agent::update(L, b, sil);
+  EXPECT_NEAR(st_a.td_loss, q * q, 1e-6f);
+  EXPECT_NE(st_a.td_loss, st_b.td_loss);
+}
+
+TEST(Learner, SamplesSilSevenToOne) {
+  const agent::ReplayLayout l = tiny_layout();
+  agent::Learner L(tiny_net(), spec("aodqn"), fast_config(), 5);
+  agent::Replay main, sil;
+  agent::replay_init(main, l, 64, 192, "main");
+  agent::replay_init(sil, l, 64, 192, "sil");
+  const FrameBuf f = bandit_frame(l, 0);
+  agent::replay_begin(main, f.view(l));
+  agent::replay_step(main, 0, 0, 0.0f, false, f.view(l));
+  agent::replay_begin(sil, f.view(l));
+  agent::replay_step(sil, 8, 0, 1.0f, true, f.view(l));
+  int from_sil = 0, total = 0;
+  for (int u = 0; u < 150; ++u) {
+    from_sil += agent::update(L, main, sil).from_sil;
+    total += L.cfg.batch;
+  }
+  const double frac = static_cast<double>(from_sil) / total;
+  EXPECT_NEAR(frac, 1.0 / 8.0, 0.02) << from_sil << " of " << total;
+  // an empty SIL buffer is never drawn from
+  agent::Replay empty;
+  agent::replay_init(empty, l, 8, 24, "empty");
+  EXPECT_EQ(agent::update(L, main, empty).from_sil, 0);
+}
+
+class LearnerPerAgent : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(LearnerPerAgent, UpdatesDeterministicallyWithoutAllocating) {
+  const agent::AgentSpec s = spec(GetParam());
+  const bool oracle = !agent::uses_pixels(s);
+  const agent::ReplayLayout l = tiny_layout(oracle);
+  agent::Replay main, sil;
+  agent::replay_init(main, l, 256, 768, "main");
+  agent::replay_init(sil, l, 64, 192, "sil");
+  engine::Rng env = engine::Rng::from_seed(4);
+  agent::replay_begin(main, agent_test::make_frame(l, 2, 0).view(l));
+  for (int t = 1; t < 200; ++t) {
+    const FrameBuf f = agent_test::make_frame(l, 1 + static_cast<int>(env.below(3)), t);
+    const int a = static_cast<int>(env.below(agent::num_actions(1)));
+    const kitchen::Action act = agent::decode_action(a);
+    agent::replay_step(main, act.type, act.target, -0.04f, t % 50 == 0, f.view(l));
+    if (t % 50 == 0) agent::replay_begin(main, f.view(l));
+  }
+  agent::replay_copy_episode(main, 100, sil);
+  std::uint64_t hashes[2];
+  for (int run = 0; run < 2; ++run) {
+    agent::Learner L(tiny_net(), s, fast_config(), 9);
+    for (int u = 0; u < 3; ++u) agent::update(L, main, sil);  // warm up
+    arena::AllocGuard guard;
+    float aux = 0.0f;
+    for (int u = 0; u < 5; ++u) aux += agent::update(L, main, sil).aux_loss;
+    engine::Rng explore = engine::Rng::from_seed(1);
+    for (int i = 0; i < 5; ++i) agent::act(L, agent::replay_frame(main, 10), 0.5f, explore);
+    EXPECT_EQ(guard.allocations(), 0u) << GetParam();
+    if (s.aux != agent::Aux::kNone) {
+      EXPECT_GT(aux, 0.0f) << "auxiliary loss not wired";
+    }
+    hashes[run] = agent::learner_hash(L);
+  }
+  EXPECT_EQ(hashes[0], hashes[1]);
+}
+
+INSTANTIATE_TEST_SUITE_P(Agents, LearnerPerAgent,
+                         ::testing::Values("aodqn", "load", "ocn", "oracle", "dqn", "dqn-avg",
+                                           "load-noattn", "oracle-category"));
+
+}  // namespace
