@@ -93,9 +93,9 @@ Camera camera_from_pose(const Pose& p);
 
 // Light: one directional light plus ambient; shade = ambient + diffuse * max(0, n . -dir).
 struct Light {
-  Vec3 direction{0.35f, -0.85f, 0.4f};  // travels down and slightly North-East
-  float ambient = 0.45f;
-  float diffuse = 0.6f;
+  Vec3 direction{0.45f, -0.7f, 0.55f};  // travels down, towards +x and +z
+  float ambient = 0.55f;
+  float diffuse = 0.5f;
 };
 
 struct RasterStats {
@@ -121,7 +121,7 @@ struct Raster {
   Light light;
   float focal = 0, cx = 0, cy = 0;
   bool front_positive = true;  // sign of a front face's projected area (basis handedness)
-  std::uint8_t background[3] = {24, 24, 28};
+  std::uint8_t background[3] = {24, 24, 28};  // callers may change it before raster_begin
   RasterStats stats;
 };
 

@@ -166,7 +166,7 @@ struct Scene {
 TEST(RasterScene, GoldenHash) {
   Scene s;
   s.draw_default(s.camera_at({0, 0.9f, 0}, 0.0, 0.45));
-  const std::uint64_t kGolden = 0x636811217b1342acull;
+  const std::uint64_t kGolden = 0xe2e18f53f41221a4ull;
   EXPECT_EQ(s.hash(), kGolden) << std::hex << "actual 0x" << s.hash();
   // and it is not trivially empty: all three instances are on screen
   EXPECT_GT(s.count(1), 500);
