@@ -7,7 +7,7 @@
 
 namespace nets {
 
-float mse(const float* pred, const float* target, std::int64_t n, float* dpred, float scale) {
+double mse(const float* pred, const float* target, std::int64_t n, float* dpred, float scale) {
   double acc = 0.0;
   const float k = scale * 2.0f / static_cast<float>(n);
   for (std::int64_t i = 0; i < n; ++i) {
@@ -15,11 +15,11 @@ float mse(const float* pred, const float* target, std::int64_t n, float* dpred, 
     acc += static_cast<double>(d) * d;
     if (dpred != nullptr) dpred[i] = k * d;
   }
-  return static_cast<float>(acc / static_cast<double>(n));
+  return acc / static_cast<double>(n);
 }
 
-float softmax_xent(const float* s, int n, int target, float temperature, float cap, float* ds,
-                   float scale) {
+double softmax_xent(const float* s, int n, int target, float temperature, float cap, float* ds,
+                    float scale) {
   // logits in double: s / temperature can be ~1e4 before the cap.
   double mx = -INFINITY;
   for (int j = 0; j < n; ++j)
@@ -41,7 +41,7 @@ float softmax_xent(const float* s, int n, int target, float temperature, float c
       ds[j] = static_cast<float>(scale * g / temperature);
     }
   }
-  return static_cast<float>(lse - lt);
+  return lse - lt;
 }
 
 void reparameterize(const float* mu, const float* logvar, std::int64_t n, engine::Rng& rng,
@@ -60,8 +60,8 @@ void reparameterize_backward(const float* logvar, const float* eps, const float*
   }
 }
 
-float kl_unit_gaussian(const float* mu, const float* logvar, std::int64_t n, float* dmu,
-                       float* dlogvar, float scale) {
+double kl_unit_gaussian(const float* mu, const float* logvar, std::int64_t n, float* dmu,
+                        float* dlogvar, float scale) {
   double acc = 0.0;
   for (std::int64_t i = 0; i < n; ++i) {
     const float e = engine::detmath::expf(logvar[i]);
@@ -69,7 +69,7 @@ float kl_unit_gaussian(const float* mu, const float* logvar, std::int64_t n, flo
     if (dmu != nullptr) dmu[i] += scale * mu[i];
     if (dlogvar != nullptr) dlogvar[i] += scale * 0.5f * (e - 1.0f);
   }
-  return static_cast<float>(-0.5 * acc);
+  return -0.5 * acc;
 }
 
 }  // namespace nets

@@ -20,15 +20,16 @@ namespace nets {
 inline constexpr float kLogitCap = 85.0f;
 
 // mean((pred - target)^2) over n; dpred = scale * 2 (pred - target) / n.
-float mse(const float* pred, const float* target, std::int64_t n, float* dpred, float scale = 1.0f);
+double mse(const float* pred, const float* target, std::int64_t n, float* dpred,
+           float scale = 1.0f);
 
 // Cross-entropy of softmax over n logits with the correct class `target`:
 //   l_j = min(s_j / temperature, cap);  loss = logsumexp(l) - l_target.
 // The cap is a hard clamp (d l_j / d s_j = 0 where s_j / temperature > cap), which is how
 // we read the paper's "upper-bound m" (it keeps exp finite at tiny temperatures).
 // ds_j = scale * (softmax(l)_j - [j == target]) / temperature, zero where capped.
-float softmax_xent(const float* s, int n, int target, float temperature, float cap, float* ds,
-                   float scale = 1.0f);
+double softmax_xent(const float* s, int n, int target, float temperature, float cap, float* ds,
+                    float scale = 1.0f);
 
 // z = mu + exp(0.5 logvar) * eps with eps ~ N(0, 1) drawn from rng (Box-Muller, detmath);
 // eps is kept for the backward pass.
@@ -40,7 +41,7 @@ void reparameterize_backward(const float* logvar, const float* eps, const float*
 
 // KL(N(mu, exp(logvar)) || N(0, 1)) summed over n: -0.5 sum(1 + lv - mu^2 - exp(lv)).
 // Gradients (scaled) are added to dmu, dlogvar when not null.
-float kl_unit_gaussian(const float* mu, const float* logvar, std::int64_t n, float* dmu,
-                       float* dlogvar, float scale = 1.0f);
+double kl_unit_gaussian(const float* mu, const float* logvar, std::int64_t n, float* dmu,
+                        float* dlogvar, float scale = 1.0f);
 
 }  // namespace nets

@@ -48,8 +48,8 @@ ObjectModel::ObjectModel(const Model& dqn, const ObjectModelConfig& c, std::uint
   scratch.init(floats * sizeof(float), "object model scratch");
 }
 
-float contrastive_loss(const float* pred, const float* cands, int R, int K1, int d, float tau,
-                       float cap, float scale, float* dpred) {
+double contrastive_loss(const float* pred, const float* cands, int R, int K1, int d, float tau,
+                        float cap, float scale, float* dpred) {
   if (R == 0) return 0.0f;
   double total = 0;
   float s[256], ds[256];
@@ -68,11 +68,11 @@ float contrastive_loss(const float* pred, const float* cands, int R, int K1, int
       }
     }
   }
-  return static_cast<float>(total / R);
+  return total / R;
 }
 
-float object_model_loss(ObjectModel& om, const ObjectModelBatch& in, float scale, float* dz,
-                        float* dattn) {
+double object_model_loss(ObjectModel& om, const ObjectModelBatch& in, float scale, float* dz,
+                         float* dattn) {
   const int B = in.B, N = om.n_objects, d = om.d_o, da = om.cfg.d_a;
   if (B < 1 || B > om.max_batch) throw std::invalid_argument("object model: batch out of range");
   const int K = om.cfg.negatives, K1 = K + 1;
@@ -170,7 +170,7 @@ float object_model_loss(ObjectModel& om, const ObjectModelBatch& in, float scale
   leaky_relu(h, static_cast<std::int64_t>(R) * om.cfg.hidden);
   forward(p, om.fc[1], h, R, D);
   float* dD = alloc(s, static_cast<std::size_t>(R) * d);
-  const float loss =
+  const double loss =
       contrastive_loss(D, cands, R, K1, d, om.cfg.temperature, om.cfg.cap, scale, dD);
 
   // backward into the head and the DQN's z / attention
@@ -207,9 +207,9 @@ float object_model_loss(ObjectModel& om, const ObjectModelBatch& in, float scale
   return loss;
 }
 
-float ocn_loss(const float* z, const float* mask, const float* z_next, const float* mask_next,
-               int B, int N, int d, float tau, float cap, float scale, float* dz,
-               arena::Arena& scratch) {
+double ocn_loss(const float* z, const float* mask, const float* z_next, const float* mask_next,
+                int B, int N, int d, float tau, float cap, float scale, float* dz,
+                arena::Arena& scratch) {
   std::memset(dz, 0, sizeof(float) * B * N * d);
   arena::Mark mark(scratch);
   float* s = alloc(scratch, N);
@@ -259,7 +259,7 @@ float ocn_loss(const float* z, const float* mask, const float* z_next, const flo
       }
     }
   }
-  return static_cast<float>(total / rows);
+  return total / rows;
 }
 
 }  // namespace nets

@@ -67,22 +67,22 @@ struct ObjectModelBatch {
 // parameter gradients into om.params.g; writes dz and dattn ([B, N, d_o], may be the same
 // size as the tape's; dattn may be nullptr without attention). Returns the unscaled loss
 // (0 when no row qualifies).
-float object_model_loss(ObjectModel& om, const ObjectModelBatch& in, float scale, float* dz,
-                        float* dattn);
+double object_model_loss(ObjectModel& om, const ObjectModelBatch& in, float scale, float* dz,
+                         float* dattn);
 
 // Softmax contrastive loss over candidate sets, candidate 0 the positive:
 //   loss = mean_r xent(min(pred_r . cand_{r,k} / tau, cap), target 0)
 // pred [R, d], cands [R, K1, d]. dpred (written, scaled) may be nullptr.
-float contrastive_loss(const float* pred, const float* cands, int R, int K1, int d, float tau,
-                       float cap, float scale, float* dpred);
+double contrastive_loss(const float* pred, const float* cands, int R, int K1, int d, float tau,
+                        float cap, float scale, float* dpred);
 
 // OCN (appendix, n-tuplet softmax with temperature): anchor z_t^i, positive the present
 // next-step encoding of the same state nearest in L2, negatives the other present ones.
 // Rows with fewer than two present next-step objects are skipped. Mean over rows, dz
 // ([B, N, d_o], written, scaled) receives the anchor gradients; next-step encodings are
 // constants.
-float ocn_loss(const float* z, const float* mask, const float* z_next, const float* mask_next,
-               int B, int N, int d, float tau, float cap, float scale, float* dz,
-               arena::Arena& scratch);
+double ocn_loss(const float* z, const float* mask, const float* z_next, const float* mask_next,
+                int B, int N, int d, float tau, float cap, float scale, float* dz,
+                arena::Arena& scratch);
 
 }  // namespace nets

@@ -161,8 +161,8 @@ TEST(TorchCrossCheck, LoadContrastiveLossWithCapAndTemperature) {
   fill_uniform(cands.data(), cands.size(), rng);
   // row 0: positive = 3 * pred, so its logit (> 85) is capped
   for (int t = 0; t < d; ++t) cands[t] = 3.0f * pred[t];
-  const float loss =
-      nets::contrastive_loss(pred.data(), cands.data(), R, K1, d, tau, cap, 1.0f, dpred.data());
+  const float loss = static_cast<float>(
+      nets::contrastive_loss(pred.data(), cands.data(), R, K1, d, tau, cap, 1.0f, dpred.data()));
   const float meta[2] = {tau, cap};
   CaseFile f;
   f.add("meta", {2}, meta);
