@@ -189,14 +189,15 @@ void build_fixtures(Builder& b) {
     b.m.objects[id].link = static_cast<std::uint16_t>(kBurner0 + i);
     b.m.objects[kBurner0 + i].link = static_cast<std::uint16_t>(id);
   }
-  // toaster on the east counter: two 6 cm slots running along z
-  const int to = b.add(ObjectType::Toaster, {{2.08f, 0.9f, -0.78f}, {2.32f, 1.1f, -0.52f}});
+  // toaster on the east counter: two 6 cm slots running along z, 10 cm deep, so a
+  // 12 cm bread slice pokes out of the top (visible, as in AI2-THOR)
+  const int to = b.add(ObjectType::Toaster, {{2.08f, 0.9f, -0.78f}, {2.32f, 1.05f, -0.52f}});
   b.prim(to, {{2.08f, 0.9f, -0.78f}, {2.32f, 0.95f, -0.52f}});
-  b.prim(to, {{2.08f, 0.95f, -0.78f}, {2.12f, 1.1f, -0.52f}});
-  b.prim(to, {{2.18f, 0.95f, -0.78f}, {2.22f, 1.1f, -0.52f}});
-  b.prim(to, {{2.28f, 0.95f, -0.78f}, {2.32f, 1.1f, -0.52f}});
-  b.prim(to, {{2.12f, 0.95f, -0.78f}, {2.28f, 1.1f, -0.74f}});
-  b.prim(to, {{2.12f, 0.95f, -0.56f}, {2.28f, 1.1f, -0.52f}});
+  b.prim(to, {{2.08f, 0.95f, -0.78f}, {2.12f, 1.05f, -0.52f}});
+  b.prim(to, {{2.18f, 0.95f, -0.78f}, {2.22f, 1.05f, -0.52f}});
+  b.prim(to, {{2.28f, 0.95f, -0.78f}, {2.32f, 1.05f, -0.52f}});
+  b.prim(to, {{2.12f, 0.95f, -0.78f}, {2.28f, 1.05f, -0.74f}});
+  b.prim(to, {{2.12f, 0.95f, -0.56f}, {2.28f, 1.05f, -0.52f}});
   b.region(to, RegionKind::Interior, {{2.12f, 0.95f, -0.74f}, {2.18f, 1.3f, -0.56f}});
   b.region(to, RegionKind::Interior, {{2.22f, 0.95f, -0.74f}, {2.28f, 1.3f, -0.56f}});
   if (b.m.num_objects != kNumFixtures)

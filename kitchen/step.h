@@ -43,7 +43,10 @@ struct Camera {
   float fov_y;           // radians (pi/2)
 };
 Camera camera(const Model& m, const Data& d);
-// Where a held object's bounds centre rides: 0.45 m ahead of the body, 0.45 m below the eye.
+// Where a held object's origin rides: kHandAhead in front of the body axis (just past the
+// body radius, so it stays inside the room at the walls), kHandBelowEye below the eye.
+inline constexpr float kHandAhead = 0.3f;
+inline constexpr float kHandBelowEye = 0.4f;
 engine::Vec3 hand_position(const Model& m, const Data& d);
 
 // Writes the 14 ground-truth features of object `id` (docs/kitchen.md "Oracle features"):

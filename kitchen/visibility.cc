@@ -70,8 +70,8 @@ Camera camera(const Model&, const Data& d) {
 
 engine::Vec3 hand_position(const Model&, const Data& d) {
   const int y = d.agent_yaw & 3;
-  return {cell_coord(d.agent_ix) + 0.45f * kYawSin[y], kEyeHeight - 0.45f,
-          cell_coord(d.agent_iz) + 0.45f * kYawCos[y]};
+  return {cell_coord(d.agent_ix) + kHandAhead * kYawSin[y], kEyeHeight - kHandBelowEye,
+          cell_coord(d.agent_iz) + kHandAhead * kYawCos[y]};
 }
 
 static float distance_to_bounds(Vec3 p, const engine::Aabb& b) {

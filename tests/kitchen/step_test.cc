@@ -1,0 +1,177 @@
+// kitchen/step: navigation, rewards, truncation, bad input, reach, and zero heap
+// allocations per step after warm-up on every task.
+#include "kitchen/step.h"
+
+#include <gtest/gtest.h>
+
+#include "arena/alloc_counter.h"
+#include "arena/heap_redirect.h"
+#include "engine/collision.h"
+#include "kitchen/scenarios.h"
+#include "kitchen_test_util.h"
+
+namespace kitchen {
+namespace {
+
+using namespace kitchen::testing;
+using T = ObjectType;
+
+TEST(Navigation, MovesOneCellPerStepInTheFacedDirection) {
+  const Model m = build_model(TaskId::SliceBread, {});
+  Data d;
+  reset_at_spawn(m, d, 1, 40);  // the centre cell (0, 0)
+  EXPECT_EQ(d.agent_ix, kGridHalf);
+  EXPECT_EQ(d.agent_iz, kGridHalf);
+  EXPECT_EQ(d.agent_yaw, 0);
+  EXPECT_EQ(d.agent_pitch, kPitchZeroIndex);
+  EXPECT_TRUE(step(m, d, make_action(ActionType::MoveAhead)).action_ok);
+  EXPECT_EQ(d.agent_iz, kGridHalf + 1);  // North is +z
+  EXPECT_TRUE(step(m, d, make_action(ActionType::MoveRight)).action_ok);
+  EXPECT_EQ(d.agent_ix, kGridHalf + 1);  // facing North, right is +x (East)
+  EXPECT_TRUE(step(m, d, make_action(ActionType::RotateRight)).action_ok);
+  EXPECT_EQ(d.agent_yaw, 1);
+  EXPECT_TRUE(step(m, d, make_action(ActionType::MoveBack)).action_ok);
+  EXPECT_EQ(d.agent_ix, kGridHalf);
+  EXPECT_TRUE(step(m, d, make_action(ActionType::MoveLeft)).action_ok);
+  EXPECT_EQ(d.agent_iz, kGridHalf + 2);
+  EXPECT_TRUE(step(m, d, make_action(ActionType::RotateLeft)).action_ok);
+  EXPECT_TRUE(step(m, d, make_action(ActionType::RotateLeft)).action_ok);
+  EXPECT_EQ(d.agent_yaw, 3);
+}
+
+TEST(Navigation, FurnitureBlocksAndPitchIsClamped) {
+  const Model m = build_model(TaskId::SliceBread, {});
+  Data d;
+  reset_at_spawn(m, d, 1, 40);
+  int moved = 0;
+  StepResult r{};
+  for (int k = 0; k < 10; ++k) {
+    r = step(m, d, make_action(ActionType::MoveAhead));
+    moved += r.action_ok;
+  }
+  EXPECT_EQ(moved, 6);  // z = 0 .. 1.5; the counter front is at z = 1.9 and the body radius 0.2
+  EXPECT_EQ(r.failure, Failure::Blocked);
+  for (int k = 0; k < 2; ++k) EXPECT_TRUE(step(m, d, make_action(ActionType::LookDown)).action_ok);
+  EXPECT_EQ(step(m, d, make_action(ActionType::LookDown)).failure, Failure::PitchLimit);
+  EXPECT_EQ(d.agent_pitch, 4);  // +60 degrees = looking down
+  for (int k = 0; k < 4; ++k) EXPECT_TRUE(step(m, d, make_action(ActionType::LookUp)).action_ok);
+  EXPECT_EQ(step(m, d, make_action(ActionType::LookUp)).failure, Failure::PitchLimit);
+  EXPECT_EQ(d.agent_pitch, 0);
+}
+
+TEST(Step, BadInputIsAFailedActionLikeAnyOther) {
+  // a bad action must leave the world exactly as a step that does nothing (LookUp at the
+  // pitch limit): only time passes (the clock and the rules over time)
+  const Model m = build_model(TaskId::MakeSalad, {});
+  Data d;
+  reset_at_spawn(m, d, 1, 40);
+  d.agent_pitch = 0;
+  refresh_visible_geometric(m, d);
+  Data e = d, f = d;
+  StepResult r = step(m, d, Action{200, 0});
+  EXPECT_FALSE(r.action_ok);
+  EXPECT_EQ(r.failure, Failure::BadActionType);
+  r = step(m, f, Action{static_cast<std::uint8_t>(ActionType::Pickup), 250});
+  EXPECT_EQ(r.failure, Failure::BadTarget);
+  EXPECT_EQ(step(m, e, make_action(ActionType::LookUp)).failure, Failure::PitchLimit);
+  d.last_failure = f.last_failure = e.last_failure;
+  char buf[64];
+  EXPECT_STREQ(first_difference(e, d, buf, sizeof buf), "");
+  EXPECT_STREQ(first_difference(e, f, buf, sizeof buf), "");
+}
+
+TEST(Step, ObjectsBeyondReachAreTooFar) {
+  const Model m = build_model(TaskId::SliceBread, {});
+  Data d;
+  reset_at_spawn(m, d, 1, 40);  // centre of the room: the north counters are ~2 m away
+  int far = -1;
+  for (int k = 0; k < static_cast<int>(d.visible.size()); ++k)
+    if (eye_distance(m, d, d.visible[k]) > kMaxInteractDist) far = k;
+  ASSERT_GE(far, 0);
+  EXPECT_EQ(step(m, d, make_action(ActionType::Open, far)).failure, Failure::TooFar);
+}
+
+TEST(Step, PickupNeedsAPickupableTarget) {
+  const Model m = build_model(TaskId::SliceBread, {});
+  Data d;
+  reset_at_spawn(m, d, 1, 40);
+  EXPECT_EQ(act(m, d, ActionType::Pickup, m.dining_table).failure, Failure::NotPickupable);
+  EXPECT_EQ(act(m, d, ActionType::Open, m.dining_table).failure, Failure::NotOpenable);
+  EXPECT_EQ(act(m, d, ActionType::ToggleOn, m.dining_table).failure, Failure::NotToggleable);
+  const int knife = find_type(m, d, T::Knife);
+  ASSERT_TRUE(act(m, d, ActionType::Pickup, knife).action_ok);
+  EXPECT_TRUE(d.held[knife]);
+  EXPECT_EQ(d.parent[knife], kNone);
+  // the held object rides at the hand
+  const engine::Vec3 h = hand_position(m, d), p = d.pose[knife].p;
+  EXPECT_NEAR(h.x, p.x, 1e-6f);
+  EXPECT_NEAR(h.y, p.y, 1e-6f);
+  EXPECT_NEAR(h.z, p.z, 1e-6f);
+}
+
+TEST(Step, PenaltyEveryStepAndTruncationAt500) {
+  const Model m = build_model(TaskId::SliceBread, {});
+  Data d;
+  reset_at_spawn(m, d, 1, 40);
+  StepResult r{};
+  for (int k = 1; k <= 500; ++k) {
+    r = wait(m, d);
+    ASSERT_FLOAT_EQ(r.reward, -0.04f);
+    ASSERT_EQ(r.done, k == 500) << k;
+  }
+  EXPECT_TRUE(r.truncated);
+  EXPECT_FALSE(r.success);
+  r = wait(m, d);
+  EXPECT_EQ(r.failure, Failure::EpisodeOver);
+  EXPECT_EQ(d.step_count, 500u);
+  EXPECT_FLOAT_EQ(r.reward, 0.0f);
+}
+
+TEST(Step, ResetDrawsTheSpawnFromTheSeededRng) {
+  const Model m = build_model(TaskId::SliceBread, {});
+  Data a, b;
+  int distinct = 0, last = -1;
+  for (std::uint64_t seed = 0; seed < 50; ++seed) {
+    reset(m, a, seed);
+    reset_at_spawn(m, b, seed, a.spawn);
+    ASSERT_EQ(hash(a), hash(b)) << seed;
+    distinct += a.spawn != last;
+    last = a.spawn;
+  }
+  EXPECT_GT(distinct, 30);
+  EXPECT_THROW(reset_at_spawn(m, b, 1, 81), std::out_of_range);
+}
+
+TEST(Step, ZeroHeapAllocationsPerStepAfterWarmUpOnEveryTask) {
+  engine::warm_up_collision();
+  for (int t = 0; t < kNumTasks; ++t) {
+    const Model m = build_model(static_cast<TaskId>(t), {});
+    static Data d;
+    RandomPolicy pol = RandomPolicy::from_seed(static_cast<std::uint64_t>(t) + 11);
+    reset(m, d, pol.next_episode_seed());
+    for (int k = 0; k < 2000; ++k) random_step(m, d, pol);
+    RandomStepStats stats;
+    arena::AllocGuard guard;
+    for (int k = 0; k < 5000; ++k) random_step(m, d, pol, &stats);
+    EXPECT_EQ(guard.allocations(), 0u) << task_slug(m.task);
+    EXPECT_EQ(stats.steps, 5000u);
+    EXPECT_GT(stats.episodes, 0u);
+  }
+}
+
+TEST(Step, ZeroHeapAllocationsInScriptedEpisodesWithPlacement) {
+  engine::warm_up_collision();
+  // cook-potato: putting the potato into the pot runs FCL against the pot's walls
+  const Model m = build_model(TaskId::CookPotato, {});
+  static Data d;
+  reset_at_spawn(m, d, 1, 0);
+  solve(m, d);  // warm-up (the solver's own scratch is static)
+  reset_at_spawn(m, d, 1, 5);
+  arena::AllocGuard guard;
+  const SolveResult r = solve(m, d);
+  EXPECT_EQ(guard.allocations(), 0u);
+  EXPECT_TRUE(r.success);
+}
+
+}  // namespace
+}  // namespace kitchen
