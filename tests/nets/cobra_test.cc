@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "arena/alloc_counter.h"
 #include "tests/nets/grad_check.h"
 
 namespace {
@@ -84,6 +85,29 @@ TEST(Cobra, RefusesOracleEncoderAndOddPatch) {
   c.objects = nets::ObjectInput::kOracle;
   nets::Model oracle(c, 1);
   EXPECT_THROW(nets::CobraHead(oracle, tiny_cobra(), 1), std::invalid_argument);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Cobra, FullBatchFitsItsScratchAndMakesNoHeapAllocations) {
+  // scratch scales with max_batch; 8 states x 20 objects keeps the test fast
+  nets::ModelConfig c = nets::compact_config();
+  c.max_batch = 8;
+  nets::Model dqn(c, 1);
+  nets::CobraHead h(dqn, nets::CobraConfig{}, 1);
+  const int B = c.max_batch, N = c.max_objects, d = dqn.d_o, PP = c.patch * c.patch;
+  std::vector<float> z(B * N * d, 0.1f), patches(B * N * PP, 0.5f), mask(B * N, 1.0f), dz(z.size());
+  std::vector<int> chosen(B, 0), action(B, 1);
+  nets::CobraBatch in{z.data(),      mask.data(),    patches.data(),
+                      chosen.data(), action.data(),  z.data(),
+                      mask.data(),   patches.data(), B};
+  nets::cobra_loss(h, in, 1.0f, dz.data());  // warm-up
+  arena::AllocGuard guard;
+  nets::cobra_loss(h, in, 1.0f, dz.data());
+  EXPECT_EQ(guard.allocations(), 0u);
+  EXPECT_LT(h.scratch.high_water(), h.scratch.capacity());
 }
 
 }  // namespace

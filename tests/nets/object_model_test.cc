@@ -4,6 +4,7 @@
 
 #include <vector>
 
+#include "arena/alloc_counter.h"
 #include "tests/nets/grad_check.h"
 
 namespace {
@@ -121,6 +122,49 @@ TEST(Ocn, GradientMatchesFiniteDifferencesAndSkipsStatesWithOneNextObject) {
   check_grad(f.z.data(), dz.data(), f.z.size(), loss, "dz", 1e-3f, 2e-3, 3e-2, 72);
   // state 1 has one present next object: skipped
   for (int i = 0; i < 4 * d; ++i) EXPECT_EQ(dz[4 * d + i], 0.0f);
+}
+
+}  // namespace
+
+namespace {
+
+// Worst case for the heads' scratch: full batch, every object present, all interactions.
+struct FullBatch {
+  nets::Model dqn;
+  std::vector<float> z, attn, mask, dz, da;
+  std::vector<int> chosen, action;
+  explicit FullBatch(const nets::ModelConfig& c) : dqn(c, 1) {
+    const int n = c.max_batch * c.max_objects * dqn.d_o;
+    engine::Rng rng = engine::Rng::from_seed(4);
+    z.resize(n);
+    attn.resize(n);
+    dz.resize(n);
+    da.resize(n);
+    nets_test::fill_uniform(z.data(), n, rng);
+    nets_test::fill_uniform(attn.data(), n, rng);
+    mask.assign(c.max_batch * c.max_objects, 1.0f);
+    for (int b = 0; b < c.max_batch; ++b) {
+      chosen.push_back(b % c.max_objects);
+      action.push_back(b % c.n_int);
+    }
+  }
+};
+
+TEST(ObjectModel, FullBatchFitsItsScratchAndMakesNoHeapAllocations) {
+  nets::ModelConfig c = nets::paper_config();
+  c.objects = nets::ObjectInput::kOracle;  // same d_o = 512 as the pixel encoder, cheaper
+  FullBatch f(c);
+  nets::ObjectModel om(f.dqn, nets::ObjectModelConfig{}, 1);
+  nets::ObjectModelBatch in{f.z.data(),      f.attn.data(), f.mask.data(), f.chosen.data(),
+                            f.action.data(), f.z.data(),    f.mask.data(), c.max_batch};
+  nets::object_model_loss(om, in, 1e-3f, f.dz.data(), f.da.data());  // warm-up
+  arena::AllocGuard guard;
+  nets::object_model_loss(om, in, 1e-3f, f.dz.data(), f.da.data());
+  nets::ocn_loss(f.z.data(), f.mask.data(), f.z.data(), f.mask.data(), c.max_batch, c.max_objects,
+                 f.dqn.d_o, 5e-5f, 85.0f, 1.0f, f.dz.data(), om.scratch);
+  EXPECT_EQ(guard.allocations(), 0u);
+  EXPECT_LT(om.scratch.high_water(), om.scratch.capacity());
+  EXPECT_EQ(om.scratch.used(), 0u);
 }
 
 }  // namespace
