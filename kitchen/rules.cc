@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "engine/collision.h"
+#include "engine/contact_solver.h"
 #include "kitchen/step.h"
 
 namespace kitchen {
@@ -61,6 +62,32 @@ bool collides_moved(const Model& m, const Data& d, int id, Vec3 delta) {
     }
   }
   return false;
+}
+
+// Drops the set {id and its contents} onto what is below it (engine::drop_to_rest), then
+// leaves kRestGap between it and its support.
+void settle(const Model& m, Data& d, int id) {
+  engine::Body moving[kMaxObjects];
+  engine::Body others[kMaxObjects];
+  int nm = 0, no = 0;
+  Aabb swept{{0, 0, 0}, {0, 0, 0}};
+  bool first = true;
+  for (int a = 0; a < m.num_objects; ++a) {
+    if (!d.active[a] || !(a == id || is_ancestor(d, id, a))) continue;
+    moving[nm++] = {&object_shape(m, d, a), d.pose[a], static_cast<std::uint16_t>(a)};
+    swept = first ? d.aabb[a] : merge(swept, d.aabb[a]);
+    first = false;
+  }
+  swept.lo.y -= 2 * kDropHeight;
+  for (int b = 0; b < m.num_objects; ++b) {
+    if (!d.active[b] || b == id || is_ancestor(d, id, b) || !engine::overlaps(swept, d.aabb[b]))
+      continue;
+    others[no++] = {&object_shape(m, d, b), d.pose[b], static_cast<std::uint16_t>(b)};
+  }
+  const engine::DropResult r = engine::drop_to_rest(moving, nm, others, no, engine::DropConfig{});
+  move_with_contents(m, d, id, Vec3{0, r.dy + kRestGap, 0});
+  for (int a = 0; a < m.num_objects; ++a)
+    if (a == id || is_ancestor(d, id, a)) d.vel[a] = {0, -r.speed, 0};
 }
 
 }  // namespace
@@ -184,7 +211,14 @@ bool place_held(const Model& m, Data& d, int r) {
       const Vec3 target{x0 + (x1 - x0) * fx, oy, z0 + (z1 - z0) * fz};
       const Vec3 delta = target - origin;
       if (collides_moved(m, d, id, delta)) continue;
-      move_with_contents(m, d, id, delta);
+      // free at rest: release it kDropHeight higher and let it fall onto the support
+      const Vec3 release = delta + Vec3{0, kDropHeight, 0};
+      if (collides_moved(m, d, id, release)) {
+        move_with_contents(m, d, id, delta);  // no room to drop: set it down directly
+      } else {
+        move_with_contents(m, d, id, release);
+        settle(m, d, id);
+      }
       d.held[id] = 0;
       d.held_id = kNone;
       return true;

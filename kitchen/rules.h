@@ -24,6 +24,9 @@ inline constexpr int kRoomSteps = 20;
 // Candidate positions per region tried by Put: a 9 x 9 grid over the region, nearest to its
 // centre first. Past them Put fails with NoRoom.
 inline constexpr int kPlacementGrid = 9;
+// Put releases the object this far above its resting pose; it falls onto the support under
+// gravity (engine/contact_solver.h) within the same step.
+inline constexpr float kDropHeight = 0.02f;
 
 // Puts the held object (and what it carries) into/onto `receptacle` at the first free pose.
 // Returns false (world unchanged) when no candidate pose is free.
