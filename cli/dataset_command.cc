@@ -1,0 +1,82 @@
+// `loadkit dataset`: builds the probe's interaction dataset (agent/dataset.h).
+//
+//   loadkit dataset --out runs/interactions.lkds                 # the full dataset
+//   loadkit dataset --out /tmp/small.lkds --kitchens 1 --max-sequences 20 --random-samples 50
+//
+// Prints the counts beside the paper's, and the dataset hash.
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+#include "agent/dataset.h"
+#include "cli/commands.h"
+
+namespace cli {
+
+namespace {
+
+struct DatasetOptions {
+  std::string out;
+  std::uint64_t seed = 1;
+  int random_samples = 4000;
+  int max_sequences = -1;
+  int stride = 1;
+  int kitchens = 8;
+  int patch = 32;
+  bool no_scripted = false;
+};
+
+void run_dataset(const DatasetOptions& o) {
+  if (o.out.empty()) throw Error("--out FILE is required");
+  agent::DatasetConfig c;
+  c.seed = o.seed;
+  c.random_samples = o.random_samples;
+  c.max_sequences = o.max_sequences;
+  c.stride = o.stride;
+  c.kitchens = o.kitchens;
+  c.patch_size = o.patch;
+  c.scripted = !o.no_scripted;
+  const auto t0 = std::chrono::steady_clock::now();
+  agent::Dataset ds;
+  try {
+    ds = agent::build_dataset(c);
+  } catch (const std::invalid_argument& e) {
+    throw Error(e.what());
+  }
+  agent::save_dataset(o.out, ds);
+  const double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const agent::DatasetCounts k = agent::counts(ds);
+  std::printf("%-28s %10s %10s\n", "", "loadkit", "paper");
+  std::printf("%-28s %10d %10d\n", "unique tasks", k.unique_tasks, 156);
+  std::printf("%-28s %10d %10d\n", "task sequences", k.sequences, 1196);
+  std::printf("%-28s %10d %10s\n", "  successful", k.successful_sequences, "-");
+  std::printf("%-28s %10d %10d\n", "scripted tuples", k.scripted_tuples, 2353);
+  std::printf("%-28s %10d %10d\n", "random interaction samples", k.random_samples, 4000);
+  std::printf("%-28s %10d %10s\n", "frames", k.frames, "-");
+  std::printf("%-28s %10d %10s\n", "object samples", k.objects, "-");
+  std::printf("wrote %s (hash %016llx) in %.1f s\n", o.out.c_str(),
+              static_cast<unsigned long long>(agent::hash_dataset(ds)), sec);
+}
+
+}  // namespace
+
+void add_dataset_command(CLI::App& app) {
+  auto o = std::make_shared<DatasetOptions>();
+  CLI::App* sub = app.add_subcommand("dataset", "Build the interaction dataset of the probe");
+  sub->add_option("--out", o->out, "Output file (written to FILE.tmp, then renamed)")->required();
+  sub->add_option("--seed", o->seed, "Seed of kitchens and random play");
+  sub->add_option("--random-samples", o->random_samples,
+                  "Random-play interaction samples (paper: 4000)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--max-sequences", o->max_sequences, "Cap on scripted sequences (-1: all)");
+  sub->add_option("--stride", o->stride, "Run every N-th manifestation per kitchen (smoke runs)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--kitchens", o->kitchens, "Use the first N task kitchens (1..8)")
+      ->check(CLI::Range(1, 8));
+  sub->add_option("--patch", o->patch, "Object patch side (32 or 64)")
+      ->check(CLI::IsMember({32, 64}));
+  sub->add_flag("--no-scripted", o->no_scripted, "Random play only");
+  sub->callback([o] { run_dataset(*o); });
+}
+
+}  // namespace cli

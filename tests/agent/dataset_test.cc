@@ -1,0 +1,164 @@
+// agent/dataset: determinism, counts, labels that follow the actions, the file format.
+#include "agent/dataset.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+
+#include "agent/serialize.h"
+
+namespace agent {
+namespace {
+
+DatasetConfig small_config() {
+  DatasetConfig c;
+  c.seed = 5;
+  c.kitchens = 2;  // slice-bread and slice-lettuce-tomato
+  c.random_samples = 40;
+  c.stride = 5;  // every 5th manifestation: all seven kinds, ~60 sequences
+  return c;
+}
+
+const Dataset& small() {
+  static const Dataset ds = build_dataset(small_config());
+  return ds;
+}
+
+std::string tmp_path(const char* name) {
+  return std::string(LOADKIT_BINARY_DIR) + "/tests/" + name;
+}
+
+TEST(Dataset, DeterministicFromItsSeed) {
+  const Dataset again = build_dataset(small_config());
+  EXPECT_EQ(hash_dataset(again), hash_dataset(small()));
+  DatasetConfig other = small_config();
+  other.seed = 6;
+  EXPECT_NE(hash_dataset(build_dataset(other)), hash_dataset(small()));
+}
+
+TEST(Dataset, CountsAndIndicesAreConsistent) {
+  const Dataset& ds = small();
+  const DatasetCounts k = counts(ds);
+  EXPECT_GT(k.sequences, 40);
+  int kinds[kNumTaskKinds] = {};
+  for (const Sequence& s : ds.sequences) ++kinds[s.kind];
+  for (int i = 0; i < kNumTaskKinds; ++i)
+    EXPECT_GT(kinds[i], 0) << task_kind_name(static_cast<TaskKind>(i));
+  EXPECT_EQ(k.random_samples, 40);
+  EXPECT_GT(k.successful_sequences, 0);
+  EXPECT_LT(k.successful_sequences, k.sequences);  // failures are kept too
+  EXPECT_GT(k.scripted_tuples, k.sequences / 2);
+  EXPECT_EQ(static_cast<std::size_t>(k.scripted_tuples + k.random_samples), ds.tuples.size());
+  EXPECT_EQ(ds.patches.size(), ds.objects.size() * 32 * 32);
+  std::uint32_t next = 0;
+  for (const Frame& f : ds.frames) {  // frames own consecutive object ranges
+    EXPECT_EQ(f.first_object, next);
+    next += f.num_objects;
+  }
+  EXPECT_EQ(next, ds.objects.size());
+  for (const Tuple& t : ds.tuples) {
+    ASSERT_LT(t.before, ds.frames.size());
+    ASSERT_LT(t.after, ds.frames.size());
+    EXPECT_NE(t.before, t.after);
+    if (t.source == static_cast<std::uint8_t>(Source::Random)) {
+      EXPECT_EQ(t.sequence, kNoSequence);
+      EXPECT_GE(t.action, 8);  // random samples are interactions
+    }
+  }
+  for (const Sequence& s : ds.sequences) {
+    ASSERT_LT(s.task, ds.task_names.size());
+    for (std::uint32_t i = s.first_tuple; i < s.first_tuple + s.num_tuples; ++i)
+      EXPECT_EQ(ds.tuples[i].sequence, static_cast<std::uint32_t>(&s - ds.sequences.data()));
+    // a successful sequence has only successful interactions
+    if (s.success)
+      for (std::uint32_t i = s.first_tuple; i < s.first_tuple + s.num_tuples; ++i)
+        if (ds.tuples[i].action >= 8) {
+          EXPECT_EQ(ds.tuples[i].ok, 1);
+        }
+  }
+  for (std::size_t i = 1; i < ds.task_names.size(); ++i)
+    EXPECT_LT(ds.task_names[i - 1], ds.task_names[i]);  // sorted and unique
+}
+
+TEST(Dataset, LabelsFollowTheActions) {
+  // In every successful "open X" sequence X is closed before and open after.
+  const Dataset& ds = small();
+  int checked = 0;
+  for (const Sequence& s : ds.sequences) {
+    if (s.kind != static_cast<std::uint8_t>(TaskKind::Open) || !s.success) continue;
+    const Tuple& t = ds.tuples[s.first_tuple + s.num_tuples - 1];
+    const Frame& before = ds.frames[t.before];
+    ASSERT_LT(t.target, before.num_objects);
+    const ObjectSample& x = ds.objects[before.first_object + t.target];
+    EXPECT_EQ(x.props & 1u, 0u) << ds.task_names[s.task];
+    const Frame& after = ds.frames[t.after];
+    bool found = false;
+    for (int k = 0; k < after.num_objects; ++k) {
+      const ObjectSample& y = ds.objects[after.first_object + k];
+      if (y.object_id != x.object_id) continue;
+      found = true;
+      EXPECT_EQ(y.props & 1u, 1u) << ds.task_names[s.task];
+      EXPECT_EQ(y.category, x.category);
+    }
+    EXPECT_TRUE(found);
+    ++checked;
+  }
+  EXPECT_GT(checked, 0);
+  // the six properties and both relations all occur somewhere
+  unsigned props = 0, contain = 0;
+  for (const ObjectSample& o : ds.objects) {
+    props |= o.props;
+    contain |= o.contain;
+  }
+  EXPECT_EQ(contain, 3u);
+  EXPECT_NE(props & 1u, 0u);  // open
+  EXPECT_NE(props & 8u, 0u);  // sliced
+}
+
+TEST(Dataset, SaveLoadRoundTripAndBadFiles) {
+  const std::string path = tmp_path("dataset_roundtrip.lkds");
+  save_dataset(path, small());
+  EXPECT_EQ(hash_dataset(load_dataset(path)), hash_dataset(small()));
+  EXPECT_EQ(std::fopen((path + ".tmp").c_str(), "rb"), nullptr);  // renamed away
+  // read the bytes, then write damaged copies
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  ASSERT_NE(f, nullptr);
+  std::string bytes;
+  char buf[1 << 16];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) bytes.append(buf, n);
+  std::fclose(f);
+  const auto write = [&](const std::string& p, const std::string& b) {
+    std::FILE* g = std::fopen(p.c_str(), "wb");
+    std::fwrite(b.data(), 1, b.size(), g);
+    std::fclose(g);
+  };
+  const std::string bad = tmp_path("dataset_bad.lkds");
+  write(bad, bytes.substr(0, bytes.size() / 2));
+  EXPECT_THROW(load_dataset(bad), FormatError);
+  std::string flipped = bytes;
+  flipped[flipped.size() - 100] ^= 0x20;  // inside the patch section
+  write(bad, flipped);
+  EXPECT_THROW(load_dataset(bad), FormatError);
+  std::string magic = bytes;
+  magic[0] = 'X';
+  write(bad, magic);
+  EXPECT_THROW(load_dataset(bad), FormatError);
+  std::string version = bytes;
+  version[4] = 9;
+  write(bad, version);
+  EXPECT_THROW(load_dataset(bad), FormatError);
+  EXPECT_THROW(load_dataset(tmp_path("no_such_dataset.lkds")), FormatError);
+}
+
+TEST(Dataset, BadConfigThrows) {
+  DatasetConfig c = small_config();
+  c.patch_size = 48;
+  EXPECT_THROW(build_dataset(c), std::invalid_argument);
+  c = small_config();
+  c.kitchens = 9;
+  EXPECT_THROW(build_dataset(c), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace agent
