@@ -18,6 +18,8 @@ class Error : public std::runtime_error {
 void add_version_command(CLI::App& app);
 void add_solve_command(CLI::App& app);        // `loadkit solve`
 void add_render_command(CLI::App& app);       // `loadkit render`
+void add_train_command(CLI::App& app);        // `loadkit train` (agent/train.h)
+void add_eval_command(CLI::App& app);         // `loadkit eval`
 void add_bench_env_command(CLI::App& bench);  // `loadkit bench env`
 void add_bench_nets_command(CLI::App& bench);  // `loadkit bench nets`
 

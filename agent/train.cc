@@ -1,0 +1,520 @@
+#include "agent/train.h"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <type_traits>
+
+#include "agent/agents.h"
+#include "agent/env.h"
+#include "agent/learner.h"
+#include "agent/replay.h"
+#include "agent/serialize.h"
+#include "engine/fingerprint.h"
+#include "engine/hash.h"
+#include "kitchen/model.h"
+
+namespace agent {
+
+namespace {
+
+constexpr char kMagic[8] = {'L', 'K', 'R', 'U', 'N', 'C', 'K', 'P'};
+constexpr std::uint32_t kRunVersion = 1;
+
+// Everything of the loop that is not in the learner, the env or the replay: one list for
+// save, load and hash.
+// clang-format off
+#define LK_TRAIN_STATE(X)                                                          \
+  X(step, std::uint64_t)            /* env steps taken */                          \
+  X(episodes, std::uint64_t)        /* training episodes finished */               \
+  X(successes, std::uint64_t)       /* ... of which successful */                  \
+  X(episode_seeds, std::uint64_t)   /* splitmix state: one seed per episode */     \
+  X(explore, engine::Rng)           /* epsilon-greedy draws */                     \
+  X(episode_start, std::uint64_t)   /* replay seq of the episode's first frame */  \
+  X(episode_return, double)                                                        \
+  X(loss_sum, double)               /* since the last metrics row */               \
+  X(aux_sum, double)                                                               \
+  X(loss_n, std::uint64_t)                                                         \
+  X(evals, std::uint64_t)           /* metrics rows written */                     \
+  X(max_eval_success, double)                                                      \
+  X(last_eval_success, double)                                                     \
+  X(seconds, double)                /* wall time spent training (not evaluating) */
+// clang-format on
+
+struct TrainState {
+#define LK_X(name, T) T name{};
+  LK_TRAIN_STATE(LK_X)
+#undef LK_X
+};
+
+void save_state(const TrainState& s, Writer& w) {
+#define LK_X(name, T) w.pod(s.name);
+  LK_TRAIN_STATE(LK_X)
+#undef LK_X
+}
+void load_state(TrainState& s, Reader& r) {
+#define LK_X(name, T) r.pod(&s.name);
+  LK_TRAIN_STATE(LK_X)
+#undef LK_X
+}
+
+static_assert(std::is_trivially_copyable_v<kitchen::Data>, "kitchen::Data is saved as bytes");
+
+struct Run {
+  TrainConfig cfg;
+  AgentSpec spec{};
+  kitchen::TaskId task{};
+  Env env, eval_env;
+  std::unique_ptr<Learner> learner;
+  Replay main, sil;
+  TrainState st;
+};
+
+double now_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+std::uint64_t next_seed(std::uint64_t& state) {
+  return engine::splitmix64(state);
+}
+
+void build_run(Run& run, const TrainConfig& c) {
+  validate(c);
+  run.cfg = c;
+  parse_agent(c.agent, &run.spec);
+  kitchen::parse_task(c.task, &run.task);
+  nets::ModelConfig net = net_config(c.preset);
+  net.patch = c.patch;
+  LearnerConfig lc = learner_config_for(net);
+  run.learner = std::make_unique<Learner>(net, run.spec, lc, c.seed);
+  env_init(run.env, run.task, c.patch);
+  env_init(run.eval_env, run.task, c.patch);
+  const ReplayLayout layout = env_layout(run.env, uses_pixels(run.spec), !uses_pixels(run.spec));
+  replay_init(run.main, layout, c.replay_frames,
+              static_cast<std::uint64_t>(c.replay_frames) * kObjectsPerFrameBudget, "replay");
+  replay_init(run.sil, layout, c.sil_frames,
+              static_cast<std::uint64_t>(c.sil_frames) * kObjectsPerFrameBudget, "sil replay");
+  run.st = TrainState{};
+  run.st.episode_seeds = c.seed ^ 0x657069736f646573ull;  // "episodes"
+  run.st.explore = engine::Rng::from_seed(c.seed, 0x6578706c6f7265ull /* "explore" */);
+}
+
+void start_episode(Run& run) {
+  env_reset(run.env, next_seed(run.st.episode_seeds));
+  run.st.episode_start = replay_begin(run.main, env_frame(run.env));
+  run.st.episode_return = 0.0;
+}
+
+// Runs `frames` evaluation frames with epsilon-greedy actions; only finished episodes
+// count (an episode cut by the frame budget is dropped).
+EvalResult run_eval(Learner& L, Env& env, std::uint64_t frames, std::uint64_t episodes_max,
+                    std::uint64_t seed, float epsilon) {
+  EvalResult r;
+  engine::Rng rng = engine::Rng::from_seed(seed, 0x6576616cull);
+  std::uint64_t seeds = seed;
+  env_reset(env, next_seed(seeds));
+  double ret = 0.0, ret_sum = 0.0;
+  while ((frames == 0 || r.frames < frames) && (episodes_max == 0 || r.episodes < episodes_max)) {
+    const int a = act(L, env_frame(env), epsilon, rng);
+    const kitchen::StepResult s = env_step(env, decode_action(a));
+    ++r.frames;
+    ret += s.reward;
+    if (s.done) {
+      ++r.episodes;
+      r.successes += s.success ? 1 : 0;
+      ret_sum += ret;
+      ret = 0.0;
+      env_reset(env, next_seed(seeds));
+    }
+  }
+  r.success_rate = r.episodes > 0 ? static_cast<double>(r.successes) / r.episodes : 0.0;
+  r.mean_return = r.episodes > 0 ? ret_sum / r.episodes : 0.0;
+  return r;
+}
+
+std::string join(const std::string& dir, const char* name) {
+  return dir + "/" + name;
+}
+
+void write_header(const Run& run, Writer& w) {
+  w.bytes(kMagic, sizeof kMagic);
+  w.pod(kRunVersion);
+  w.pod(engine::build_fingerprint().hash);
+  const TrainConfig& c = run.cfg;
+  w.str(c.task);
+  w.str(c.agent);
+  w.str(c.preset);
+  w.pod(c.seed);
+  w.pod(c.steps);
+  w.pod(c.eval_every);
+  w.pod(c.eval_frames);
+  w.pod(c.eval_epsilon);
+  w.pod(c.learn_start);
+  w.pod(c.update_every);
+  w.pod(c.epsilon);
+  w.pod(c.replay_frames);
+  w.pod(c.sil_frames);
+  w.pod(c.patch);
+  w.section_end();
+}
+
+TrainConfig read_header(Reader& r) {
+  char magic[8];
+  r.bytes(magic, sizeof magic);
+  if (std::memcmp(magic, kMagic, sizeof magic) != 0)
+    throw FormatError(r.path() + ": not a loadkit run checkpoint");
+  std::uint32_t version = 0;
+  r.pod(&version);
+  if (version != kRunVersion)
+    throw FormatError(r.path() + ": checkpoint version " + std::to_string(version) +
+                      ", this binary reads " + std::to_string(kRunVersion));
+  std::uint64_t fp = 0;
+  r.pod(&fp);
+  if (fp != engine::build_fingerprint().hash)
+    throw FormatError(r.path() + ": written by another build (fingerprint " + engine::hex64(fp) +
+                      ", this binary " + engine::hex64(engine::build_fingerprint().hash) + ")");
+  TrainConfig c;
+  c.task = r.str(64);
+  c.agent = r.str(64);
+  c.preset = r.str(64);
+  r.pod(&c.seed);
+  r.pod(&c.steps);
+  r.pod(&c.eval_every);
+  r.pod(&c.eval_frames);
+  r.pod(&c.eval_epsilon);
+  r.pod(&c.learn_start);
+  r.pod(&c.update_every);
+  r.pod(&c.epsilon);
+  r.pod(&c.replay_frames);
+  r.pod(&c.sil_frames);
+  r.pod(&c.patch);
+  r.section_end();
+  try {
+    validate(c);
+  } catch (const std::invalid_argument& e) {
+    throw FormatError(r.path() + ": malformed configuration (" + e.what() + ")");
+  }
+  return c;
+}
+
+void save_checkpoint(const Run& run) {
+  if (run.cfg.out.empty()) return;
+  Writer w;
+  w.open(join(run.cfg.out, "checkpoint.bin"));
+  write_header(run, w);
+  learner_save(*run.learner, w);
+  w.section_end();
+  save_state(run.st, w);
+  w.bytes(run.env.data.get(), sizeof(kitchen::Data));
+  w.section_end();
+  replay_save(run.main, w);
+  w.section_end();
+  replay_save(run.sil, w);
+  w.section_end();
+  w.commit();
+}
+
+void append_row(const Run& run, const MetricsRow& row) {
+  if (run.cfg.out.empty()) return;
+  const std::string path = join(run.cfg.out, "metrics.csv");
+  std::FILE* f = std::fopen(path.c_str(), "ab");
+  if (f == nullptr) throw FormatError("cannot append to " + path);
+  const std::string line = format_row(row);
+  std::fwrite(line.data(), 1, line.size(), f);
+  std::fclose(f);
+}
+
+std::string config_text(const TrainConfig& c) {
+  std::ostringstream o;
+  o << "task " << c.task << "\nagent " << c.agent << "\npreset " << c.preset << "\nseed " << c.seed
+    << "\nsteps " << c.steps << "\neval_every " << c.eval_every << "\neval_frames " << c.eval_frames
+    << "\neval_epsilon " << c.eval_epsilon << "\nlearn_start " << c.learn_start << "\nupdate_every "
+    << c.update_every << "\nepsilon " << c.epsilon.start << " -> " << c.epsilon.end << " over "
+    << c.epsilon.fraction << " of the steps\nreplay_frames " << c.replay_frames << "\nsil_frames "
+    << c.sil_frames << "\npatch " << c.patch << "\n";
+  return o.str();
+}
+
+std::string fmt_duration(double s) {
+  char b[32];
+  const long t = static_cast<long>(s);
+  if (t >= 3600)
+    std::snprintf(b, sizeof b, "%ldh%02ldm", t / 3600, (t / 60) % 60);
+  else
+    std::snprintf(b, sizeof b, "%ldm%02lds", t / 60, t % 60);
+  return b;
+}
+
+void print_progress(const Run& run, bool tty, double sps) {
+  const std::uint64_t total = run.cfg.steps, step = run.st.step;
+  const double frac = total > 0 ? static_cast<double>(step) / total : 1.0;
+  const double eta = sps > 0 ? static_cast<double>(total - step) / sps : 0.0;
+  if (tty) {
+    char bar[31];
+    const int filled = static_cast<int>(frac * 30);
+    for (int i = 0; i < 30; ++i) bar[i] = i < filled ? '#' : '.';
+    bar[30] = 0;
+    std::fprintf(stderr, "\r[%s] %3.0f%% %llu/%llu  %.0f steps/s  eta %s  eval success %.2f  ", bar,
+                 frac * 100, static_cast<unsigned long long>(step),
+                 static_cast<unsigned long long>(total), sps, fmt_duration(eta).c_str(),
+                 run.st.last_eval_success);
+  } else {
+    std::fprintf(stderr, "step %llu/%llu (%.0f%%)  %.0f steps/s  eta %s  eval success %.3f\n",
+                 static_cast<unsigned long long>(step), static_cast<unsigned long long>(total),
+                 frac * 100, sps, fmt_duration(eta).c_str(), run.st.last_eval_success);
+  }
+  std::fflush(stderr);
+}
+
+TrainResult loop(Run& run) {
+  const TrainConfig& c = run.cfg;
+  Learner& L = *run.learner;
+  TrainState& st = run.st;
+  const bool tty = c.progress && isatty(2) != 0;
+  double seg_start = now_seconds(), seg_steps = 0, last_print = seg_start;
+  double sps = 0.0;
+  while (st.step < c.steps) {
+    // act, step, store
+    const float eps = epsilon_at(c.epsilon, st.step, c.steps);
+    const int a = act(L, env_frame(run.env), eps, st.explore);
+    const kitchen::Action action = decode_action(a);
+    const kitchen::StepResult r = env_step(run.env, action);
+    replay_step(run.main, action.type, action.target, r.reward, r.success, env_frame(run.env));
+    st.episode_return += r.reward;
+    ++st.step;
+    seg_steps += 1;
+    if (r.done) {
+      ++st.episodes;
+      if (r.success) {
+        ++st.successes;
+        replay_copy_episode(run.main, st.episode_start, run.sil);
+      }
+      start_episode(run);
+    }
+    // learn
+    if (st.step >= c.learn_start && st.step % static_cast<std::uint64_t>(c.update_every) == 0) {
+      const UpdateStats u = update(L, run.main, run.sil);
+      st.loss_sum += u.td_loss;
+      st.aux_sum += u.aux_loss;
+      ++st.loss_n;
+    }
+    if (c.on_step) c.on_step(st.step);
+    if (c.progress && tty && (st.step & 63) == 0) {
+      const double t = now_seconds();
+      if (t - last_print > 0.5) {
+        sps = seg_steps / (t - seg_start);
+        print_progress(run, true, sps);
+        last_print = t;
+      }
+    }
+    // evaluate, record, checkpoint
+    if (st.step % c.eval_every == 0 || st.step == c.steps) {
+      const double t = now_seconds();
+      st.seconds += t - seg_start;
+      sps = seg_steps / std::max(1e-9, t - seg_start);
+      const std::uint64_t eval_seed = engine::hash_combine(c.seed, st.evals + 1);
+      const EvalResult e = run_eval(L, run.eval_env, c.eval_frames, 0, eval_seed, c.eval_epsilon);
+      MetricsRow row;
+      row.step = st.step;
+      row.eval_success = e.success_rate;
+      row.eval_return = e.mean_return;
+      row.eval_episodes = e.episodes;
+      row.train_episodes = st.episodes;
+      row.train_successes = st.successes;
+      row.updates = L.updates;
+      row.epsilon = eps;
+      row.td_loss = st.loss_n > 0 ? st.loss_sum / st.loss_n : 0.0;
+      row.aux_loss = st.loss_n > 0 ? st.aux_sum / st.loss_n : 0.0;
+      row.steps_per_sec = sps;
+      st.loss_sum = st.aux_sum = 0.0;
+      st.loss_n = 0;
+      ++st.evals;
+      st.last_eval_success = e.success_rate;
+      if (e.success_rate > st.max_eval_success) st.max_eval_success = e.success_rate;
+      append_row(run, row);
+      save_checkpoint(run);
+      if (c.progress) {
+        if (tty) std::fputc('\n', stderr);
+        print_progress(run, false, sps);
+      }
+      seg_start = now_seconds();
+      seg_steps = 0;
+    }
+  }
+  TrainResult res;
+  res.steps = st.step;
+  res.episodes = st.episodes;
+  res.successes = st.successes;
+  res.updates = L.updates;
+  res.max_eval_success = st.max_eval_success;
+  res.last_eval_success = st.last_eval_success;
+  res.weights_hash = weights_hash(L);
+  res.seconds = st.seconds;
+  if (!c.out.empty()) {
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "done: task %s agent %s preset %s seed %llu steps %llu episodes %llu "
+                  "max eval success %.3f final %.3f updates %llu train time %.0f s weights %s\n",
+                  c.task.c_str(), c.agent.c_str(), c.preset.c_str(),
+                  static_cast<unsigned long long>(c.seed), static_cast<unsigned long long>(st.step),
+                  static_cast<unsigned long long>(st.episodes), st.max_eval_success,
+                  st.last_eval_success, static_cast<unsigned long long>(L.updates), st.seconds,
+                  engine::hex64(res.weights_hash).c_str());
+    write_file_atomic(join(c.out, "summary.txt"), line);
+  }
+  return res;
+}
+
+void make_dir(const std::string& dir) {
+  std::string p;
+  for (std::size_t i = 0; i <= dir.size(); ++i) {
+    if (i == dir.size() || dir[i] == '/') {
+      if (!p.empty()) mkdir(p.c_str(), 0755);
+    }
+    if (i < dir.size()) p += dir[i];
+  }
+  struct stat sb;
+  if (stat(dir.c_str(), &sb) != 0 || !S_ISDIR(sb.st_mode))
+    throw FormatError("cannot create run directory " + dir);
+}
+
+// Keeps the header and the rows up to `step` (rows written after the last checkpoint by a
+// run that was killed are dropped: the resumed run writes them again, identically).
+void truncate_metrics(const std::string& path, std::uint64_t step) {
+  std::ifstream in(path);
+  if (!in) throw FormatError("cannot read " + path);
+  std::string line, out;
+  bool first = true;
+  while (std::getline(in, line)) {
+    if (first) {
+      out += line + "\n";
+      first = false;
+      continue;
+    }
+    if (line.empty()) continue;
+    const unsigned long long s = std::strtoull(line.c_str(), nullptr, 10);
+    if (s <= step) out += line + "\n";
+  }
+  write_file_atomic(path, out);
+}
+
+}  // namespace
+
+nets::ModelConfig net_config(const std::string& preset) {
+  if (preset == "tiny") {
+    nets::ModelConfig c;
+    c.preset = "tiny";
+    c.ego.convs.push_back({4, 8, 8, 0});  // 84 -> 10
+    c.ego.fc_out = 16;
+    c.obj.convs.push_back({4, 8, 8, 0});  // 32 -> 4
+    c.obj.fc_out = 16;
+    c.loc_hidden = 16;
+    c.loc_out = 16;
+    c.oracle_hidden = 16;
+    c.q_hidden = 32;
+    c.d_k = 8;
+    return c;
+  }
+  return nets::config_by_name(preset.c_str());
+}
+
+void validate(const TrainConfig& c) {
+  kitchen::TaskId t;
+  if (!kitchen::parse_task(c.task, &t))
+    throw std::invalid_argument("unknown task '" + c.task + "' (expected one of " +
+                                kitchen::task_list() + ")");
+  AgentSpec s;
+  if (!parse_agent(c.agent, &s))
+    throw std::invalid_argument("unknown agent '" + c.agent + "' (expected one of " + agent_list() +
+                                ")");
+  if (c.preset != "paper" && c.preset != "compact" && c.preset != "tiny")
+    throw std::invalid_argument("unknown preset '" + c.preset + "' (expected paper|compact|tiny)");
+  if (c.steps == 0 || c.eval_every == 0)
+    throw std::invalid_argument("steps and eval-every must be > 0");
+  if (c.update_every < 1) throw std::invalid_argument("update-every must be >= 1");
+  if (c.patch != 32 && c.patch != 64) throw std::invalid_argument("patch must be 32 or 64");
+  if (c.replay_frames < 1024 || c.sil_frames < 1024)
+    throw std::invalid_argument("replay and SIL buffers need at least 1024 frames");
+  if (!(c.eval_epsilon >= 0.0f && c.eval_epsilon <= 1.0f) ||
+      !(c.epsilon.fraction >= 0.0f && c.epsilon.fraction <= 1.0f))
+    throw std::invalid_argument("epsilon values must lie in [0, 1]");
+}
+
+TrainResult train(const TrainConfig& c) {
+  Run run;
+  build_run(run, c);
+  if (!c.out.empty()) {
+    make_dir(c.out);
+    write_file_atomic(join(c.out, "config.txt"), config_text(c));
+    write_file_atomic(join(c.out, "metrics.csv"), metrics_header());
+  }
+  start_episode(run);
+  return loop(run);
+}
+
+TrainResult resume(const std::string& run_dir, const std::function<void(std::uint64_t)>& on_step) {
+  const std::string path = join(run_dir, "checkpoint.bin");
+  Reader r(path);
+  TrainConfig c = read_header(r);
+  c.out = run_dir;
+  c.on_step = on_step;
+  Run run;
+  build_run(run, c);
+  learner_load(*run.learner, r);
+  r.section_end();
+  load_state(run.st, r);
+  r.bytes(run.env.data.get(), sizeof(kitchen::Data));
+  r.section_end();
+  replay_load(run.main, r);
+  r.section_end();
+  replay_load(run.sil, r);
+  r.section_end();
+  env_observe(run.env);
+  truncate_metrics(join(run_dir, "metrics.csv"), run.st.step);
+  return loop(run);
+}
+
+EvalResult evaluate_checkpoint(const std::string& checkpoint, std::uint64_t episodes,
+                               std::uint64_t seed, float epsilon) {
+  Reader r(checkpoint);
+  TrainConfig c = read_header(r);
+  AgentSpec spec;
+  parse_agent(c.agent, &spec);
+  kitchen::TaskId task;
+  kitchen::parse_task(c.task, &task);
+  nets::ModelConfig net = net_config(c.preset);
+  net.patch = c.patch;
+  Learner L(net, spec, learner_config_for(net), c.seed);
+  learner_load(L, r);
+  r.section_end();
+  Env env;
+  env_init(env, task, c.patch);
+  return run_eval(L, env, 0, episodes, seed, epsilon);
+}
+
+std::string metrics_header() {
+  return "step,eval_success,eval_return,eval_episodes,train_episodes,train_successes,updates,"
+         "epsilon,td_loss,aux_loss,steps_per_sec\n";
+}
+
+std::string format_row(const MetricsRow& r) {
+  char b[512];
+  std::snprintf(b, sizeof b, "%llu,%.6f,%.6f,%llu,%llu,%llu,%llu,%.6f,%.9g,%.9g,%.1f\n",
+                static_cast<unsigned long long>(r.step), r.eval_success, r.eval_return,
+                static_cast<unsigned long long>(r.eval_episodes),
+                static_cast<unsigned long long>(r.train_episodes),
+                static_cast<unsigned long long>(r.train_successes),
+                static_cast<unsigned long long>(r.updates), r.epsilon, r.td_loss, r.aux_loss,
+                r.steps_per_sec);
+  return b;
+}
+
+}  // namespace agent

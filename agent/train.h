@@ -1,0 +1,80 @@
+// The training loop: epsilon-greedy acting in the kitchen, replay + SIL insertion, one
+// gradient step every `update_every` environment steps, evaluation every `eval_every`
+// steps, metrics.csv rows and atomic checkpoints; resumable to the bit.
+//
+//   agent::TrainConfig c;  c.task = "fill-cup";  c.agent = "load";  c.out = "runs/x";
+//   agent::TrainResult r = agent::train(c);            // runs to c.steps, writes runs/x/*
+//   agent::TrainResult r2 = agent::resume("runs/x");   // continues from checkpoint.bin
+//   agent::EvalResult e = agent::evaluate_checkpoint("runs/x/checkpoint.bin", 20, seed);
+//
+// Run directory: config.txt (the options), metrics.csv (one row per evaluation),
+// checkpoint.bin (everything needed to continue: weights, Adam, RNGs, kitchen Data,
+// replay contents, counters; versioned, fingerprinted, checksummed, written to .tmp and
+// renamed), summary.txt (the final summary line).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "agent/epsilon.h"
+#include "nets/models.h"
+
+namespace agent {
+
+struct TrainConfig {
+  std::string task = "fill-cup";
+  std::string agent = "load";
+  std::string preset = "compact";
+  std::uint64_t seed = 1;
+  std::uint64_t steps = 500000;          // the paper's sample budget
+  std::uint64_t eval_every = 25000;      // paper: evaluate every 25K frames ...
+  std::uint64_t eval_frames = 5000;      // ... for 5K frames
+  float eval_epsilon = 0.1f;             // paper appendix table
+  std::uint64_t learn_start = 1000;      // env steps before the first update (paper silent)
+  int update_every = 4;                  // env steps per gradient step (docs/agent.md)
+  EpsilonSchedule epsilon;               // 1 -> 0.1 (docs/agent.md)
+  std::uint32_t replay_frames = 150000;  // paper: regular replay buffer
+  std::uint32_t sil_frames = 50000;      // paper: SIL buffer
+  int patch = 32;                        // object patch side (32; 64 for slice/salad)
+  std::string out;                       // run directory ("" = no files: tests)
+  bool progress = true;                  // progress bar / periodic lines on stderr
+  // test hook: called after every env step with the step count (e.g. to SIGKILL)
+  std::function<void(std::uint64_t)> on_step;
+};
+
+struct MetricsRow {
+  std::uint64_t step = 0;
+  double eval_success = 0, eval_return = 0;
+  std::uint64_t eval_episodes = 0, train_episodes = 0, train_successes = 0, updates = 0;
+  double epsilon = 0, td_loss = 0, aux_loss = 0, steps_per_sec = 0;
+};
+
+struct TrainResult {
+  std::uint64_t steps = 0, episodes = 0, successes = 0, updates = 0;
+  double max_eval_success = 0, last_eval_success = 0;
+  std::uint64_t weights_hash = 0;
+  double seconds = 0;
+};
+
+struct EvalResult {
+  std::uint64_t episodes = 0, successes = 0, frames = 0;
+  double success_rate = 0, mean_return = 0;
+};
+
+// Networks of a preset name: "paper" and "compact" (nets), and "tiny" (tests and smoke
+// runs only: the same code at a fraction of the cost; never reported as a result).
+nets::ModelConfig net_config(const std::string& preset);
+
+// Throws std::invalid_argument (one line) for unknown task / agent / preset or bad numbers.
+void validate(const TrainConfig& c);
+TrainResult train(const TrainConfig& c);
+TrainResult resume(const std::string& run_dir,
+                   const std::function<void(std::uint64_t)>& on_step = {});
+EvalResult evaluate_checkpoint(const std::string& checkpoint, std::uint64_t episodes,
+                               std::uint64_t seed, float epsilon);
+
+std::string metrics_header();
+std::string format_row(const MetricsRow& r);
+
+}  // namespace agent

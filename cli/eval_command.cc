@@ -1,0 +1,47 @@
+// `loadkit eval`: evaluate a run checkpoint with epsilon-greedy actions (paper: 0.1).
+//
+//   loadkit eval --checkpoint runs/fill-cup-load-1/checkpoint.bin --episodes 20
+//
+// Prints the success rate and mean return over the finished episodes.
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "agent/train.h"
+#include "cli/commands.h"
+
+namespace cli {
+
+void add_eval_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("eval", "Evaluate a training checkpoint");
+  struct Opts {
+    std::string checkpoint;
+    std::uint64_t episodes = 20, seed = 12345;
+    float epsilon = 0.1f;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("--checkpoint", o->checkpoint, "A run's checkpoint.bin")->required();
+  cmd->add_option("--episodes", o->episodes, "Episodes to run");
+  cmd->add_option("--seed", o->seed, "Evaluation seed");
+  cmd->add_option("--epsilon", o->epsilon, "Exploration during evaluation (paper: 0.1)");
+  cmd->add_flag("--json", o->json, "Print one JSON object");
+  cmd->callback([o] {
+    if (o->episodes < 1 || o->episodes > 1000000) throw Error("--episodes must be in 1..1000000");
+    if (!(o->epsilon >= 0.0f && o->epsilon <= 1.0f)) throw Error("--epsilon must be in [0, 1]");
+    const agent::EvalResult r =
+        agent::evaluate_checkpoint(o->checkpoint, o->episodes, o->seed, o->epsilon);
+    if (o->json)
+      std::printf(
+          "{\"episodes\": %llu, \"successes\": %llu, \"success_rate\": %.4f, "
+          "\"mean_return\": %.4f, \"frames\": %llu}\n",
+          static_cast<unsigned long long>(r.episodes), static_cast<unsigned long long>(r.successes),
+          r.success_rate, r.mean_return, static_cast<unsigned long long>(r.frames));
+    else
+      std::printf("%llu episodes, success rate %.3f, mean return %.3f (%llu frames)\n",
+                  static_cast<unsigned long long>(r.episodes), r.success_rate, r.mean_return,
+                  static_cast<unsigned long long>(r.frames));
+  });
+}
+
+}  // namespace cli

@@ -1,0 +1,73 @@
+// `loadkit train`: train one agent on one task, or continue a killed/finished run.
+//
+//   loadkit train --task fill-cup --agent load --seed 1 --steps 500000 --preset compact
+//                 --out runs/fill-cup-load-1 [--eval-every 25000 --eval-frames 5000]
+//   loadkit train --resume runs/fill-cup-load-1
+//
+// Writes config.txt, metrics.csv (a row per evaluation), checkpoint.bin (atomic) and
+// summary.txt into --out; prints a progress bar on a TTY, periodic lines otherwise, and a
+// final summary line. See agent/train.h and docs/agent.md.
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "agent/train.h"
+#include "cli/commands.h"
+#include "engine/fingerprint.h"
+
+namespace cli {
+
+void add_train_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("train", "Train an agent on a kitchen task (resumable)");
+  struct Opts {
+    agent::TrainConfig c;
+    std::string resume;
+    bool quiet = false;
+  };
+  auto o = std::make_shared<Opts>();
+  o->c.out = "";
+  cmd->add_option("--task", o->c.task, "Task slug (e.g. fill-cup, toast-bread)");
+  cmd->add_option("--agent", o->c.agent,
+                  "aodqn|load|ocn|cobra|oracle|dqn|dqn-avg|load-noattn|oracle-category");
+  cmd->add_option("--seed", o->c.seed, "Run seed");
+  cmd->add_option("--steps", o->c.steps, "Environment steps (paper: 500000)");
+  cmd->add_option("--preset", o->c.preset, "Network preset: compact|paper|tiny");
+  cmd->add_option("--out", o->c.out, "Run directory (default runs/TASK-AGENT-SEED)");
+  cmd->add_option("--eval-every", o->c.eval_every, "Evaluate every N steps (paper: 25000)");
+  cmd->add_option("--eval-frames", o->c.eval_frames, "Frames per evaluation (paper: 5000)");
+  cmd->add_option("--update-every", o->c.update_every, "Env steps per gradient step");
+  cmd->add_option("--learn-start", o->c.learn_start, "Env steps before the first update");
+  cmd->add_option("--epsilon-fraction", o->c.epsilon.fraction,
+                  "Fraction of the steps over which epsilon goes 1 -> 0.1");
+  cmd->add_option("--replay", o->c.replay_frames, "Replay buffer frames (paper: 150000)");
+  cmd->add_option("--sil", o->c.sil_frames, "SIL buffer frames (paper: 50000)");
+  cmd->add_option("--patch", o->c.patch, "Object patch side: 32 or 64");
+  cmd->add_option("--resume", o->resume, "Continue the run in this directory");
+  cmd->add_flag("--quiet", o->quiet, "No progress output");
+  cmd->callback([o] {
+    agent::TrainResult r;
+    o->c.progress = !o->quiet;
+    if (!o->resume.empty()) {
+      r = agent::resume(o->resume);
+      o->c.out = o->resume;
+    } else {
+      if (o->c.out.empty())
+        o->c.out = "runs/" + o->c.task + "-" + o->c.agent + "-" + std::to_string(o->c.seed);
+      try {
+        agent::validate(o->c);
+      } catch (const std::invalid_argument& e) {
+        throw Error(e.what());
+      }
+      r = agent::train(o->c);
+    }
+    std::printf(
+        "done: %llu steps, %llu episodes (%llu successful), %llu updates, max eval success "
+        "%.3f, final eval success %.3f, %.0f s training, weights %s -> %s\n",
+        static_cast<unsigned long long>(r.steps), static_cast<unsigned long long>(r.episodes),
+        static_cast<unsigned long long>(r.successes), static_cast<unsigned long long>(r.updates),
+        r.max_eval_success, r.last_eval_success, r.seconds, engine::hex64(r.weights_hash).c_str(),
+        o->c.out.c_str());
+  });
+}
+
+}  // namespace cli

@@ -1,0 +1,141 @@
+#include "agent/train.h"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "arena/alloc_counter.h"
+
+namespace {
+
+// A budget small enough for a unit test, with every phase of a run: random steps,
+// updates, SIL insertion attempts, two evaluations and checkpoints.
+agent::TrainConfig tiny_run(const std::string& agent_slug, const std::string& out) {
+  agent::TrainConfig c;
+  c.task = "fill-cup";
+  c.agent = agent_slug;
+  c.preset = "tiny";
+  c.seed = 3;
+  c.steps = 120;
+  c.eval_every = 60;
+  c.eval_frames = 30;
+  c.learn_start = 20;
+  c.update_every = 2;
+  c.replay_frames = 1024;
+  c.sil_frames = 1024;
+  c.out = out;
+  c.progress = false;
+  return c;
+}
+
+std::string fresh_dir(const std::string& name) {
+  const std::string d = ::testing::TempDir() + "loadkit_train_" + name;
+  std::system(("rm -rf '" + d + "'").c_str());
+  return d;
+}
+
+// metrics.csv without the wall-clock column (steps_per_sec, the last one).
+std::string deterministic_metrics(const std::string& dir) {
+  std::ifstream in(dir + "/metrics.csv");
+  std::string line, out;
+  while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
+  return out;
+}
+
+class TrainPerAgent : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(TrainPerAgent, SameSeedGivesIdenticalMetricsAndWeights) {
+  const std::string a = fresh_dir(std::string(GetParam()) + "_a");
+  const std::string b = fresh_dir(std::string(GetParam()) + "_b");
+  const agent::TrainResult ra = agent::train(tiny_run(GetParam(), a));
+  const agent::TrainResult rb = agent::train(tiny_run(GetParam(), b));
+  EXPECT_EQ(ra.steps, 120u);
+  EXPECT_GT(ra.updates, 0u);
+  EXPECT_EQ(ra.weights_hash, rb.weights_hash);
+  const std::string ma = deterministic_metrics(a);
+  EXPECT_EQ(ma, deterministic_metrics(b));
+  EXPECT_EQ(std::count(ma.begin(), ma.end(), '\n'), 3) << ma;  // header + 2 rows
+  // another seed learns something else
+  agent::TrainConfig c = tiny_run(GetParam(), "");
+  c.seed = 4;
+  EXPECT_NE(agent::train(c).weights_hash, ra.weights_hash);
+}
+
+INSTANTIATE_TEST_SUITE_P(Agents, TrainPerAgent,
+                         ::testing::Values("aodqn", "load", "ocn", "oracle", "dqn", "dqn-avg",
+                                           "load-noattn", "oracle-category"));
+
+TEST(Train, ResumeAfterSigkillIsBitIdentical) {
+  const std::string whole = fresh_dir("whole"), killed = fresh_dir("killed");
+  const agent::TrainResult r = agent::train(tiny_run("load", whole));
+
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    agent::TrainConfig c = tiny_run("load", killed);
+    c.on_step = [](std::uint64_t step) {
+      if (step == 90) raise(SIGKILL);  // after the checkpoint at 60, before the one at 120
+    };
+    agent::train(c);
+    _exit(0);  // not reached
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+
+  const agent::TrainResult resumed = agent::resume(killed);
+  EXPECT_EQ(resumed.steps, r.steps);
+  EXPECT_EQ(resumed.updates, r.updates);
+  EXPECT_EQ(resumed.weights_hash, r.weights_hash);
+  EXPECT_EQ(deterministic_metrics(killed), deterministic_metrics(whole));
+}
+
+TEST(Train, TrainingStepsDoNotAllocateAfterWarmUp) {
+  // count across the steps between two evaluations (they write files; steps must not)
+  agent::TrainConfig c = tiny_run("load", "");
+  std::uint64_t at_start = 0, at_end = 0;
+  c.on_step = [&](std::uint64_t step) {
+    if (step == 70) at_start = arena::counted_allocations();
+    if (step == 115) at_end = arena::counted_allocations();
+  };
+  arena::AllocGuard guard;
+  agent::train(c);
+  EXPECT_GT(guard.allocations(), 0u);  // the guard counts (start-up allocates)
+  EXPECT_EQ(at_end - at_start, 0u);
+}
+
+TEST(Train, BadConfigurationIsRefusedInOneLine) {
+  agent::TrainConfig c = tiny_run("load", "");
+  c.task = "boil-egg";
+  EXPECT_THROW(agent::validate(c), std::invalid_argument);
+  c = tiny_run("lood", "");
+  EXPECT_THROW(agent::validate(c), std::invalid_argument);
+  c = tiny_run("load", "");
+  c.preset = "huge";
+  EXPECT_THROW(agent::validate(c), std::invalid_argument);
+}
+
+TEST(Train, MalformedCheckpointIsRefused) {
+  const std::string d = fresh_dir("malformed");
+  std::system(("mkdir -p '" + d + "'").c_str());
+  { std::ofstream(d + "/checkpoint.bin") << "not a checkpoint at all"; }
+  EXPECT_THROW(agent::resume(d), std::runtime_error);
+  EXPECT_THROW(agent::evaluate_checkpoint(d + "/checkpoint.bin", 1, 1, 0.1f), std::runtime_error);
+  EXPECT_THROW(agent::evaluate_checkpoint(d + "/missing.bin", 1, 1, 0.1f), std::runtime_error);
+}
+
+TEST(Train, EvaluatesACheckpoint) {
+  const std::string d = fresh_dir("eval");
+  agent::train(tiny_run("oracle", d));
+  const agent::EvalResult e = agent::evaluate_checkpoint(d + "/checkpoint.bin", 1, 5, 0.1f);
+  EXPECT_EQ(e.episodes, 1u);
+  EXPECT_GT(e.frames, 0u);
+}
+
+}  // namespace
