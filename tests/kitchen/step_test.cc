@@ -175,3 +175,25 @@ TEST(Step, ZeroHeapAllocationsInScriptedEpisodesWithPlacement) {
 
 }  // namespace
 }  // namespace kitchen
+
+namespace kitchen {
+namespace {
+
+TEST(Step, RenderedModeLeavesTheVisibleListToTheRenderer) {
+  KitchenConfig cfg;
+  cfg.visibility = Visibility::Rendered;
+  const Model m = build_model(TaskId::SliceBread, cfg);
+  Data d;
+  reset_at_spawn(m, d, 1, 40);
+  EXPECT_TRUE(d.visible.empty());  // nothing until observe() writes it
+  const int knife = testing::find_type(m, d, ObjectType::Knife);
+  d.visible.push_back(static_cast<std::uint16_t>(knife));  // as observe() would
+  step(m, d, make_action(ActionType::MoveAhead));
+  ASSERT_EQ(d.visible.size(), 1u);
+  EXPECT_EQ(d.visible[0], knife);
+  // the reach rule still holds in Rendered mode: the knife is ~2 m away
+  EXPECT_EQ(step(m, d, make_action(ActionType::Pickup, 0)).failure, Failure::TooFar);
+}
+
+}  // namespace
+}  // namespace kitchen
