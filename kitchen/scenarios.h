@@ -8,7 +8,10 @@
 //
 // The policy draws the action type uniformly over all 16 types and the target uniformly over
 // d.visible.size() + 1 indices (so one draw in that many is an out-of-range target, which
-// must fail cleanly). Its RNG is separate from the kitchen's (d.rng).
+// must fail cleanly). With interact_bias > 0, that fraction of steps instead applies a
+// uniformly drawn interaction to a uniformly drawn visible object within reach (if any):
+// stress tests use it so that Put, Slice, Open... succeed often. Its RNG is separate from
+// the kitchen's (d.rng).
 #pragma once
 
 #include <cstdint>
@@ -23,9 +26,11 @@ namespace kitchen {
 struct RandomPolicy {
   engine::Rng rng;
   std::uint64_t episode_seeds;  // SplitMix state for episode seeds
-  static RandomPolicy from_seed(std::uint64_t seed);
+  float interact_bias = 0.0f;   // fraction of reachable-target interaction steps
+  static RandomPolicy from_seed(std::uint64_t seed, float interact_bias = 0.0f);
   std::uint64_t next_episode_seed();
-  Action draw(const Data& d);
+  Action draw(const Data& d);                  // uniform over the 16 types (bias ignored)
+  Action draw(const Model& m, const Data& d);  // honours interact_bias
 };
 
 struct RandomStepStats {

@@ -55,11 +55,16 @@ void check_no_interpenetration(const Model& m, const Data& d, const char* where,
   }
 }
 
-TEST(Invariants, HoldAfterEveryStepOfLongRandomRunsOnEveryTask) {
+class Invariants : public ::testing::TestWithParam<float> {};
+
+// uniform random policy, and one biased towards reachable interactions (many Puts/Slices)
+INSTANTIATE_TEST_SUITE_P(Policies, Invariants, ::testing::Values(0.0f, 0.5f));
+
+TEST_P(Invariants, HoldAfterEveryStepOfLongRandomRunsOnEveryTask) {
   for (int t = 0; t < kNumTasks; ++t) {
     const Model m = build_model(static_cast<TaskId>(t), {});
     static Data d;
-    RandomPolicy pol = RandomPolicy::from_seed(500 + static_cast<std::uint64_t>(t));
+    RandomPolicy pol = RandomPolicy::from_seed(500 + static_cast<std::uint64_t>(t), GetParam());
     reset(m, d, pol.next_episode_seed());
     check_invariants(m, d, task_slug(m.task), -1);
     check_no_interpenetration(m, d, task_slug(m.task), -1);
@@ -74,15 +79,18 @@ TEST(Invariants, HoldAfterEveryStepOfLongRandomRunsOnEveryTask) {
       if (HasFatalFailure()) return;
     }
     EXPECT_GT(stats.episodes, 30u);
+    if (GetParam() > 0) {
+      EXPECT_GT(stats.steps - stats.failed_actions, 2000u);
+    }  // interactions did happen
   }
 }
 
 // The containment cache equals a fresh recomputation after every step.
-TEST(Invariants, ContainmentCacheMatchesGeometry) {
+TEST_P(Invariants, ContainmentCacheMatchesGeometry) {
   for (int t = 0; t < kNumTasks; ++t) {
     const Model m = build_model(static_cast<TaskId>(t), {});
     static Data d, e;
-    RandomPolicy pol = RandomPolicy::from_seed(700 + static_cast<std::uint64_t>(t));
+    RandomPolicy pol = RandomPolicy::from_seed(700 + static_cast<std::uint64_t>(t), GetParam());
     reset(m, d, pol.next_episode_seed());
     for (int k = 0; k < 5000; ++k) {
       random_step(m, d, pol);

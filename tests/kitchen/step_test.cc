@@ -147,13 +147,17 @@ TEST(Step, ZeroHeapAllocationsPerStepAfterWarmUpOnEveryTask) {
   for (int t = 0; t < kNumTasks; ++t) {
     const Model m = build_model(static_cast<TaskId>(t), {});
     static Data d;
-    RandomPolicy pol = RandomPolicy::from_seed(static_cast<std::uint64_t>(t) + 11);
+    // half the steps are reachable interactions, so Put placement (FCL) runs often
+    RandomPolicy pol = RandomPolicy::from_seed(static_cast<std::uint64_t>(t) + 11, 0.5f);
     reset(m, d, pol.next_episode_seed());
     for (int k = 0; k < 2000; ++k) random_step(m, d, pol);
     RandomStepStats stats;
+    const std::size_t redirected0 = arena::redirected_allocations();
     arena::AllocGuard guard;
     for (int k = 0; k < 5000; ++k) random_step(m, d, pol, &stats);
     EXPECT_EQ(guard.allocations(), 0u) << task_slug(m.task);
+    // FCL's narrow phase did run (placement and settling), from the redirect arena only
+    EXPECT_GT(arena::redirected_allocations(), redirected0) << task_slug(m.task);
     EXPECT_EQ(stats.steps, 5000u);
     EXPECT_GT(stats.episodes, 0u);
   }
