@@ -68,6 +68,16 @@ LearnerConfig learner_config_for(const nets::ModelConfig& net) {
   // paper preset; half of both for compact (its Q heads are 128 wide)
   c.model.d_a = net.q_hidden >= 256 ? 64 : 32;
   c.model.hidden = net.q_hidden;
+  if (net.q_hidden < 256) {  // compact / tiny: half the decoder widths of the paper's table
+    c.cobra.c0 = c.cobra.c1 = 32;
+    c.cobra.c2 = 16;
+    c.cobra.d_a = c.model.d_a;
+    c.cobra.hidden = c.model.hidden;
+  }
+  if (net.q_hidden <= 32) {  // the test preset: the smallest decoder that has every layer
+    c.cobra.c0 = c.cobra.c1 = c.cobra.c2 = 4;
+    c.model.d_a = c.cobra.d_a = 8;
+  }
   return c;
 }
 
@@ -82,8 +92,7 @@ Learner::Learner(const nets::ModelConfig& net, const AgentSpec& sp, const Learne
   const int B = cfg.batch, N = online.cfg.max_objects, d_o = online.d_o;
   const int ego = online.cfg.ego_size * online.cfg.ego_size;
   obj_floats = online.obj_in_floats;
-  if (sp.aux == Aux::kCobra)
-    throw std::invalid_argument("agent 'cobra': the COBRA object model is not implemented yet");
+  if (sp.aux == Aux::kCobra) cobra = std::make_unique<nets::CobraHead>(online, cfg.cobra, seed);
   if (sp.aux == Aux::kObjectModel) {
     nets::ObjectModelConfig mc = cfg.model;
     mc.attention = sp.model_attention;
@@ -189,7 +198,7 @@ UpdateStats update(Learner& L, const Replay& main, const Replay& sil) {
   {
     const nets::QOut q = nets::forward(L.online, as_batch(L, L.s2, B));
     for (int b = 0; b < B; ++b) L.best_next[b] = argmax_row(q, b, N, L.s2.count[b], nullptr);
-    if (L.head != nullptr || L.spec.aux == Aux::kOcn)
+    if (L.spec.aux != Aux::kNone)
       std::memcpy(L.z_next, nets::z_objects(L.online),
                   sizeof(float) * static_cast<std::size_t>(B) * N * L.online.d_o);
   }
@@ -227,17 +236,17 @@ UpdateStats update(Learner& L, const Replay& main, const Replay& sil) {
   nets::zero_grad(L.online.params);
   nets::ExtraGrads extra;
   const nets::ExtraGrads* ex = nullptr;
-  if (L.head != nullptr || L.spec.aux == Aux::kOcn) {
+  if (L.spec.aux != Aux::kNone) {
     const std::size_t n = static_cast<std::size_t>(B) * N * L.online.d_o;
     std::memset(L.dz, 0, sizeof(float) * n);
     std::memset(L.dattn, 0, sizeof(float) * n);
     const int nN = kitchen::kNumNavActions;
+    for (int b = 0; b < B; ++b) {
+      const bool nav = L.type[b] < nN;
+      L.chosen[b] = nav ? -1 : L.tgt[b];
+      L.int_action[b] = nav ? 0 : L.type[b] - nN;
+    }
     if (L.head != nullptr) {
-      for (int b = 0; b < B; ++b) {
-        const bool nav = L.type[b] < nN;
-        L.chosen[b] = nav ? -1 : L.tgt[b];
-        L.int_action[b] = nav ? 0 : L.type[b] - nN;
-      }
       nets::ObjectModelBatch in;
       in.z = nets::z_objects(L.online);
       in.attn = nets::attention_objects(L.online);
@@ -251,6 +260,19 @@ UpdateStats update(Learner& L, const Replay& main, const Replay& sil) {
       st.aux_loss = nets::object_model_loss(*L.head, in, L.cfg.model_beta, L.dz,
                                             L.head->cfg.attention ? L.dattn : nullptr);
       extra.dattention = L.head->cfg.attention ? L.dattn : nullptr;
+    } else if (L.cobra != nullptr) {
+      nets::CobraBatch in;
+      in.z = nets::z_objects(L.online);
+      in.mask = L.s.mask;
+      in.patches = L.s.objects;
+      in.chosen = L.chosen;
+      in.action = L.int_action;
+      in.z_next = L.z_next;
+      in.mask_next = L.s2.mask;
+      in.patches_next = L.s2.objects;
+      in.B = B;
+      nets::zero_grad(L.cobra->params);
+      st.aux_loss = static_cast<float>(nets::cobra_loss(*L.cobra, in, L.cfg.cobra_beta, L.dz));
     } else {
       st.aux_loss = nets::ocn_loss(nets::z_objects(L.online), L.s.mask, L.z_next, L.s2.mask, B, N,
                                    L.online.d_o, L.cfg.ocn_temperature, L.cfg.ocn_cap,
@@ -261,11 +283,14 @@ UpdateStats update(Learner& L, const Replay& main, const Replay& sil) {
   }
   nets::backward(L.online, L.dq_int, L.dq_nav, ex);
 
-  nets::Params* ps[2] = {&L.online.params, L.head != nullptr ? &L.head->params : nullptr};
-  st.grad_norm =
-      static_cast<float>(nets::clip_grad_norm(ps, L.head != nullptr ? 2 : 1, L.cfg.clip));
+  nets::Params* ps[2] = {&L.online.params, nullptr};
+  int nsets = 1;
+  if (L.head != nullptr) ps[nsets++] = &L.head->params;
+  if (L.cobra != nullptr) ps[nsets++] = &L.cobra->params;
+  st.grad_norm = static_cast<float>(nets::clip_grad_norm(ps, nsets, L.cfg.clip));
   nets::adam_step(L.online.params, L.adam, L.cfg.adam);
   if (L.head != nullptr) nets::adam_step(L.head->params, L.head_adam, L.cfg.adam);
+  if (L.cobra != nullptr) nets::adam_step(L.cobra->params, L.cobra_adam, L.cfg.adam);
   nets::soft_update(L.target.params, L.online.params, L.cfg.tau);
   ++L.updates;
   return st;
@@ -275,6 +300,7 @@ std::uint64_t weights_hash(const Learner& L) {
   std::uint64_t h =
       engine::hash_combine(nets::hash_values(L.online.params), nets::hash_values(L.target.params));
   if (L.head != nullptr) h = engine::hash_combine(h, nets::hash_values(L.head->params));
+  if (L.cobra != nullptr) h = engine::hash_combine(h, nets::hash_values(L.cobra->params));
   return h;
 }
 
@@ -289,6 +315,11 @@ std::uint64_t learner_hash(const Learner& L) {
     h.add_pod(nets::hash_all(L.head->params));
     h.add_pod(L.head_adam);
     h.add_pod(L.head->rng);
+  }
+  if (L.cobra != nullptr) {
+    h.add_pod(nets::hash_all(L.cobra->params));
+    h.add_pod(L.cobra_adam);
+    h.add_pod(L.cobra->rng);
   }
   return h.finish();
 }
@@ -328,6 +359,12 @@ void learner_save(const Learner& L, Writer& w) {
     w.pod(L.head_adam);
     w.pod(L.head->rng);
   }
+  w.pod(static_cast<std::uint8_t>(L.cobra != nullptr));
+  if (L.cobra != nullptr) {
+    save_params(L.cobra->params, w, true);
+    w.pod(L.cobra_adam);
+    w.pod(L.cobra->rng);
+  }
 }
 
 void learner_load(Learner& L, Reader& r) {
@@ -348,6 +385,15 @@ void learner_load(Learner& L, Reader& r) {
     load_params(L.head->params, r, true);
     r.pod(&L.head_adam);
     r.pod(&L.head->rng);
+  }
+  std::uint8_t has_cobra = 0;
+  r.pod(&has_cobra);
+  if ((has_cobra != 0) != (L.cobra != nullptr))
+    throw FormatError(r.path() + ": COBRA head differs from this run's agent");
+  if (L.cobra != nullptr) {
+    load_params(L.cobra->params, r, true);
+    r.pod(&L.cobra_adam);
+    r.pod(&L.cobra->rng);
   }
 }
 

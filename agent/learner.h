@@ -20,6 +20,7 @@
 #include "agent/replay.h"
 #include "engine/rng.h"
 #include "kitchen/action.h"
+#include "nets/cobra.h"
 #include "nets/models.h"
 #include "nets/object_model.h"
 
@@ -37,6 +38,8 @@ struct LearnerConfig {
   float ocn_temperature = 5e-5f;  // OCN tau
   float ocn_beta = 0.0047f;       // beta^ocn
   float ocn_cap = 85.0f;          // same logit upper bound as the object model (paper silent)
+  nets::CobraConfig cobra;        // beta^kl = 26; decoder widths follow the preset
+  float cobra_beta = 0.0032f;     // beta^cobra
 };
 
 // The learner's sizes for a preset (d_a and f_model hidden follow the preset's widths).
@@ -73,6 +76,8 @@ class Learner {
   nets::AdamState adam;
   std::unique_ptr<nets::ObjectModel> head;  // object model (load, load-noattn) or null
   nets::AdamState head_adam;
+  std::unique_ptr<nets::CobraHead> cobra;  // COBRA object model (cobra) or null
+  nets::AdamState cobra_adam;
   engine::Rng rng;  // batch sampling and negatives
   std::uint64_t updates = 0;
 

@@ -175,7 +175,7 @@ TEST_P(LearnerPerAgent, UpdatesDeterministicallyWithoutAllocating) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Agents, LearnerPerAgent,
-                         ::testing::Values("aodqn", "load", "ocn", "oracle", "dqn", "dqn-avg",
-                                           "load-noattn", "oracle-category"));
+                         ::testing::Values("aodqn", "load", "ocn", "cobra", "oracle", "dqn",
+                                           "dqn-avg", "load-noattn", "oracle-category"));
 
 }  // namespace

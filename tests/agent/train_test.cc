@@ -31,6 +31,8 @@ agent::TrainConfig tiny_run(const std::string& agent_slug, const std::string& ou
   c.sil_frames = 1024;
   c.out = out;
   c.progress = false;
+  // COBRA decodes every patch twice per update (~0.6 s at batch 50 even in tiny): fewer
+  if (agent_slug == "cobra") c.update_every = 25;
   return c;
 }
 
@@ -68,8 +70,8 @@ TEST_P(TrainPerAgent, SameSeedGivesIdenticalMetricsAndWeights) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Agents, TrainPerAgent,
-                         ::testing::Values("aodqn", "load", "ocn", "oracle", "dqn", "dqn-avg",
-                                           "load-noattn", "oracle-category"));
+                         ::testing::Values("aodqn", "load", "ocn", "cobra", "oracle", "dqn",
+                                           "dqn-avg", "load-noattn", "oracle-category"));
 
 TEST(Train, ResumeAfterSigkillIsBitIdentical) {
   const std::string whole = fresh_dir("whole"), killed = fresh_dir("killed");
