@@ -3,7 +3,7 @@
 //
 //   nets::CobraHead cobra(dqn, nets::CobraConfig{}, seed);
 //   nets::forward(dqn, batch_t);                                  // z = Gaussian mean
-//   nets::encode_objects(dqn, next_objects, B, z_next);           // for the next-step match
+//   nets::encode_objects(dqn, next_objects, mask_t1, B, z_next);  // for the next-step match
 //   float l = nets::cobra_loss(cobra, in, beta_cobra, dz, &parts); // head grads +=
 //   nets::ExtraGrads extra{dz, nullptr};  nets::backward(dqn, dq_int, dq_nav, &extra);
 //

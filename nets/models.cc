@@ -90,6 +90,7 @@ std::size_t scratch_floats(const Model& m) {
                               static_cast<std::int64_t>(c.hout) * c.wout * c.k * c.k * c.cin)));
   }
   enc += BN * (m.cfg.oracle_hidden + kOracleFeatures + m.d_o);
+  enc += BN * (m.obj_in_floats + m.d_o + 1);  // gathered inputs, scattered Z, row index
   t += enc + B * (m.cfg.ego.fc_out + 2 * m.cfg.loc_hidden + m.d_ctx);
   t += BN * (3 * m.cfg.d_k + N + m.d_o) + B * (m.cfg.d_k + N + m.d_o);
   t += BN * (m.d_int_in + 2 * m.cfg.q_hidden + m.cfg.n_int);
@@ -194,6 +195,20 @@ float* encode_objects_into(Model& m, const float* objects, int rows, float** act
   return z;
 }
 
+// Copies the present objects' inputs (mask != 0; all when mask is null) into scratch rows.
+int gather_present(Model& m, const float* objects, const float* mask, int rows, int* present,
+                   const float** gathered) {
+  int R = 0;
+  for (int r = 0; r < rows; ++r)
+    if (mask == nullptr || mask[r] != 0.0f) present[R++] = r;
+  const std::size_t w = m.obj_in_floats;
+  float* g = alloc(m.scratch, std::max<std::size_t>(R, 1) * w);
+  for (int k = 0; k < R; ++k)
+    std::memcpy(g + k * w, objects + static_cast<std::size_t>(present[k]) * w, sizeof(float) * w);
+  *gathered = g;
+  return R;
+}
+
 }  // namespace
 
 Model::Model(const ModelConfig& c, std::uint64_t seed) : cfg(c) {
@@ -283,11 +298,19 @@ QOut forward(Model& m, const Batch& in) {
     concat_rows(parts, widths, 2, B, t.ctx);
   }
 
-  // objects
+  // objects: only present ones are encoded (gathered), absent rows of Z are zero
   const float* objects = m.cfg.objects == ObjectInput::kPixels ? in.patches : in.oracle;
-  float* obj_in = const_cast<float*>(objects);
-  t.z = encode_objects_into(m, objects, BN, t.obj_act, &obj_in);
-  t.obj_in = m.cfg.objects == ObjectInput::kPixels ? objects : obj_in;
+  t.present = LK_ALLOC(s, int, BN);
+  t.n_present = gather_present(m, objects, in.mask, BN, t.present, &t.obj_in);
+  t.z = LK_ALLOC_ZEROED(s, float, static_cast<std::size_t>(BN) * m.d_o);
+  if (t.n_present > 0) {
+    float* obj_in = const_cast<float*>(t.obj_in);
+    t.z_present = encode_objects_into(m, t.obj_in, t.n_present, t.obj_act, &obj_in);
+    t.obj_in = obj_in;
+    for (int k = 0; k < t.n_present; ++k)
+      std::memcpy(t.z + static_cast<std::size_t>(t.present[k]) * m.d_o,
+                  t.z_present + static_cast<std::size_t>(k) * m.d_o, sizeof(float) * m.d_o);
+  }
 
   // pooling over objects: attention (eq. 1 and eq. 3) or the masked mean
   const int dk = m.cfg.d_k, d_o = m.d_o;
@@ -408,15 +431,23 @@ void backward(Model& m, const float* dq_int, const float* dq_nav, const ExtraGra
     masked_mean_backward(da2, t.mask, B, N, d_o, dz, true);
   }
 
-  // object encoder
-  if (m.cfg.objects == ObjectInput::kPixels) {
-    backward_pixels(p, m.obj_conv, m.n_obj_conv, m.obj_fc, t.obj_in, t.obj_act, t.z, dz, BN, s);
-  } else {
-    leaky_relu_backward(t.z, dz, static_cast<std::int64_t>(BN) * d_o);
-    float* dh = alloc(s, static_cast<std::size_t>(BN) * m.oracle_fc[0].out);
-    backward(p, m.oracle_fc[1], t.obj_act[0], dz, BN, dh, false);
-    leaky_relu_backward(t.obj_act[0], dh, static_cast<std::int64_t>(BN) * m.oracle_fc[0].out);
-    backward(p, m.oracle_fc[0], t.obj_in, dh, BN, nullptr, false);
+  // object encoder, on the present rows only
+  const int R = t.n_present;
+  if (R > 0) {
+    float* dzp = alloc(s, static_cast<std::size_t>(R) * d_o);
+    for (int k = 0; k < R; ++k)
+      std::memcpy(dzp + static_cast<std::size_t>(k) * d_o,
+                  dz + static_cast<std::size_t>(t.present[k]) * d_o, sizeof(float) * d_o);
+    if (m.cfg.objects == ObjectInput::kPixels) {
+      backward_pixels(p, m.obj_conv, m.n_obj_conv, m.obj_fc, t.obj_in, t.obj_act, t.z_present, dzp,
+                      R, s);
+    } else {
+      leaky_relu_backward(t.z_present, dzp, static_cast<std::int64_t>(R) * d_o);
+      float* dh = alloc(s, static_cast<std::size_t>(R) * m.oracle_fc[0].out);
+      backward(p, m.oracle_fc[1], t.obj_act[0], dzp, R, dh, false);
+      leaky_relu_backward(t.obj_act[0], dh, static_cast<std::int64_t>(R) * m.oracle_fc[0].out);
+      backward(p, m.oracle_fc[0], t.obj_in, dh, R, nullptr, false);
+    }
   }
 
   // context: split into ego and location parts
@@ -436,12 +467,19 @@ void backward(Model& m, const float* dq_int, const float* dq_nav, const ExtraGra
   backward(p, m.loc_fc[0], t.loc_in, dl0, B, nullptr, false);
 }
 
-void encode_objects(Model& m, const float* objects, int B, float* z) {
+void encode_objects(Model& m, const float* objects, const float* mask, int B, float* z) {
   check_batch(m, B);
   arena::Mark mark(m.scratch);
-  const int rows = B * m.cfg.max_objects;
-  const float* out = encode_objects_into(m, objects, rows, nullptr, nullptr);
-  std::memcpy(z, out, sizeof(float) * rows * m.d_o);
+  const int BN = B * m.cfg.max_objects;
+  int* present = LK_ALLOC(m.scratch, int, BN);
+  const float* gathered = nullptr;
+  const int R = gather_present(m, objects, mask, BN, present, &gathered);
+  std::memset(z, 0, sizeof(float) * BN * m.d_o);
+  if (R == 0) return;
+  const float* out = encode_objects_into(m, gathered, R, nullptr, nullptr);
+  for (int k = 0; k < R; ++k)
+    std::memcpy(z + static_cast<std::size_t>(present[k]) * m.d_o,
+                out + static_cast<std::size_t>(k) * m.d_o, sizeof(float) * m.d_o);
 }
 
 namespace {

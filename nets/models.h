@@ -15,8 +15,9 @@
 // Shapes (row-major, N = cfg.max_objects, P = cfg.patch):
 //   ego [B, 84, 84] grayscale in [0,1];  loc [B, 6];  patches [B, N, P, P];
 //   oracle [B, N, 14] (only for the oracle inputs);  mask [B, N] (1 = object present).
-// Every call uses the fixed shape [B <= max_batch, N]; absent objects are computed but
-// masked: they are never attended to, and their rows of dq_int are ignored by backward.
+// Every call uses the fixed shape [B <= max_batch, N]. Absent objects are not encoded
+// (their z is 0), never attended to, and their rows of dq_int are ignored by backward;
+// their Q_int rows are computed but meaningless.
 // The outputs and the activations ("tape") stay valid until the next forward() on this
 // model. Aux heads read the tape through z_objects()/attention_objects() and hand their
 // gradients back through ExtraGrads.
@@ -101,8 +102,11 @@ struct Tape {
   const float* mask = nullptr;
   float* ego_act[kMaxConvs + 1] = {};  // post-activation conv outputs
   float* obj_act[kMaxConvs + 1] = {};  // conv (or oracle hidden) outputs
-  float* z = nullptr;                  // Z [B*N, d_o], the object encodings
-  float* z_ego = nullptr;              // [B, ego.fc_out]
+  float* z = nullptr;                  // Z [B*N, d_o], the object encodings (0 if absent)
+  int* present = nullptr;              // rows of the present objects, ascending
+  int n_present = 0;
+  float* z_present = nullptr;  // [n_present, d_o] encoder output (gathered)
+  float* z_ego = nullptr;      // [B, ego.fc_out]
   float* loc_act[2] = {};
   float* ctx = nullptr;     // [B, d_ctx]
   float* q1 = nullptr;      // [B*N, d_k]
@@ -149,7 +153,8 @@ void backward(Model& m, const float* dq_int, const float* dq_nav,
 
 // Encodes objects (patches or oracle features [B, N, ...]) without touching the tape, e.g.
 // the next state's encodings that label the object-model loss. Writes z [B*N, d_o].
-void encode_objects(Model& m, const float* objects, int B, float* z);
+// Absent objects (mask 0; mask may be nullptr = all present) get z = 0 and cost nothing.
+void encode_objects(Model& m, const float* objects, const float* mask, int B, float* z);
 
 // Accessors to the tape for auxiliary heads.
 inline const float* z_objects(const Model& m) {

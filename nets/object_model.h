@@ -3,7 +3,7 @@
 //
 //   nets::ObjectModel om(dqn, nets::ObjectModelConfig{}, seed);
 //   nets::forward(dqn, batch_t);                              // tape holds Z_t, A(Z_t)
-//   nets::encode_objects(dqn, patches_t1, B, z_next);          // labels (detached)
+//   nets::encode_objects(dqn, patches_t1, mask_t1, B, z_next); // labels (detached)
 //   nets::zero_grad(om.params);
 //   float l = nets::object_model_loss(om, in, beta_model, dz, dattn);   // head grads +=
 //   nets::ExtraGrads extra{dz, dattn};

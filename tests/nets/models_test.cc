@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "arena/alloc_counter.h"
@@ -147,9 +149,28 @@ TEST(Model, EncodeObjectsMatchesTheTapeAndLeavesItIntact) {
   nets::forward(m, in.batch(B));
   std::vector<float> tape_z(nets::z_objects(m), nets::z_objects(m) + BN * m.d_o);
   std::vector<float> z(BN * m.d_o);
-  nets::encode_objects(m, in.patches.data(), B, z.data());
+  nets::encode_objects(m, in.patches.data(), in.mask.data(), B, z.data());
   EXPECT_EQ(z, tape_z);
   EXPECT_EQ(std::vector<float>(nets::z_objects(m), nets::z_objects(m) + BN * m.d_o), tape_z);
+}
+
+TEST(Model, AbsentObjectsAreNotEncodedAndHaveZeroCode) {
+  nets::Model m(tiny(nets::Variant::kAttention), 20);
+  const int B = 3, N = m.cfg.max_objects;
+  Inputs in = make_inputs(m.cfg, B, 21);
+  nets::forward(m, in.batch(B));
+  EXPECT_EQ(m.tape.n_present, 1 + 2 + 3);  // make_inputs: state b has b + 1 objects
+  for (int r = 0; r < B * N; ++r) {
+    if (in.mask[r] != 0.0f) continue;
+    for (int t = 0; t < m.d_o; ++t) EXPECT_EQ(nets::z_objects(m)[r * m.d_o + t], 0.0f);
+  }
+  // a state with no object at all still gives finite navigation values
+  std::fill(in.mask.begin(), in.mask.end(), 0.0f);
+  nets::QOut q = nets::forward(m, in.batch(B));
+  EXPECT_EQ(m.tape.n_present, 0);
+  for (int i = 0; i < B * 8; ++i) EXPECT_TRUE(std::isfinite(q.q_nav[i]));
+  nets::zero_grad(m.params);
+  nets::backward(m, in.r_int.data(), in.r_nav.data());
 }
 
 TEST(Model, BatchOutsideCapacityIsRefused) {
