@@ -1,0 +1,679 @@
+// Trace recording, the byte format and its validating loader; the training-episode log.
+#include "kitchen/trace.h"
+
+#include <cmath>
+#include <cstddef>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+#include <string>
+#include <system_error>
+
+#include "arena/arena.h"
+#include "engine/fingerprint.h"
+#include "engine/hash.h"
+#include "kitchen/scenarios.h"
+#include "kitchen/step.h"
+
+namespace kitchen {
+
+static_assert(sizeof(Data) < (1u << 31), "delta offsets are u32");
+
+namespace {
+
+constexpr char kTraceMagic[8] = {'L', 'K', 'T', 'R', 'A', 'C', 'E', '\0'};
+constexpr char kLogMagic[8] = {'L', 'K', 'E', 'P', 'L', 'O', 'G', '\0'};
+constexpr std::uint32_t kRecordMagic = 0x31455045u;  // "EPE1"
+// Bytes of the fixed part of a trace step record: u8 type, u8 target, u8 flags, u8 0,
+// u64 reset_seed, u64 data_hash, u64 obs_hash, u32 delta length.
+constexpr std::size_t kStepRecordBytes = 4 + 8 + 8 + 8 + 4;
+// Runs closer than this are merged: a run header costs 8 bytes.
+constexpr std::size_t kMergeGap = 8;
+
+// ---- little-endian byte writer / bounds-checked reader ----
+struct Writer {
+  std::vector<std::uint8_t>& out;
+  void bytes(const void* p, std::size_t n) {
+    if (n == 0) return;
+    const std::size_t at = out.size();
+    out.resize(at + n);
+    std::memcpy(out.data() + at, p, n);
+  }
+  template <class T>
+  void pod(const T& v) {
+    bytes(&v, sizeof(T));
+  }
+};
+
+struct Reader {
+  const std::uint8_t* p;
+  std::size_t n;
+  std::size_t at = 0;
+  bool ok = true;
+  bool bytes(void* dst, std::size_t k) {
+    if (!ok || k > n - at) return ok = false;
+    std::memcpy(dst, p + at, k);
+    at += k;
+    return true;
+  }
+  template <class T>
+  bool pod(T* v) {
+    return bytes(v, sizeof(T));
+  }
+  std::size_t remaining() const { return n - at; }
+};
+
+void put_header(Writer& w, const TraceHeader& h) {
+  w.pod(h.fingerprint);
+  w.pod(h.layout);
+  w.pod(static_cast<std::uint8_t>(h.task));
+  w.pod(static_cast<std::uint8_t>(h.cfg.visibility));
+  w.pod(h.observe);
+  w.pod(static_cast<std::uint8_t>(h.policy));
+  w.pod(static_cast<std::int32_t>(h.cfg.max_steps));
+  w.pod(h.cfg.step_penalty);
+  w.pod(h.cfg.success_reward);
+  w.pod(h.patch_size);
+  w.pod(h.seed);
+  w.bytes(h.agent, sizeof h.agent);
+  w.bytes(h.preset, sizeof h.preset);
+}
+
+bool bad(std::string* err, const std::string& why) {
+  if (err != nullptr) *err = why;
+  return false;
+}
+
+bool get_header(Reader& r, TraceHeader* h, std::string* err) {
+  std::uint8_t task, vis, observe, policy;
+  std::int32_t max_steps;
+  r.pod(&h->fingerprint);
+  r.pod(&h->layout);
+  r.pod(&task);
+  r.pod(&vis);
+  r.pod(&observe);
+  r.pod(&policy);
+  r.pod(&max_steps);
+  r.pod(&h->cfg.step_penalty);
+  r.pod(&h->cfg.success_reward);
+  r.pod(&h->patch_size);
+  r.pod(&h->seed);
+  r.bytes(h->agent, sizeof h->agent);
+  r.bytes(h->preset, sizeof h->preset);
+  if (!r.ok) return bad(err, "truncated header");
+  if (h->layout != trace_layout_hash())
+    return bad(err, "layout " + engine::hex64(h->layout) + " differs from this build's " +
+                        engine::hex64(trace_layout_hash()));
+  if (task >= kNumTasks) return bad(err, "unknown task id " + std::to_string(task));
+  if (vis > 1) return bad(err, "bad visibility mode " + std::to_string(vis));
+  if (observe > 1) return bad(err, "bad observe flag");
+  if (policy > 3) return bad(err, "bad policy kind " + std::to_string(policy));
+  if (vis == static_cast<std::uint8_t>(Visibility::Rendered) && observe == 0)
+    return bad(err, "rendered visibility needs observe");
+  if (max_steps < 1 || max_steps > static_cast<std::int32_t>(kMaxTraceSteps))
+    return bad(err, "max_steps out of range");
+  if (!std::isfinite(h->cfg.step_penalty) || !std::isfinite(h->cfg.success_reward))
+    return bad(err, "non-finite reward settings");
+  if (h->patch_size != kPatchSmall && h->patch_size != kPatchLarge)
+    return bad(err, "bad patch size " + std::to_string(h->patch_size));
+  if (h->agent[kTraceNameBytes - 1] != '\0' || h->preset[kTraceNameBytes - 1] != '\0')
+    return bad(err, "unterminated name");
+  h->task = static_cast<TaskId>(task);
+  h->cfg.visibility = static_cast<Visibility>(vis);
+  h->observe = observe;
+  h->policy = static_cast<TracePolicy>(policy);
+  h->cfg.max_steps = max_steps;
+  return true;
+}
+
+// Appends the runs where cur differs from prev.
+void encode_delta(const Data& prev, const Data& cur, std::vector<std::uint8_t>& out) {
+  const auto* a = reinterpret_cast<const std::uint8_t*>(&prev);
+  const auto* b = reinterpret_cast<const std::uint8_t*>(&cur);
+  const std::size_t n = sizeof(Data);
+  std::size_t i = 0;
+  while (i < n) {
+    if (a[i] == b[i]) {
+      ++i;
+      continue;
+    }
+    std::size_t end = i + 1;  // exclusive end of the run
+    std::size_t j = end;
+    while (j < n) {
+      if (a[j] != b[j]) {
+        end = ++j;
+      } else if (j - end >= kMergeGap) {
+        break;
+      } else {
+        ++j;
+      }
+    }
+    const auto off = static_cast<std::uint32_t>(i), len = static_cast<std::uint32_t>(end - i);
+    Writer w{out};
+    w.pod(off);
+    w.pod(len);
+    w.bytes(b + i, len);
+    i = end;
+  }
+}
+
+bool apply_runs(const std::uint8_t* p, std::size_t size, Data& ref) {
+  auto* dst = reinterpret_cast<std::uint8_t*>(&ref);
+  Reader r{p, size};
+  std::uint64_t min_next = 0;
+  while (r.remaining() > 0) {
+    std::uint32_t off, len;
+    if (!r.pod(&off) || !r.pod(&len)) return false;
+    if (len == 0 || off < min_next || static_cast<std::uint64_t>(off) + len > sizeof(Data))
+      return false;
+    if (!r.bytes(dst + off, len)) return false;
+    min_next = static_cast<std::uint64_t>(off) + len;
+  }
+  return true;
+}
+
+}  // namespace
+
+const char* trace_policy_name(TracePolicy p) {
+  switch (p) {
+    case TracePolicy::Random:
+      return "random";
+    case TracePolicy::Scripted:
+      return "scripted";
+    case TracePolicy::Checkpoint:
+      return "checkpoint";
+    case TracePolicy::Agent:
+      return "agent";
+  }
+  return "?";
+}
+
+std::uint64_t trace_layout_hash() {
+  const engine::LayoutItem items[] = {
+#define LK_X(name, T) engine::LayoutItem{#name, sizeof(T), alignof(T)},
+      LK_OBJECT_FIELDS(LK_X) LK_SCALAR_FIELDS(LK_X)
+#undef LK_X
+          LK_LAYOUT(Data),
+      LK_LAYOUT(Observation),
+      LK_LAYOUT(Action),
+      engine::LayoutItem{"kMaxObjects", kMaxObjects, 0},
+      engine::LayoutItem{"kMaxVisible", kMaxVisible, 0},
+      engine::LayoutItem{"kTraceVersion", kTraceVersion, 0},
+  };
+  return engine::layout_hash(items, sizeof items / sizeof items[0]);
+}
+
+TraceHeader trace_header(TaskId task, const KitchenConfig& cfg, std::uint64_t seed) {
+  TraceHeader h{};
+  h.task = task;
+  h.cfg = cfg;
+  h.patch_size = kPatchSmall;
+  h.observe = 1;
+  h.policy = TracePolicy::Random;
+  h.seed = seed;
+  h.fingerprint = engine::build_fingerprint().hash;
+  h.layout = trace_layout_hash();
+  return h;
+}
+
+std::uint64_t observation_hash(const Observation& o) {
+  engine::Hasher h;
+  h.add(o.ego, sizeof o.ego);
+  h.add_pod(o.num_visible);
+  h.add_pod(o.patch_size);
+  h.add(o.box, sizeof o.box);
+  h.add(o.patches, sizeof o.patches);
+  h.add(o.loc, sizeof o.loc);
+  h.add(o.oracle, sizeof o.oracle);
+  h.add(o.ids, sizeof o.ids);
+  h.add(o.pixels, sizeof o.pixels);
+  return h.finish();
+}
+
+// ---- recording ----
+
+TraceRecorder::TraceRecorder(const TraceHeader& h) {
+  t_.header = h;
+  clear(prev_);
+}
+
+void TraceRecorder::begin(const Data& d, const Observation* obs) {
+  t_.steps.clear();
+  t_.deltas.clear();
+  t_.delta_begin.assign(1, 0);
+  Data zero;
+  clear(zero);
+  encode_delta(zero, d, t_.deltas);
+  t_.delta_begin.push_back(static_cast<std::uint32_t>(t_.deltas.size()));
+  t_.initial_data_hash = hash(d);
+  t_.initial_obs_hash = obs != nullptr ? observation_hash(*obs) : 0;
+  prev_ = d;
+}
+
+void TraceRecorder::add(const Data& d, const Observation* obs, Action a, std::uint8_t flags,
+                        std::uint64_t reset_seed) {
+  if (t_.steps.size() >= kMaxTraceSteps) arena::throw_capacity("trace steps", kMaxTraceSteps);
+  TraceStep s{};
+  s.action = a;
+  s.flags = flags;
+  s.reset_seed = (flags & kStepReset) != 0 ? reset_seed : 0;
+  s.data_hash = hash(d);
+  s.obs_hash = obs != nullptr ? observation_hash(*obs) : 0;
+  t_.steps.push_back(s);
+  encode_delta(prev_, d, t_.deltas);
+  t_.delta_begin.push_back(static_cast<std::uint32_t>(t_.deltas.size()));
+  prev_ = d;
+}
+
+std::unique_ptr<TraceSim> make_trace_sim(const TraceHeader& h) {
+  auto s = std::make_unique<TraceSim>();
+  s->header = h;
+  s->model = build_model(h.task, h.cfg);
+  if (h.observe) renderer_init(s->renderer, s->model);
+  std::memset(static_cast<void*>(&s->obs), 0, sizeof s->obs);
+  clear(s->d);
+  return s;
+}
+
+void sim_reset(TraceSim& s, std::uint64_t seed) {
+  reset(s.model, s.d, seed);
+  if (s.header.observe) {
+    ObserveOptions opt;
+    opt.patch_size = s.header.patch_size;
+    observe(s.model, s.d, s.renderer, s.obs, opt);
+  }
+}
+
+StepResult sim_step(TraceSim& s, Action a) {
+  const StepResult r = step(s.model, s.d, a);
+  if (s.header.observe) {
+    ObserveOptions opt;
+    opt.patch_size = s.header.patch_size;
+    observe(s.model, s.d, s.renderer, s.obs, opt);
+  }
+  return r;
+}
+
+std::uint64_t sim_obs_hash(const TraceSim& s) {
+  return s.header.observe ? observation_hash(s.obs) : 0;
+}
+
+Trace record_random(const TraceHeader& h, int steps) {
+  if (steps < 0 || static_cast<std::uint32_t>(steps) > kMaxTraceSteps)
+    throw std::invalid_argument("steps must be in [0, " + std::to_string(kMaxTraceSteps) + "]");
+  auto s = make_trace_sim(h);
+  TraceRecorder rec(h);
+  rec.trace().header.policy = TracePolicy::Random;
+  const Observation* obs = h.observe ? &s->obs : nullptr;
+  sim_reset(*s, h.seed);
+  rec.begin(s->d, obs);
+  RandomPolicy pol = RandomPolicy::from_seed(h.seed);
+  for (int k = 0; k < steps; ++k) {
+    std::uint8_t flags = 0;
+    std::uint64_t seed = 0;
+    if (s->d.done) {
+      seed = pol.next_episode_seed();
+      sim_reset(*s, seed);
+      flags = kStepReset;
+    }
+    const Action a = pol.draw(s->d);
+    sim_step(*s, a);
+    rec.add(s->d, obs, a, flags, seed);
+  }
+  return std::move(rec.trace());
+}
+
+bool apply_delta(const Trace& t, std::size_t k, Data& ref) {
+  if (k + 1 >= t.delta_begin.size()) return false;
+  const std::uint32_t b = t.delta_begin[k], e = t.delta_begin[k + 1];
+  if (b > e || e > t.deltas.size()) return false;
+  return apply_runs(t.deltas.data() + b, e - b, ref);
+}
+
+// ---- files ----
+
+std::vector<std::uint8_t> serialize_trace(const Trace& t) {
+  std::vector<std::uint8_t> out;
+  out.reserve(256 + t.steps.size() * kStepRecordBytes + t.deltas.size());
+  Writer w{out};
+  w.bytes(kTraceMagic, sizeof kTraceMagic);
+  w.pod(kTraceVersion);
+  w.pod(std::uint32_t{0});
+  put_header(w, t.header);
+  w.pod(t.initial_data_hash);
+  w.pod(t.initial_obs_hash);
+  w.pod(static_cast<std::uint32_t>(t.steps.size()));
+  auto put_delta = [&](std::size_t k) {
+    const std::uint32_t b = t.delta_begin[k], e = t.delta_begin[k + 1];
+    w.pod(e - b);
+    w.bytes(t.deltas.data() + b, e - b);
+  };
+  put_delta(0);
+  for (std::size_t k = 0; k < t.steps.size(); ++k) {
+    const TraceStep& s = t.steps[k];
+    w.pod(s.action.type);
+    w.pod(s.action.target);
+    w.pod(s.flags);
+    w.pod(std::uint8_t{0});
+    w.pod(s.reset_seed);
+    w.pod(s.data_hash);
+    w.pod(s.obs_hash);
+    put_delta(k + 1);
+  }
+  const std::uint64_t sum = engine::hash_bytes(out.data(), out.size());
+  w.pod(sum);
+  return out;
+}
+
+void save_trace(const Trace& t, const std::string& path) {
+  const std::vector<std::uint8_t> bytes = serialize_trace(t);
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+    f.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
+    if (!f) throw std::runtime_error("write failed: " + tmp);
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + ec.message());
+}
+
+bool parse_trace(const std::uint8_t* bytes, std::size_t size, Trace* out, std::string* err) {
+  constexpr std::size_t kMinBytes = sizeof kTraceMagic + 8 + 8;
+  if (size < kMinBytes) return bad(err, "not a loadkit trace (too short)");
+  if (size > kMaxTraceFileBytes) return bad(err, "trace larger than the cap");
+  if (std::memcmp(bytes, kTraceMagic, sizeof kTraceMagic) != 0)
+    return bad(err, "not a loadkit trace (bad magic)");
+  std::uint64_t sum;
+  std::memcpy(&sum, bytes + size - 8, 8);
+  if (engine::hash_bytes(bytes, size - 8) != sum) return bad(err, "checksum mismatch (corrupt)");
+  Reader r{bytes, size - 8, sizeof kTraceMagic};
+  std::uint32_t version, reserved;
+  r.pod(&version);
+  r.pod(&reserved);
+  if (!r.ok) return bad(err, "truncated header");
+  if (version != kTraceVersion)
+    return bad(err, "trace version " + std::to_string(version) + ", this build reads " +
+                        std::to_string(kTraceVersion));
+  if (reserved != 0) return bad(err, "reserved header field is not zero");
+  Trace t;
+  if (!get_header(r, &t.header, err)) return false;
+  std::uint32_t n;
+  r.pod(&t.initial_data_hash);
+  r.pod(&t.initial_obs_hash);
+  r.pod(&n);
+  if (!r.ok) return bad(err, "truncated header");
+  // refuse counts the remaining bytes cannot hold before reserving anything
+  if (n > kMaxTraceSteps) return bad(err, "step count " + std::to_string(n) + " over the cap");
+  if (static_cast<std::uint64_t>(n) * kStepRecordBytes + 4 > r.remaining())
+    return bad(err, "step count larger than the file");
+  t.steps.reserve(n);
+  t.delta_begin.reserve(n + 2);
+  t.deltas.reserve(r.remaining());
+  t.delta_begin.push_back(0);
+  auto get_delta = [&]() {
+    std::uint32_t len;
+    if (!r.pod(&len) || len > r.remaining()) return false;
+    const std::size_t at = t.deltas.size();
+    t.deltas.resize(at + len);
+    if (!r.bytes(t.deltas.data() + at, len)) return false;
+    t.delta_begin.push_back(static_cast<std::uint32_t>(t.deltas.size()));
+    return true;
+  };
+  if (!get_delta()) return bad(err, "truncated initial state");
+  for (std::uint32_t k = 0; k < n; ++k) {
+    TraceStep s{};
+    std::uint8_t zero;
+    r.pod(&s.action.type);
+    r.pod(&s.action.target);
+    r.pod(&s.flags);
+    r.pod(&zero);
+    r.pod(&s.reset_seed);
+    r.pod(&s.data_hash);
+    r.pod(&s.obs_hash);
+    if (!r.ok) return bad(err, "truncated at step " + std::to_string(k + 1));
+    if ((s.flags & ~kStepReset) != 0 || zero != 0)
+      return bad(err, "bad flags at step " + std::to_string(k + 1));
+    t.steps.push_back(s);
+    if (!get_delta()) return bad(err, "truncated delta at step " + std::to_string(k + 1));
+  }
+  if (r.remaining() != 0) return bad(err, "trailing bytes after the last step");
+  // the deltas must rebuild states with exactly the recorded hashes
+  Data ref;
+  clear(ref);
+  for (std::size_t k = 0; k <= n; ++k) {
+    if (!apply_delta(t, k, ref)) return bad(err, "malformed delta at step " + std::to_string(k));
+    const std::uint64_t want = k == 0 ? t.initial_data_hash : t.steps[k - 1].data_hash;
+    if (hash(ref) != want)
+      return bad(err, "state delta does not match its hash at step " + std::to_string(k));
+  }
+  *out = std::move(t);
+  return true;
+}
+
+namespace {
+bool read_file(const std::string& path, std::uint64_t cap, std::vector<std::uint8_t>* bytes,
+               std::string* err) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return bad(err, "no such file: " + path);
+  const std::uint64_t size = std::filesystem::file_size(path, ec);
+  if (ec) return bad(err, "cannot stat " + path);
+  if (size > cap) return bad(err, path + " is larger than the cap");
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return bad(err, "cannot open " + path);
+  bytes->resize(size);
+  f.read(reinterpret_cast<char*>(bytes->data()), static_cast<std::streamsize>(size));
+  if (!f) return bad(err, "cannot read " + path);
+  return true;
+}
+}  // namespace
+
+bool load_trace(const std::string& path, Trace* out, std::string* err) {
+  std::vector<std::uint8_t> bytes;
+  if (!read_file(path, kMaxTraceFileBytes, &bytes, err)) return false;
+  if (!parse_trace(bytes.data(), bytes.size(), out, err)) {
+    if (err != nullptr) *err = path + ": " + *err;
+    return false;
+  }
+  return true;
+}
+
+// ---- episode log ----
+//
+// File: magic "LKEPLOG\0", u32 version, u32 0, the trace header fields, u64 checksum of
+// those bytes; then records: u32 "EPE1", u32 index, u64 seed, u64 final hash, u32 count,
+// u16 actions[count] (type | target << 8), u64 XXH64 of the record bytes before it.
+
+namespace {
+constexpr std::size_t kLogRecordFixed = 4 + 4 + 8 + 8 + 4;
+
+std::vector<std::uint8_t> log_header_bytes(const TraceHeader& h) {
+  std::vector<std::uint8_t> out;
+  Writer w{out};
+  w.bytes(kLogMagic, sizeof kLogMagic);
+  w.pod(kTraceVersion);
+  w.pod(std::uint32_t{0});
+  put_header(w, h);
+  w.pod(engine::hash_bytes(out.data(), out.size()));
+  return out;
+}
+}  // namespace
+
+namespace {
+// Streams the log: checks the header, then walks records until `index` (or the end when
+// index is kCountAll). Returns the number of valid records seen.
+constexpr std::uint32_t kCountAll = 0xFFFFFFFFu;
+std::uint32_t scan_log(const std::string& path, std::uint32_t index, TraceHeader* h,
+                       LoggedEpisode* out, bool* found, std::string* err,
+                       std::uint64_t* valid_end = nullptr) {
+  *found = false;
+  std::ifstream f(path, std::ios::binary);
+  if (!f) {
+    bad(err, "cannot open " + path);
+    return 0;
+  }
+  const std::size_t head_size = log_header_bytes(TraceHeader{}).size();
+  std::uint8_t head[256];
+  static_assert(sizeof head >= 16 + 8 + 8 + 4 + 4 * 4 + 8 + 2 * kTraceNameBytes + 8, "header");
+  f.read(reinterpret_cast<char*>(head), static_cast<std::streamsize>(head_size));
+  if (!f || std::memcmp(head, kLogMagic, 8) != 0) {
+    bad(err, path + ": not an episode log");
+    return 0;
+  }
+  Reader r{head, head_size - 8, 8};
+  std::uint32_t version, reserved;
+  r.pod(&version);
+  r.pod(&reserved);
+  if (version != kTraceVersion) {
+    bad(err, path + ": episode log version mismatch");
+    return 0;
+  }
+  if (!get_header(r, h, err)) return 0;
+  std::uint64_t sum;
+  std::memcpy(&sum, head + head_size - 8, 8);
+  if (engine::hash_bytes(head, head_size - 8) != sum) {
+    bad(err, path + ": episode log header checksum mismatch");
+    return 0;
+  }
+  std::vector<std::uint8_t> rec(kLogRecordFixed + 2 * kMaxEpisodeActions + 8);
+  for (std::uint32_t k = 0;; ++k) {
+    if (valid_end != nullptr) *valid_end = static_cast<std::uint64_t>(f.tellg());
+    // a torn or corrupt record ends the readable log
+    if (!f.read(reinterpret_cast<char*>(rec.data()), kLogRecordFixed)) return k;
+    std::uint32_t magic_rec, idx, count;
+    std::uint64_t seed, fh;
+    std::memcpy(&magic_rec, rec.data(), 4);
+    std::memcpy(&idx, rec.data() + 4, 4);
+    std::memcpy(&seed, rec.data() + 8, 8);
+    std::memcpy(&fh, rec.data() + 16, 8);
+    std::memcpy(&count, rec.data() + 24, 4);
+    if (magic_rec != kRecordMagic || idx != k || count > kMaxEpisodeActions) return k;
+    const std::size_t body = static_cast<std::size_t>(count) * 2;
+    if (!f.read(reinterpret_cast<char*>(rec.data() + kLogRecordFixed),
+                static_cast<std::streamsize>(body + 8)))
+      return k;
+    std::uint64_t rsum;
+    std::memcpy(&rsum, rec.data() + kLogRecordFixed + body, 8);
+    if (engine::hash_bytes(rec.data(), kLogRecordFixed + body) != rsum) return k;
+    if (k == index) {
+      out->index = idx;
+      out->seed = seed;
+      out->final_hash = fh;
+      out->actions.resize(count);
+      for (std::uint32_t i = 0; i < count; ++i) {
+        const std::uint8_t* a = rec.data() + kLogRecordFixed + 2 * i;
+        out->actions[i] = Action{a[0], a[1]};
+      }
+      *found = true;
+      return k + 1;
+    }
+  }
+}
+}  // namespace
+
+void episode_log_open(EpisodeLog& log, const std::string& path, const TraceHeader& h) {
+  namespace fs = std::filesystem;
+  episode_log_close(log);
+  const std::vector<std::uint8_t> head = log_header_bytes(h);
+  std::error_code ec;
+  std::uint32_t existing = 0;
+  if (!fs::exists(path, ec)) {
+    const std::string tmp = path + ".tmp";
+    {
+      std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+      if (!f) throw std::runtime_error("cannot write " + tmp);
+      f.write(reinterpret_cast<const char*>(head.data()),
+              static_cast<std::streamsize>(head.size()));
+      if (!f) throw std::runtime_error("write failed: " + tmp);
+    }
+    fs::rename(tmp, path, ec);
+    if (ec) throw std::runtime_error("cannot rename " + tmp + ": " + ec.message());
+  } else {
+    TraceHeader old;
+    LoggedEpisode probe;
+    std::string err;
+    bool found = false;
+    // the next index continues after the valid records already there
+    std::uint64_t valid_end = 0;
+    const std::uint32_t k = scan_log(path, kCountAll, &old, &probe, &found, &err, &valid_end);
+    if (!err.empty()) throw std::runtime_error(err);
+    // drop a torn tail so that new records follow the last complete one
+    if (fs::file_size(path, ec) != valid_end) fs::resize_file(path, valid_end, ec);
+    if (ec) throw std::runtime_error(path + ": cannot drop the torn tail: " + ec.message());
+    const std::vector<std::uint8_t> mine = head;
+    std::vector<std::uint8_t> theirs = log_header_bytes(old);
+    // the fingerprint may differ between sessions of one run; the rest must match
+    const std::size_t skip = sizeof kLogMagic + 8;
+    if (std::memcmp(mine.data() + skip + 8, theirs.data() + skip + 8, mine.size() - skip - 16) != 0)
+      throw std::runtime_error(path + ": existing log was written for another task/config");
+    existing = k;
+  }
+  log.file = std::fopen(path.c_str(), "ab");
+  if (log.file == nullptr) throw std::runtime_error("cannot append to " + path);
+  log.header = h;
+  log.next_index = existing;
+  log.open_episode = false;
+}
+
+void episode_log_begin(EpisodeLog& log, std::uint64_t seed) {
+  log.seed = seed;
+  log.num_actions = 0;
+  log.open_episode = true;
+}
+
+void episode_log_action(EpisodeLog& log, Action a) {
+  if (log.num_actions >= kMaxEpisodeActions)
+    arena::throw_capacity("episode log actions", kMaxEpisodeActions);
+  log.actions[log.num_actions++] = a;
+}
+
+void episode_log_end(EpisodeLog& log, std::uint64_t final_data_hash) {
+  if (log.file == nullptr || !log.open_episode) return;
+  std::uint8_t* p = log.record;
+  auto put = [&p](const void* v, std::size_t n) {
+    std::memcpy(p, v, n);
+    p += n;
+  };
+  const auto count = static_cast<std::uint32_t>(log.num_actions);
+  put(&kRecordMagic, 4);
+  put(&log.next_index, 4);
+  put(&log.seed, 8);
+  put(&final_data_hash, 8);
+  put(&count, 4);
+  for (int k = 0; k < log.num_actions; ++k) {
+    const std::uint16_t v =
+        static_cast<std::uint16_t>(log.actions[k].type | (log.actions[k].target << 8));
+    put(&v, 2);
+  }
+  const std::uint64_t sum =
+      engine::hash_bytes(log.record, static_cast<std::size_t>(p - log.record));
+  put(&sum, 8);
+  const auto n = static_cast<std::size_t>(p - log.record);
+  if (std::fwrite(log.record, 1, n, log.file) != n || std::fflush(log.file) != 0)
+    throw std::runtime_error("episode log: write failed");
+  ++log.next_index;
+  log.open_episode = false;
+}
+
+void episode_log_close(EpisodeLog& log) {
+  if (log.file != nullptr) std::fclose(log.file);
+  log.file = nullptr;
+  log.open_episode = false;
+}
+
+bool read_logged_episode(const std::string& path, std::uint32_t index, TraceHeader* h,
+                         LoggedEpisode* out, std::string* err) {
+  bool found = false;
+  std::string why;
+  const std::uint32_t n = scan_log(path, index, h, out, &found, &why);
+  if (found) return true;
+  if (!why.empty()) return bad(err, why);
+  return bad(err, "no episode " + std::to_string(index) + " in " + path + " (" + std::to_string(n) +
+                      " complete episodes)");
+}
+
+}  // namespace kitchen

@@ -1,0 +1,228 @@
+// kitchen/trace.h: record -> file -> load round trips on every task, the loader refuses
+// damaged bytes with a reason, and the training-episode log reads back what was appended.
+#include "kitchen/trace.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <string>
+
+#include "arena/alloc_counter.h"
+#include "engine/hash.h"
+#include "kitchen/replay.h"
+#include "kitchen/scenarios.h"
+#include "kitchen/step.h"
+
+namespace kitchen {
+namespace {
+
+std::string temp_path(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / "loadkit_trace_test";
+  std::filesystem::create_directories(dir);
+  return (dir / name).string();
+}
+
+// Fixes the trailing checksum after a deliberate edit, so the deeper checks are reached.
+void reseal(std::vector<std::uint8_t>& b) {
+  const std::uint64_t sum = engine::hash_bytes(b.data(), b.size() - 8);
+  std::memcpy(b.data() + b.size() - 8, &sum, 8);
+}
+
+TEST(Trace, RecordSaveLoadReplayEveryTask) {
+  for (int ti = 0; ti < kNumTasks; ++ti) {
+    const TaskId task = static_cast<TaskId>(ti);
+    const Trace t = record_random(trace_header(task, {}, 11 + ti), 120);
+    ASSERT_EQ(t.steps.size(), 120u);
+    const std::string path = temp_path(std::string(task_slug(task)) + ".trace");
+    save_trace(t, path);
+    EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+    Trace u;
+    std::string err;
+    ASSERT_TRUE(load_trace(path, &u, &err)) << err;
+    EXPECT_EQ(u.header.task, task);
+    EXPECT_EQ(u.header.seed, 11u + ti);
+    ASSERT_EQ(u.steps.size(), t.steps.size());
+    for (std::size_t k = 0; k < t.steps.size(); ++k) {
+      EXPECT_EQ(u.steps[k].data_hash, t.steps[k].data_hash);
+      EXPECT_EQ(u.steps[k].obs_hash, t.steps[k].obs_hash);
+      EXPECT_EQ(u.steps[k].action.type, t.steps[k].action.type);
+    }
+    const ReplayResult r = replay_trace(u, {});
+    EXPECT_FALSE(r.diverged) << task_slug(task) << "\n" << r.report;
+    EXPECT_EQ(r.steps, 120);
+  }
+}
+
+TEST(Trace, StepsChangeTheStateAndObservationHashes) {
+  const Trace t = record_random(trace_header(TaskId::MakeSalad, {}, 5), 60);
+  int data_changes = 0, obs_changes = 0;
+  for (std::size_t k = 1; k < t.steps.size(); ++k) {
+    data_changes += t.steps[k].data_hash != t.steps[k - 1].data_hash;
+    obs_changes += t.steps[k].obs_hash != t.steps[k - 1].obs_hash;
+  }
+  // step_count alone changes Data every step; navigation changes the view often
+  EXPECT_EQ(data_changes, 59);
+  EXPECT_GT(obs_changes, 5);
+  EXPECT_NE(t.steps[0].obs_hash, 0u);
+}
+
+TEST(Trace, MultiEpisodeTraceResetsInside) {
+  KitchenConfig cfg;
+  cfg.max_steps = 20;  // short episodes: the trace must restart them
+  const Trace t = record_random(trace_header(TaskId::FillCup, cfg, 3), 70);
+  int resets = 0;
+  for (const TraceStep& s : t.steps) resets += (s.flags & kStepReset) != 0;
+  EXPECT_GE(resets, 3);
+  EXPECT_FALSE(replay_trace(t, {}).diverged);
+}
+
+TEST(Trace, RenderedVisibilityRoundTrips) {
+  KitchenConfig cfg;
+  cfg.visibility = Visibility::Rendered;
+  const Trace t = record_random(trace_header(TaskId::ToastBread, cfg, 9), 60);
+  std::vector<std::uint8_t> b = serialize_trace(t);
+  Trace u;
+  std::string err;
+  ASSERT_TRUE(parse_trace(b.data(), b.size(), &u, &err)) << err;
+  const ReplayResult r = replay_trace(u, {});
+  EXPECT_FALSE(r.diverged) << r.report;
+}
+
+TEST(Trace, DamagedBytesAreRefusedWithAReason) {
+  const Trace t = record_random(trace_header(TaskId::SliceBread, {}, 2), 30);
+  const std::vector<std::uint8_t> good = serialize_trace(t);
+  Trace u;
+  std::string err;
+  ASSERT_TRUE(parse_trace(good.data(), good.size(), &u, &err)) << err;
+
+  std::vector<std::uint8_t> b = good;
+  b[b.size() / 2] ^= 0x10;
+  EXPECT_FALSE(parse_trace(b.data(), b.size(), &u, &err));
+  EXPECT_NE(err.find("checksum"), std::string::npos) << err;
+
+  b = good;
+  b.resize(b.size() - 100);
+  EXPECT_FALSE(parse_trace(b.data(), b.size(), &u, &err));
+
+  b = good;
+  b[0] = 'X';
+  EXPECT_FALSE(parse_trace(b.data(), b.size(), &u, &err));
+  EXPECT_NE(err.find("magic"), std::string::npos) << err;
+
+  // version 2 with a valid checksum
+  b = good;
+  b[8] = 2;
+  reseal(b);
+  EXPECT_FALSE(parse_trace(b.data(), b.size(), &u, &err));
+  EXPECT_NE(err.find("version"), std::string::npos) << err;
+
+  // another build's layout hash (offset 24: magic, version, reserved, fingerprint)
+  b = good;
+  b[24] ^= 1;
+  reseal(b);
+  EXPECT_FALSE(parse_trace(b.data(), b.size(), &u, &err));
+  EXPECT_NE(err.find("layout"), std::string::npos) << err;
+
+  // a huge step count is refused before anything is reserved
+  b = good;
+  const std::size_t count_at = 8 + 8 + 8 + 8 + 4 + 4 * 4 + 8 + 2 * kTraceNameBytes + 16;
+  const std::uint32_t huge = 0xFFFFFFF0u;
+  std::memcpy(b.data() + count_at, &huge, 4);
+  reseal(b);
+  EXPECT_FALSE(parse_trace(b.data(), b.size(), &u, &err));
+  EXPECT_NE(err.find("step count"), std::string::npos) << err;
+
+  // a recorded hash that the delta does not rebuild
+  b = good;
+  b[count_at - 16] ^= 1;  // initial_data_hash
+  reseal(b);
+  EXPECT_FALSE(parse_trace(b.data(), b.size(), &u, &err));
+  EXPECT_NE(err.find("does not match"), std::string::npos) << err;
+
+  EXPECT_FALSE(load_trace(temp_path("does-not-exist.trace"), &u, &err));
+}
+
+TEST(Trace, DeltasRebuildEveryRecordedState) {
+  const Trace t = record_random(trace_header(TaskId::CookPotato, {}, 4), 50);
+  Data ref;
+  clear(ref);
+  for (std::size_t k = 0; k <= t.steps.size(); ++k) {
+    ASSERT_TRUE(apply_delta(t, k, ref));
+    EXPECT_EQ(hash(ref), k == 0 ? t.initial_data_hash : t.steps[k - 1].data_hash);
+  }
+  // compact: far less than a full Data per step
+  EXPECT_LT(t.deltas.size(), sizeof(Data) + 50 * sizeof(Data) / 8);
+}
+
+TEST(EpisodeLog, AppendReadBackReplayAndTornTail) {
+  const std::string path = temp_path("episodes.bin");
+  std::filesystem::remove(path);
+  KitchenConfig cfg;
+  cfg.max_steps = 40;
+  const TraceHeader h = trace_header(TaskId::ApplePlateTable, cfg, 0);
+  auto sim = make_trace_sim(h);
+  RandomPolicy pol = RandomPolicy::from_seed(77);
+  std::uint64_t finals[3];
+  {
+    EpisodeLog* log = new EpisodeLog;
+    episode_log_open(*log, path, h);
+    for (int e = 0; e < 3; ++e) {
+      const std::uint64_t seed = pol.next_episode_seed();
+      sim_reset(*sim, seed);
+      episode_log_begin(*log, seed);
+      arena::AllocGuard guard;
+      while (!sim->d.done) {
+        const Action a = pol.draw(sim->d);
+        episode_log_action(*log, a);
+        sim_step(*sim, a);
+      }
+      if (e > 0) {
+        EXPECT_EQ(guard.allocations(), 0) << "episode " << e;
+      }
+      finals[e] = hash(sim->d);
+      episode_log_end(*log, finals[e]);
+    }
+    episode_log_close(*log);
+    delete log;
+  }
+  TraceHeader rh;
+  LoggedEpisode ep;
+  std::string err;
+  ASSERT_TRUE(read_logged_episode(path, 1, &rh, &ep, &err)) << err;
+  EXPECT_EQ(rh.task, TaskId::ApplePlateTable);
+  EXPECT_EQ(ep.final_hash, finals[1]);
+  EXPECT_EQ(ep.actions.size(), 40u);
+  const EpisodeReplay r = replay_logged_episode(rh, ep, {});
+  EXPECT_TRUE(r.match);
+  EXPECT_EQ(r.final_hash, finals[1]);
+  EXPECT_FALSE(read_logged_episode(path, 3, &rh, &ep, &err));
+  EXPECT_NE(err.find("3 complete episodes"), std::string::npos) << err;
+
+  // a torn last record (crash mid-write) leaves the earlier ones readable
+  const auto size = std::filesystem::file_size(path);
+  std::filesystem::resize_file(path, size - 5);
+  EXPECT_TRUE(read_logged_episode(path, 1, &rh, &ep, &err)) << err;
+  EXPECT_FALSE(read_logged_episode(path, 2, &rh, &ep, &err));
+  // reopening continues after the complete records
+  EpisodeLog* log = new EpisodeLog;
+  episode_log_open(*log, path, h);
+  EXPECT_EQ(log->next_index, 2u);
+  episode_log_begin(*log, 123);
+  episode_log_action(*log, make_action(ActionType::MoveAhead));
+  episode_log_end(*log, 456);
+  episode_log_close(*log);
+  ASSERT_TRUE(read_logged_episode(path, 2, &rh, &ep, &err)) << err;
+  EXPECT_EQ(ep.seed, 123u);
+  EXPECT_EQ(ep.final_hash, 456u);
+  delete log;
+  // another task's log is refused
+  EpisodeLog* other = new EpisodeLog;
+  EXPECT_THROW(episode_log_open(*other, path, trace_header(TaskId::FillCup, cfg, 0)),
+               std::runtime_error);
+  delete other;
+}
+
+}  // namespace
+}  // namespace kitchen
