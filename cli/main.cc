@@ -15,6 +15,9 @@ int main(int argc, char** argv) {
   cli::add_render_command(app);
   cli::add_train_command(app);
   cli::add_eval_command(app);
+  cli::add_record_command(app);
+  cli::add_replay_command(app);
+  cli::add_diff_command(app);
   // `loadkit bench <what>`: each module adds its benchmark as a sub-subcommand here.
   CLI::App* bench = app.add_subcommand("bench", "Measure speed and allocations (JSON output)");
   bench->require_subcommand(1);
