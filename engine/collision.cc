@@ -137,6 +137,20 @@ int collide(const Compound& a, const Pose& pa, std::uint16_t id_a, const Compoun
   return added;
 }
 
+void sort_contacts(ContactList& list) {
+  auto& v = list.items;
+  for (std::size_t i = 1; i < v.size(); ++i) {
+    const Contact c = v[i];
+    std::size_t k = i;
+    while (k > 0 &&
+           (v[k - 1].id_a > c.id_a || (v[k - 1].id_a == c.id_a && v[k - 1].id_b > c.id_b))) {
+      v[k] = v[k - 1];
+      --k;
+    }
+    v[k] = c;
+  }
+}
+
 float max_penetration(const Compound& a, const Pose& pa, const Compound& b, const Pose& pb) {
   float depth = 0;
   if (!overlaps(world_aabb(a, pa), world_aabb(b, pb))) return 0;

@@ -43,6 +43,8 @@ bool overlap(const Compound& a, const Pose& pa, const Compound& b, const Pose& p
 // call are ordered by (id_a, id_b, primitive pair) so the list order never depends on FCL.
 int collide(const Compound& a, const Pose& pa, std::uint16_t id_a, const Compound& b,
             const Pose& pb, std::uint16_t id_b, ContactList& out);
+// Stable insertion sort of a contact list by (id_a, id_b): for lists gathered over many pairs.
+void sort_contacts(ContactList& list);
 // Deepest penetration between two compounds (0 when apart): used by invariant tests.
 float max_penetration(const Compound& a, const Pose& pa, const Compound& b, const Pose& pb);
 

@@ -18,6 +18,7 @@ int gather(const Body* moving, int nm, const Body* others, int no, float dy, Con
       n += collide(*moving[a].shape, pa, moving[a].id, *others[b].shape, others[b].pose,
                    others[b].id, out);
   }
+  sort_contacts(out);  // one order for the whole set, whatever the gathering order
   return n;
 }
 

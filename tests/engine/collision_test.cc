@@ -63,6 +63,16 @@ TEST(Collision, ContactsAreOrderedByOwnerId) {
   }
 }
 
+TEST(Collision, SortContactsOrdersByIdPairStably) {
+  ContactList l;
+  const std::uint16_t ids[][2] = {{3, 9}, {1, 4}, {3, 5}, {1, 4}, {0, 7}};
+  for (int k = 0; k < 5; ++k)
+    l.items.push_back(Contact{ids[k][0], ids[k][1], {static_cast<float>(k), 0, 0}, {0, 1, 0}, 0});
+  sort_contacts(l);
+  const float order[] = {4, 1, 3, 2, 0};  // by (id_a, id_b); equal pairs keep their order
+  for (int k = 0; k < 5; ++k) EXPECT_EQ(l.items[k].point.x, order[k]);
+}
+
 TEST(Collision, NoRealHeapAllocationAfterWarmUp) {
   warm_up_collision();
   const Primitive box = make_box({0.1f, 0.1f, 0.1f}, {0, 0, 0});
