@@ -5,7 +5,9 @@
 
 // FCL's header-only box-box code (instantiated in this file) trips gcc 12's
 // -Wmaybe-uninitialized false positive on an Eigen temporary; our code is otherwise clean.
+#if !defined(__clang__)  // clang has no such warning group (-Werror in the fuzz build)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
