@@ -23,6 +23,8 @@ void add_eval_command(CLI::App& app);         // `loadkit eval`
 void add_record_command(CLI::App& app);       // `loadkit record` (trace a policy run)
 void add_replay_command(CLI::App& app);       // `loadkit replay` (traces, run episodes)
 void add_diff_command(CLI::App& app);         // `loadkit diff` (first divergent step)
+void add_dataset_command(CLI::App& app);      // `loadkit dataset` (agent/dataset.h)
+void add_probe_command(CLI::App& app);        // `loadkit probe` (agent/probe.h)
 void add_bench_env_command(CLI::App& bench);  // `loadkit bench env`
 void add_bench_nets_command(CLI::App& bench);  // `loadkit bench nets`
 

@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   cli::add_record_command(app);
   cli::add_replay_command(app);
   cli::add_diff_command(app);
+  cli::add_dataset_command(app);
+  cli::add_probe_command(app);
   // `loadkit bench <what>`: each module adds its benchmark as a sub-subcommand here.
   CLI::App* bench = app.add_subcommand("bench", "Measure speed and allocations (JSON output)");
   bench->require_subcommand(1);
