@@ -27,5 +27,6 @@ void add_dataset_command(CLI::App& app);      // `loadkit dataset` (agent/datase
 void add_probe_command(CLI::App& app);        // `loadkit probe` (agent/probe.h)
 void add_bench_env_command(CLI::App& bench);  // `loadkit bench env`
 void add_bench_nets_command(CLI::App& bench);  // `loadkit bench nets`
+void add_bench_render_command(CLI::App& bench);  // `loadkit bench render`
 
 }  // namespace cli

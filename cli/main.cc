@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   bench->require_subcommand(1);
   cli::add_bench_env_command(*bench);
   cli::add_bench_nets_command(*bench);
+  cli::add_bench_render_command(*bench);
   (void)bench;
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;

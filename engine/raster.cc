@@ -1,5 +1,7 @@
 #include "engine/raster.h"
 
+#include <immintrin.h>
+
 #include <cmath>
 #include <cstring>
 
@@ -153,18 +155,44 @@ void draw_triangle(Raster& r, const std::int32_t fx[3], const std::int32_t fy[3]
   const int w = r.width;
   float* const depth = r.inv_depth;
   std::uint16_t* const tag = r.tag;
+  std::uint8_t* const gray = r.gray;
   const std::uint16_t t0 = static_cast<std::uint16_t>(slot << 1);
   if (mat.texture == Texture::kNone) {
+    const std::uint8_t g0 = r.tag_gray[t0];
     raster_spans(fx, fy, r.width, r.height, [&](int y, int x0, int x1) {
       float* drow = depth + y * w;
       std::uint16_t* trow = tag + y * w;
+      std::uint8_t* grow = gray + y * w;
       const float base = zc + zb * static_cast<float>(y);
-      for (int x = x0; x <= x1; ++x) {
+      int x = x0;
+      // 8 pixels per step with AVX2 (x86-64-v3 is the fixed ISA): the same mul-then-add
+      // per lane as the scalar tail, so the bits do not depend on where a span starts
+      const __m256 vza = _mm256_set1_ps(za), vbase = _mm256_set1_ps(base);
+      const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+      const __m128i vt = _mm_set1_epi16(static_cast<short>(t0));
+      const __m128i vg = _mm_set1_epi8(static_cast<char>(g0));
+      for (; x + 8 <= x1 + 1; x += 8) {
+        const __m256 xs = _mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(x), iota));
+        const __m256 z = _mm256_add_ps(vbase, _mm256_mul_ps(vza, xs));
+        const __m256 d = _mm256_loadu_ps(drow + x);
+        const __m256 m = _mm256_cmp_ps(z, d, _CMP_GT_OQ);
+        _mm256_storeu_ps(drow + x, _mm256_blendv_ps(d, z, m));
+        const __m256i mi = _mm256_castps_si256(m);
+        const __m128i m16 =
+            _mm_packs_epi32(_mm256_castsi256_si128(mi), _mm256_extracti128_si256(mi, 1));
+        __m128i* tp = reinterpret_cast<__m128i*>(trow + x);
+        _mm_storeu_si128(tp, _mm_blendv_epi8(_mm_loadu_si128(tp), vt, m16));
+        const __m128i m8 = _mm_packs_epi16(m16, m16);
+        __m128i* gp = reinterpret_cast<__m128i*>(grow + x);
+        _mm_storel_epi64(gp, _mm_blendv_epi8(_mm_loadl_epi64(gp), vg, m8));
+      }
+      for (; x <= x1; ++x) {
         const float z = base + za * static_cast<float>(x);
-        if (z > drow[x]) {
-          drow[x] = z;
-          trow[x] = t0;
-        }
+        const float d = drow[x];
+        const bool nearer = z > d;
+        drow[x] = nearer ? z : d;
+        trow[x] = nearer ? t0 : trow[x];
+        grow[x] = nearer ? g0 : grow[x];
       }
     });
     return;
@@ -193,7 +221,9 @@ void draw_triangle(Raster& r, const std::int32_t fx[3], const std::int32_t fy[3]
         const Vec3 p{static_cast<float>((pl[0].a * px + pl[0].b * py + pl[0].c) * s),
                      static_cast<float>((pl[1].a * px + pl[1].b * py + pl[1].c) * s),
                      static_cast<float>((pl[2].a * px + pl[2].b * py + pl[2].c) * s)};
-        trow[x] = static_cast<std::uint16_t>(t0 | (texture_bit(mat, p) ? 1 : 0));
+        const std::uint16_t t = static_cast<std::uint16_t>(t0 | (texture_bit(mat, p) ? 1 : 0));
+        trow[x] = t;
+        gray[y * w + x] = r.tag_gray[t];
       }
     }
   });
@@ -236,7 +266,7 @@ void mesh_finish(Mesh& mesh, Vec3* normals_out) {
 std::size_t raster_bytes(int width, int height) {
   const std::size_t px = static_cast<std::size_t>(width) * height;
   auto up = [](std::size_t b) { return (b + arena::kAlign - 1) / arena::kAlign * arena::kAlign; };
-  return up(px * sizeof(float)) + up(px * sizeof(std::uint16_t)) +
+  return up(px * sizeof(float)) + up(px * sizeof(std::uint16_t)) + up(px) +
          up(std::size_t{2} * (kMaxFrameTriangles + 1) * 3) +
          up(std::size_t{2} * (kMaxFrameTriangles + 1)) +
          up(std::size_t{kMaxFrameTriangles + 1} * sizeof(std::uint16_t)) +
@@ -252,6 +282,7 @@ void raster_init(Raster& r, arena::Arena& mem, int width, int height) {
   const std::size_t px = static_cast<std::size_t>(width) * height;
   r.inv_depth = LK_ALLOC_ZEROED(mem, float, px);
   r.tag = LK_ALLOC_ZEROED(mem, std::uint16_t, px);
+  r.gray = LK_ALLOC_ZEROED(mem, std::uint8_t, px);
   r.tag_rgb = reinterpret_cast<std::uint8_t(*)[3]>(
       LK_ALLOC_ZEROED(mem, std::uint8_t, 2 * (kMaxFrameTriangles + 1) * 3));
   r.tag_gray = LK_ALLOC_ZEROED(mem, std::uint8_t, 2 * (kMaxFrameTriangles + 1));
@@ -265,6 +296,7 @@ void raster_begin(Raster& r, const Camera& camera) {
   const std::size_t px = static_cast<std::size_t>(r.width) * r.height;
   std::memset(r.inv_depth, 0, px * sizeof(float));
   std::memset(r.tag, 0, px * sizeof(std::uint16_t));
+  std::memset(r.gray, luma_bt601(r.background[0], r.background[1], r.background[2]), px);
   r.camera = camera;
   r.cx = 0.5f * r.width;
   r.cy = 0.5f * r.height;
@@ -402,8 +434,8 @@ void raster_draw(Raster& r, const DrawItem& item) {
 void raster_resolve(const Raster& r, std::uint8_t* rgb, std::uint8_t* gray, std::uint16_t* ids) {
   const std::size_t px = static_cast<std::size_t>(r.width) * r.height;
   const std::uint16_t* tag = r.tag;
-  if (gray)
-    for (std::size_t i = 0; i < px; ++i) gray[i] = r.tag_gray[tag[i]];
+  // gray is written while rasterizing; copy it out unless the caller reads r.gray itself
+  if (gray && gray != r.gray) std::memcpy(gray, r.gray, px);
   if (ids)
     for (std::size_t i = 0; i < px; ++i) ids[i] = r.slot_instance[tag[i] >> 1];
   if (rgb)

@@ -12,9 +12,9 @@
 //   integer edge functions with the top-left rule, so two triangles sharing an edge cover
 //   every pixel exactly once and results are bit-identical everywhere.
 // - Shading is flat (Lambert per face, computed once per triangle) with two-tone
-//   procedural textures, so each pixel only stores an inverse depth and a 16-bit "tag"
-//   (triangle slot << 1 | texture bit). raster_resolve() turns tags into RGB, BT.601 gray
-//   and instance ids by table lookup: the inner loop stays a tight depth test.
+//   procedural textures, so each pixel stores an inverse depth, its BT.601 gray and a
+//   16-bit "tag" (triangle slot << 1 | texture bit). raster_resolve() turns tags into RGB
+//   and instance ids by table lookup: the inner loop stays a tight depth test (AVX2).
 // - Depth is stored as 1/z (view-space metres^-1): it interpolates linearly in screen
 //   space, 0 means "nothing drawn", and nearer means larger.
 #pragma once
@@ -108,6 +108,7 @@ struct Raster {
   int width = 0, height = 0;
   float* inv_depth = nullptr;    // width*height, 1/z per pixel, 0 = empty
   std::uint16_t* tag = nullptr;  // width*height, (slot << 1) | texture bit, 0 = empty
+  std::uint8_t* gray = nullptr;  // width*height, BT.601 luma, written while drawing
   // per tag: resolved colour, gray and instance (slot 0 = background)
   std::uint8_t (*tag_rgb)[3] = nullptr;
   std::uint8_t* tag_gray = nullptr;

@@ -40,14 +40,15 @@ void base_palette(ObjectType t, Material p[kMaterialsPerObject]) {
   p[3] = plain(kOff);
   switch (t) {
     case ObjectType::Floor:
-      p[0] = pattern({170, 150, 120}, {135, 115, 90}, Texture::kChecker, 2.0f);  // 0.5 m tiles
+      p[0] = plain({170, 150, 120});  // tiles (geometry, kitchen/mesh.cc)
+      p[1] = plain({135, 115, 90});
       break;
     case ObjectType::Wall:
       p[0] = plain({215, 210, 195});
       break;
     case ObjectType::CounterTop:
-      p[0] = plain({150, 100, 60});                                              // wood cabinet
-      p[1] = pattern({200, 200, 195}, {165, 165, 160}, Texture::kSpots, 30.0f);  // stone top
+      p[0] = plain({150, 100, 60});   // wood cabinet
+      p[1] = plain({200, 200, 195});  // stone top
       p[2] = plain({120, 78, 45});
       break;
     case ObjectType::Sink:

@@ -66,7 +66,24 @@ void build_object(const Model& m, int id, MeshBuilder& b, arena::Arena& mem, Obj
   auto finish = [&](MeshPart part) { out.part[part] = b.finish(mem); };
   auto canon = [&]() { b.set_transform({{0, 0, 0}, qf}); };
   switch (s.type) {
-    case ObjectType::Floor:
+    case ObjectType::Floor: {
+      // 0.5 m tiles as geometry (two materials), not a per-pixel texture: the floor is the
+      // largest surface on screen, so this keeps the rasterizer on its fastest path
+      primitives(b, s.shape, M0);
+      const float tile = 0.5f, top = h.y + 0.001f;
+      const int nx = static_cast<int>(2 * h.x / tile + 0.5f),
+                nz = static_cast<int>(2 * h.z / tile + 0.5f);
+      for (int i = 0; i < nx; ++i)
+        for (int k = 0; k < nz; ++k) {
+          if ((i + k) % 2 == 0) continue;  // the box top shows through as the other colour
+          const float x0 = -h.x + tile * static_cast<float>(i),
+                      z0 = -h.z + tile * static_cast<float>(k);
+          b.quad({x0, top, z0}, {x0, top, z0 + tile}, {x0 + tile, top, z0 + tile},
+                 {x0 + tile, top, z0}, M1);
+        }
+      finish(kPartBody);
+      break;
+    }
     case ObjectType::Wall:
     case ObjectType::DiningTable:
     case ObjectType::SinkBasin:

@@ -1,5 +1,6 @@
 #include "kitchen/observation.h"
 
+#include <chrono>
 #include <cstring>
 #include <memory>
 #include <stdexcept>
@@ -10,37 +11,20 @@
 namespace kitchen {
 namespace {
 
-// Per-instance pixel statistics of one frame (index = object id + 1).
-struct InstanceStats {
-  std::uint32_t count[kMaxObjects + 1];
-  std::int16_t x0[kMaxObjects + 1], y0[kMaxObjects + 1], x1[kMaxObjects + 1], y1[kMaxObjects + 1];
+// Adds the seconds since `t` to *acc (when profiling) and restarts t.
+struct Stopwatch {
+  ObserveProfile* p;
+  std::chrono::steady_clock::time_point t;
+  explicit Stopwatch(ObserveProfile* prof) : p(prof) {
+    if (p) t = std::chrono::steady_clock::now();
+  }
+  void lap(double ObserveProfile::*field) {
+    if (!p) return;
+    const auto now = std::chrono::steady_clock::now();
+    p->*field += std::chrono::duration<double>(now - t).count();
+    t = now;
+  }
 };
-
-void gather_stats(const std::uint16_t* ids, InstanceStats& s) {
-  for (int i = 0; i <= kMaxObjects; ++i) {
-    s.count[i] = 0;
-    s.x0[i] = s.y0[i] = kImageSize;
-    s.x1[i] = s.y1[i] = 0;
-  }
-  // runs of equal ids per row: one bounds update per run instead of per pixel
-  for (int y = 0; y < kImageSize; ++y) {
-    const std::uint16_t* row = ids + y * kImageSize;
-    int x = 0;
-    while (x < kImageSize) {
-      const std::uint16_t v = row[x];
-      int e = x + 1;
-      while (e < kImageSize && row[e] == v) ++e;
-      if (v != 0 && v <= kMaxObjects) {
-        s.count[v] += static_cast<std::uint32_t>(e - x);
-        if (x < s.x0[v]) s.x0[v] = static_cast<std::int16_t>(x);
-        if (e > s.x1[v]) s.x1[v] = static_cast<std::int16_t>(e);
-        if (y < s.y0[v]) s.y0[v] = static_cast<std::int16_t>(y);
-        if (y + 1 > s.y1[v]) s.y1[v] = static_cast<std::int16_t>(y + 1);
-      }
-      x = e;
-    }
-  }
-}
 
 bool carried(const Data& d, int id) {
   return d.held[id] || held_ancestor(d, id);
@@ -51,11 +35,15 @@ bool carried(const Data& d, int id) {
 void observe(const Model& m, Data& d, Renderer& r, Observation& obs, const ObserveOptions& opt) {
   if (opt.patch_size != kPatchSmall && opt.patch_size != kPatchLarge)
     throw std::invalid_argument("observe: patch size must be 32 or 64");
-  render(m, d, r);
+  Stopwatch sw(opt.profile);
+  render_raster(m, d, r);
+  sw.lap(&ObserveProfile::raster);
+  InstanceStats st;
+  render_resolve(r, nullptr, &st);
+  sw.lap(&ObserveProfile::resolve);
   engine::resize_area(r.gray, kImageSize, {0, 0, kImageSize, kImageSize}, obs.ego, kEgoSize,
                       kEgoSize);
-  InstanceStats st;
-  gather_stats(r.ids, st);
+  sw.lap(&ObserveProfile::ego);
 
   if (m.cfg.visibility == Visibility::Rendered) {
     // candidates ordered by (pixels desc, id asc): insertion into a fixed list
@@ -76,6 +64,7 @@ void observe(const Model& m, Data& d, Renderer& r, Observation& obs, const Obser
     for (int k = 0; k < n && k < kMaxVisible; ++k) d.visible.push_back(order[k]);
   }
 
+  sw.lap(&ObserveProfile::visible);
   const int ps = opt.patch_size;
   obs.patch_size = ps;
   obs.num_visible = static_cast<std::int32_t>(d.visible.size());
@@ -111,6 +100,8 @@ void observe(const Model& m, Data& d, Renderer& r, Observation& obs, const Obser
   obs.loc[3] = c.pitch;
   obs.loc[4] = c.yaw;
   obs.loc[5] = 0.0f;  // roll: the agent never rolls
+  sw.lap(&ObserveProfile::patches);
+  if (opt.profile) ++opt.profile->calls;
 }
 
 void observe(const Model& m, Data& d, Observation& obs) {

@@ -48,8 +48,19 @@ struct Observation {
   const std::uint8_t* patch(int k) const { return patches[k]; }
 };
 
+// Seconds spent per stage, accumulated over calls (for `loadkit bench render`).
+struct ObserveProfile {
+  double raster = 0;   // clear + draw every object
+  double resolve = 0;  // tags -> gray + instance ids
+  double ego = 0;      // 300x300 -> 84x84
+  double visible = 0;  // instance statistics, visible list, boxes
+  double patches = 0;  // crops + resizes, oracle features, loc
+  long calls = 0;
+};
+
 struct ObserveOptions {
-  int patch_size = kPatchSmall;  // kPatchSmall or kPatchLarge; others throw
+  int patch_size = kPatchSmall;       // kPatchSmall or kPatchLarge; others throw
+  ObserveProfile* profile = nullptr;  // when set, stage times are added to it
 };
 
 // Renders d and fills obs (see the header comment). Throws std::invalid_argument for a bad

@@ -1,5 +1,7 @@
 #include "kitchen/render.h"
 
+#include <cstring>
+
 #include "engine/detmath.h"
 #include "kitchen/appearance.h"
 #include "kitchen/step.h"
@@ -40,7 +42,7 @@ void renderer_init(Renderer& r, const Model& m) {
   engine::raster_init(r.raster, r.mem, kImageSize, kImageSize);
   // what shows above the 2.5 m walls: a pale ceiling colour rather than a black void
   r.raster.background[0] = 190, r.raster.background[1] = 192, r.raster.background[2] = 198;
-  r.gray = LK_ALLOC(r.mem, std::uint8_t, kImageSize * kImageSize);
+  r.gray = r.raster.gray;
   r.ids = LK_ALLOC(r.mem, std::uint16_t, kImageSize * kImageSize);
 }
 
@@ -56,6 +58,52 @@ engine::Pose draw_pose(const Model& m, const Data& d, int id) {
 }
 
 void render(const Model& m, const Data& d, Renderer& r, std::uint8_t* rgb) {
+  render_raster(m, d, r);
+  render_resolve(r, rgb);
+}
+
+void render_resolve(Renderer& r, std::uint8_t* rgb, InstanceStats* st) {
+  if (rgb) engine::raster_resolve(r.raster, rgb, nullptr, nullptr);
+  if (st) {
+    for (int i = 0; i <= kMaxObjects; ++i) {
+      st->count[i] = 0;
+      st->x0[i] = st->y0[i] = kImageSize;
+      st->x1[i] = st->y1[i] = 0;
+    }
+  }
+  // runs of equal tags per row: one table lookup and one bounds update per run
+  const std::uint16_t* inst = r.raster.slot_instance;
+  for (int y = 0; y < kImageSize; ++y) {
+    const std::uint16_t* row = r.raster.tag + y * kImageSize;
+    std::uint16_t* out = r.ids + y * kImageSize;
+    int x = 0;
+    while (x < kImageSize) {
+      const std::uint16_t t = row[x] & 0xFFFE;  // texture bit does not change the instance
+      int e = x + 1;
+      // four tags per compare (texture bits masked off), then the tail one by one
+      const std::uint64_t t4 = 0x0001000100010001ull * t;
+      while (e + 4 <= kImageSize) {
+        std::uint64_t q;
+        std::memcpy(&q, row + e, sizeof q);
+        if ((q & 0xFFFEFFFEFFFEFFFEull) != t4) break;
+        e += 4;
+      }
+      while (e < kImageSize && (row[e] & 0xFFFE) == t) ++e;
+      const std::uint16_t v = inst[t >> 1];
+      for (int k = x; k < e; ++k) out[k] = v;
+      if (st && v != 0 && v <= kMaxObjects) {
+        st->count[v] += static_cast<std::uint32_t>(e - x);
+        if (x < st->x0[v]) st->x0[v] = static_cast<std::int16_t>(x);
+        if (e > st->x1[v]) st->x1[v] = static_cast<std::int16_t>(e);
+        if (y < st->y0[v]) st->y0[v] = static_cast<std::int16_t>(y);
+        if (y + 1 > st->y1[v]) st->y1[v] = static_cast<std::int16_t>(y + 1);
+      }
+      x = e;
+    }
+  }
+}
+
+void render_raster(const Model& m, const Data& d, Renderer& r) {
   engine::raster_begin(r.raster, to_engine_camera(camera(m, d)));
   for (int id = 0; id < m.num_objects; ++id) {
     if (!d.active[id]) continue;
@@ -83,7 +131,6 @@ void render(const Model& m, const Data& d, Renderer& r, std::uint8_t* rgb) {
       draw(om.part[kPartDoor], door);
     }
   }
-  engine::raster_resolve(r.raster, rgb, r.gray, r.ids);
 }
 
 }  // namespace kitchen

@@ -36,9 +36,20 @@ struct Renderer {
   std::uint16_t* ids = nullptr;  // kImageSize^2, object id + 1 (0 = background)
 };
 
+// Per-object pixel statistics of one frame (index = object id + 1; 0 = background).
+struct InstanceStats {
+  std::uint32_t count[kMaxObjects + 1];
+  std::int16_t x0[kMaxObjects + 1], y0[kMaxObjects + 1];  // bounding box, inclusive
+  std::int16_t x1[kMaxObjects + 1], y1[kMaxObjects + 1];  // exclusive
+};
+
 void renderer_init(Renderer& r, const Model& m);
 // Draws d into r.gray and r.ids (and rgb when non-null). Never allocates.
 void render(const Model& m, const Data& d, Renderer& r, std::uint8_t* rgb = nullptr);
+// The two halves of render(), for profiling: rasterize, then resolve into r.gray/r.ids.
+void render_raster(const Model& m, const Data& d, Renderer& r);
+// Fills r.ids (and stats, when non-null) in one run-length pass over the tag buffer.
+void render_resolve(Renderer& r, std::uint8_t* rgb = nullptr, InstanceStats* stats = nullptr);
 // The pose an object is drawn at (the hand pose for held objects and their contents).
 engine::Pose draw_pose(const Model& m, const Data& d, int id);
 
