@@ -30,7 +30,7 @@ void add_bench_nets_command(CLI::App& bench) {
     bool json = false;
     std::string preset = "paper";
     std::string variant = "aodqn";
-    int batch = 50, objects = 20, updates = 5;
+    int batch = 50, objects = 20, present = -1, updates = 5;
     bool no_sgemm = false;
   };
   auto o = std::make_shared<Opts>();
@@ -39,6 +39,7 @@ void add_bench_nets_command(CLI::App& bench) {
   cmd->add_option("--variant", o->variant, "aodqn|load|dqn|dqn-avg");
   cmd->add_option("--batch", o->batch, "Batch size (paper: 50)");
   cmd->add_option("--objects", o->objects, "Objects per state (paper: up to 20)");
+  cmd->add_option("--present", o->present, "Objects present per state (default: all)");
   cmd->add_option("--updates", o->updates, "Timed updates after one warm-up");
   cmd->add_flag("--no-sgemm", o->no_sgemm, "Skip the SGEMM reference measurement");
   cmd->callback([o] {
@@ -46,12 +47,15 @@ void add_bench_nets_command(CLI::App& bench) {
       throw Error("unknown preset '" + o->preset + "' (expected paper|compact)");
     if (o->batch < 1 || o->batch > 4096) throw Error("--batch must be in 1..4096");
     if (o->objects < 1 || o->objects > 256) throw Error("--objects must be in 1..256");
+    if (o->present < -1 || o->present > o->objects)
+      throw Error("--present must be in 0..--objects");
     if (o->updates < 1 || o->updates > 100000) throw Error("--updates must be in 1..100000");
     nets::BenchOptions b;
     b.preset = o->preset;
     b.variant = parse_variant(o->variant);
     b.batch = o->batch;
     b.objects = o->objects;
+    b.present = o->present;
     b.updates = o->updates;
     b.measure_sgemm = !o->no_sgemm;
     const nets::BenchResult r = nets::run_update_bench(b);

@@ -1,8 +1,10 @@
 #include "nets/benchmark.h"
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <vector>
 
 #include "arena/alloc_counter.h"
@@ -11,6 +13,13 @@
 namespace nets {
 
 namespace {
+
+// CPU time of this thread: on a shared machine it moves far less with the load than wall time.
+double cpu_ms() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
 
 double now_ms() {
   using namespace std::chrono;
@@ -73,6 +82,9 @@ BenchResult run_update_bench(const BenchOptions& o) {
   std::vector<float> ego(static_cast<std::size_t>(B) * cfg.ego_size * cfg.ego_size), loc(B * 6),
       patches(static_cast<std::size_t>(B) * N * cfg.patch * cfg.patch), mask(B * N, 1.0f),
       dqi(B * N * cfg.n_int), dqn(B * cfg.n_nav);
+  const int present = o.present < 0 ? N : std::min(o.present, N);
+  for (int b = 0; b < B; ++b)
+    for (int j = 0; j < present; ++j) mask[b * N + j] = 1.0f;
   fill(ego, rng, 0, 1);
   fill(loc, rng, -1, 1);
   fill(patches, rng, 0, 1);
@@ -93,13 +105,15 @@ BenchResult run_update_bench(const BenchOptions& o) {
   r.preset = o.preset;
   r.batch = B;
   r.objects = N;
+  r.present = present;
   r.updates = o.updates;
   for (const ParamInfo& t : m.params.tensors) r.params += t.ref.size;
   {
     arena::AllocGuard guard;
-    const double t0 = now_ms();
+    const double t0 = now_ms(), c0 = cpu_ms();
     for (int i = 0; i < o.updates; ++i) update();
     r.ms_per_update = (now_ms() - t0) / o.updates;
+    r.cpu_ms_per_update = (cpu_ms() - c0) / o.updates;
     r.allocs_per_update = static_cast<double>(guard.allocations()) / o.updates;
   }
   {
@@ -126,15 +140,16 @@ std::string to_json(const BenchResult& r) {
   char buf[1024];
   std::snprintf(buf, sizeof buf,
                 "{\"bench\": \"nets\", \"preset\": \"%s\", \"batch\": %d, \"objects\": %d, "
-                "\"updates\": %d, \"params\": %llu, \"ms_per_update\": %.3f, "
+                "\"present\": %d, \"updates\": %d, \"params\": %llu, \"ms_per_update\": %.3f, "
+                "\"cpu_ms_per_update\": %.3f, "
                 "\"ms_forward\": %.3f, \"gflop_per_update\": %.4f, \"gflops\": %.3f, "
                 "\"allocs_per_update\": %.3f, \"scratch_high_water\": %llu, "
                 "\"scratch_capacity\": %llu, \"conv_ms_per_update\": %.3f, "
                 "\"conv_gflops\": %.3f, \"conv_share_of_update\": %.3f, "
                 "\"sgemm_gflops\": %.3f, \"conv_fraction_of_sgemm\": %.3f}",
-                r.preset.c_str(), r.batch, r.objects, r.updates,
-                static_cast<unsigned long long>(r.params), r.ms_per_update, r.ms_forward,
-                r.gflop_per_update, r.gflops, r.allocs_per_update,
+                r.preset.c_str(), r.batch, r.objects, r.present, r.updates,
+                static_cast<unsigned long long>(r.params), r.ms_per_update, r.cpu_ms_per_update,
+                r.ms_forward, r.gflop_per_update, r.gflops, r.allocs_per_update,
                 static_cast<unsigned long long>(r.scratch_high_water),
                 static_cast<unsigned long long>(r.scratch_capacity), r.conv_ms_per_update,
                 r.conv_gflops, r.conv_share_of_update, r.sgemm_gflops, r.conv_fraction_of_sgemm);

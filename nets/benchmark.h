@@ -6,8 +6,8 @@
 //   std::string json = nets::to_json(r);
 //
 // An update is forward + backward (from a fixed dQ) + clip_grad_norm + Adam, at batch
-// o.batch with o.objects objects per state (all present), inputs drawn once from a fixed
-// seed. Timing uses std::chrono::steady_clock after one warm-up update.
+// o.batch with o.objects object slots per state (o.present of them present, default all), inputs
+// drawn once from a fixed seed. Timing uses std::chrono::steady_clock after one warm-up update.
 #pragma once
 
 #include <cstdint>
@@ -22,15 +22,17 @@ struct BenchOptions {
   Variant variant = Variant::kAttention;
   int batch = 50;    // paper appendix: batch size 50
   int objects = 20;  // paper: up to 20 objects per frame
+  int present = -1;  // objects present per state (mask); -1: all of them
   int updates = 5;
   bool measure_sgemm = true;
 };
 
 struct BenchResult {
   std::string preset;
-  int batch = 0, objects = 0, updates = 0;
+  int batch = 0, objects = 0, present = 0, updates = 0;
   std::uint64_t params = 0;
-  double ms_per_update = 0, ms_forward = 0;
+  double ms_per_update = 0, ms_forward = 0;  // wall clock
+  double cpu_ms_per_update = 0;              // this thread's CPU time
   double gflop_per_update = 0, gflops = 0;
   double allocs_per_update = 0;
   std::uint64_t scratch_high_water = 0, scratch_capacity = 0;
