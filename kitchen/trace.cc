@@ -575,7 +575,8 @@ std::uint32_t scan_log(const std::string& path, std::uint32_t index, TraceHeader
 }
 }  // namespace
 
-void episode_log_open(EpisodeLog& log, const std::string& path, const TraceHeader& h) {
+void episode_log_open(EpisodeLog& log, const std::string& path, const TraceHeader& h,
+                      std::uint32_t keep) {
   namespace fs = std::filesystem;
   episode_log_close(log);
   const std::vector<std::uint8_t> head = log_header_bytes(h);
@@ -601,16 +602,22 @@ void episode_log_open(EpisodeLog& log, const std::string& path, const TraceHeade
     std::uint64_t valid_end = 0;
     const std::uint32_t k = scan_log(path, kCountAll, &old, &probe, &found, &err, &valid_end);
     if (!err.empty()) throw std::runtime_error(err);
-    // drop a torn tail so that new records follow the last complete one
+    std::uint32_t kept = k;
+    if (keep < k) {
+      // the start of record `keep` is the end of the kept ones
+      scan_log(path, keep, &old, &probe, &found, &err, &valid_end);
+      kept = keep;
+    }
+    // drop a torn tail (and unkept records) so that new records follow the last kept one
     if (fs::file_size(path, ec) != valid_end) fs::resize_file(path, valid_end, ec);
-    if (ec) throw std::runtime_error(path + ": cannot drop the torn tail: " + ec.message());
+    if (ec) throw std::runtime_error(path + ": cannot truncate: " + ec.message());
     const std::vector<std::uint8_t> mine = head;
     std::vector<std::uint8_t> theirs = log_header_bytes(old);
     // the fingerprint may differ between sessions of one run; the rest must match
     const std::size_t skip = sizeof kLogMagic + 8;
     if (std::memcmp(mine.data() + skip + 8, theirs.data() + skip + 8, mine.size() - skip - 16) != 0)
       throw std::runtime_error(path + ": existing log was written for another task/config");
-    existing = k;
+    existing = kept;
   }
   log.file = std::fopen(path.c_str(), "ab");
   if (log.file == nullptr) throw std::runtime_error("cannot append to " + path);
@@ -626,6 +633,7 @@ void episode_log_begin(EpisodeLog& log, std::uint64_t seed) {
 }
 
 void episode_log_action(EpisodeLog& log, Action a) {
+  if (!log.open_episode) return;  // e.g. the episode a resumed run was in
   if (log.num_actions >= kMaxEpisodeActions)
     arena::throw_capacity("episode log actions", kMaxEpisodeActions);
   log.actions[log.num_actions++] = a;

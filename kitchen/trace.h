@@ -167,8 +167,12 @@ struct EpisodeLog {
 };
 
 // Opens (creating with the header written via PATH.tmp + rename) or appends to a log. An
-// existing log with another task/config/layout is refused (throws std::runtime_error).
-void episode_log_open(EpisodeLog& log, const std::string& path, const TraceHeader& h);
+// existing log with another task/config/layout is refused (throws std::runtime_error). A
+// torn tail is dropped, and so is every record past the first `keep` (a resumed training
+// run keeps the episodes finished before its checkpoint; a fresh run passes 0).
+inline constexpr std::uint32_t kKeepAllEpisodes = 0xFFFFFFFFu;
+void episode_log_open(EpisodeLog& log, const std::string& path, const TraceHeader& h,
+                      std::uint32_t keep = kKeepAllEpisodes);
 void episode_log_begin(EpisodeLog& log, std::uint64_t seed);
 void episode_log_action(EpisodeLog& log, Action a);
 void episode_log_end(EpisodeLog& log, std::uint64_t final_data_hash);

@@ -178,11 +178,12 @@ TEST(EpisodeLog, AppendReadBackReplayAndTornTail) {
         episode_log_action(*log, a);
         sim_step(*sim, a);
       }
+      finals[e] = hash(sim->d);
+      episode_log_end(*log, finals[e]);
+      // stepping, logging and appending the record: no heap after the first episode
       if (e > 0) {
         EXPECT_EQ(guard.allocations(), 0) << "episode " << e;
       }
-      finals[e] = hash(sim->d);
-      episode_log_end(*log, finals[e]);
     }
     episode_log_close(*log);
     delete log;
@@ -217,6 +218,19 @@ TEST(EpisodeLog, AppendReadBackReplayAndTornTail) {
   EXPECT_EQ(ep.seed, 123u);
   EXPECT_EQ(ep.final_hash, 456u);
   delete log;
+  // a resumed run keeps only the episodes before its checkpoint
+  log = new EpisodeLog;
+  episode_log_open(*log, path, h, /*keep=*/1);
+  EXPECT_EQ(log->next_index, 1u);
+  episode_log_begin(*log, 9);
+  episode_log_end(*log, 10);
+  episode_log_close(*log);
+  delete log;
+  ASSERT_TRUE(read_logged_episode(path, 1, &rh, &ep, &err)) << err;
+  EXPECT_EQ(ep.seed, 9u);
+  EXPECT_FALSE(read_logged_episode(path, 2, &rh, &ep, &err));
+  ASSERT_TRUE(read_logged_episode(path, 0, &rh, &ep, &err)) << err;
+  EXPECT_EQ(ep.final_hash, finals[0]);
   // another task's log is refused
   EpisodeLog* other = new EpisodeLog;
   EXPECT_THROW(episode_log_open(*other, path, trace_header(TaskId::FillCup, cfg, 0)),
