@@ -107,13 +107,14 @@ def main():
         opt.step()
 
     update()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.thread_time()
     for _ in range(a.updates):
         update()
     ms = (time.perf_counter() - t0) * 1000 / a.updates
+    cpu_ms = (time.thread_time() - c0) * 1000 / a.updates  # 1 torch thread = this thread
     out = {"bench": "torch_peer", "preset": a.preset, "batch": B, "objects": N,
            "updates": a.updates, "torch": torch.__version__, "threads": torch.get_num_threads(),
-           "params": sum(p.numel() for p in net.parameters()), "ms_per_update": round(ms, 3)}
+           "params": sum(p.numel() for p in net.parameters()), "ms_per_update": round(ms, 3), "cpu_ms_per_update": round(cpu_ms, 3)}
     if a.loadkit:
         r = subprocess.run([a.loadkit, "bench", "nets", "--json", "--preset", a.preset,
                             "--batch", str(B), "--objects", str(N), "--updates", str(a.updates)],
@@ -121,7 +122,9 @@ def main():
         lk = json.loads(r.stdout)
         out["loadkit_ms_per_update"] = lk["ms_per_update"]
         out["loadkit_params"] = lk["params"]
+        out["loadkit_cpu_ms_per_update"] = lk["cpu_ms_per_update"]
         out["torch_over_loadkit"] = round(ms / lk["ms_per_update"], 3)
+        out["torch_over_loadkit_cpu"] = round(cpu_ms / lk["cpu_ms_per_update"], 3)
     print(json.dumps(out))
 
 
