@@ -21,6 +21,7 @@
 #include "engine/fingerprint.h"
 #include "engine/hash.h"
 #include "kitchen/model.h"
+#include "kitchen/trace.h"
 
 namespace agent {
 
@@ -76,6 +77,8 @@ struct Run {
   std::unique_ptr<Learner> learner;
   Replay main, sil;
   TrainState st;
+  // training-episode log OUT/episodes.bin (kitchen/trace.h; set only when cfg.out is)
+  std::unique_ptr<kitchen::EpisodeLog> episodes;
 };
 
 double now_seconds() {
@@ -108,7 +111,9 @@ void build_run(Run& run, const TrainConfig& c) {
 }
 
 void start_episode(Run& run) {
-  env_reset(run.env, next_seed(run.st.episode_seeds));
+  const std::uint64_t seed = next_seed(run.st.episode_seeds);
+  env_reset(run.env, seed);
+  if (run.episodes) kitchen::episode_log_begin(*run.episodes, seed);  // episode log hook
   run.st.episode_start = replay_begin(run.main, env_frame(run.env));
   run.st.episode_return = 0.0;
 }
@@ -286,12 +291,15 @@ TrainResult loop(Run& run) {
     const float eps = epsilon_at(c.epsilon, st.step, c.steps);
     const int a = act(L, env_frame(run.env), eps, st.explore);
     const kitchen::Action action = decode_action(a);
+    if (run.episodes) kitchen::episode_log_action(*run.episodes, action);  // episode log hook
     const kitchen::StepResult r = env_step(run.env, action);
     replay_step(run.main, action.type, action.target, r.reward, r.success, env_frame(run.env));
     st.episode_return += r.reward;
     ++st.step;
     seg_steps += 1;
     if (r.done) {
+      // episode log hook: one appended record per finished episode
+      if (run.episodes) kitchen::episode_log_end(*run.episodes, kitchen::hash(*run.env.data));
       ++st.episodes;
       if (r.success) {
         ++st.successes;
@@ -448,6 +456,18 @@ void validate(const TrainConfig& c) {
     throw std::invalid_argument("epsilon values must lie in [0, 1]");
 }
 
+// Training-episode log (kitchen/trace.h): seed, actions and final Data hash of every
+// training episode in OUT/episodes.bin, so `loadkit replay OUT --episode K` replays it.
+void open_episode_log(Run& run, std::uint32_t keep) {
+  kitchen::TraceHeader h = kitchen::trace_header(run.task, run.env.model->cfg, 0);
+  h.patch_size = run.cfg.patch;
+  h.policy = kitchen::TracePolicy::Agent;
+  std::snprintf(h.agent, sizeof h.agent, "%s", run.cfg.agent.c_str());
+  std::snprintf(h.preset, sizeof h.preset, "%s", run.cfg.preset.c_str());
+  run.episodes = std::make_unique<kitchen::EpisodeLog>();
+  kitchen::episode_log_open(*run.episodes, join(run.cfg.out, "episodes.bin"), h, keep);
+}
+
 TrainResult train(const TrainConfig& c) {
   Run run;
   build_run(run, c);
@@ -455,6 +475,7 @@ TrainResult train(const TrainConfig& c) {
     make_dir(c.out);
     write_file_atomic(join(c.out, "config.txt"), config_text(c));
     write_file_atomic(join(c.out, "metrics.csv"), metrics_header());
+    open_episode_log(run, /*keep=*/0);
   }
   start_episode(run);
   return loop(run);
@@ -479,6 +500,8 @@ TrainResult resume(const std::string& run_dir, const std::function<void(std::uin
   r.section_end();
   env_observe(run.env);
   truncate_metrics(join(run_dir, "metrics.csv"), run.st.step);
+  // keeps the episodes finished before the checkpoint; the one in progress is not logged
+  open_episode_log(run, static_cast<std::uint32_t>(run.st.episodes));
   return loop(run);
 }
 
