@@ -21,11 +21,13 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "agent/average_precision.h"
 #include "agent/dataset.h"
+#include "agent/learner.h"
 #include "engine/rng.h"
 #include "nets/layers.h"
 #include "nets/models.h"
@@ -91,6 +93,16 @@ ProbeResult run_probe(nets::Model& encoder, const Dataset& ds, const ProbeConfig
 // Same on precomputed codes z [objects, d] (tests; other encoders).
 ProbeResult run_probe_on_codes(const std::vector<float>& z, int d, const Dataset& ds,
                                const ProbeConfig& c);
+
+// The online network of a run checkpoint (agent/train.h's checkpoint.bin), for probing.
+// The run header is read as agent/train.cc's read_header reads it (a copy until train.h
+// exposes a loader; a layout change fails loudly on the magic, version or checksum).
+// agent_slug / task get the run's agent and task. Throws agent::FormatError (one line).
+struct LoadedEncoder {
+  std::unique_ptr<Learner> learner;  // learner->online is the encoder
+  std::string agent, task, preset;
+};
+LoadedEncoder load_checkpoint_encoder(const std::string& path);
 
 // A table (one row per encoder, mAP ± s.e. per feature set) and its JSON form.
 std::string probe_table(const std::vector<ProbeResult>& results,

@@ -36,10 +36,6 @@ struct ProbeOptions {
 void run_probe_command(const ProbeOptions& o) {
   if (o.checkpoints.empty() && o.random_init.empty())
     throw Error("give at least one encoder: --checkpoint FILE or --random-init PRESET");
-  if (!o.checkpoints.empty())
-    throw Error(
-        "--checkpoint: no public loader of run checkpoints exists yet (agent/train.h); use "
-        "--random-init for now");
   agent::Dataset ds = agent::load_dataset(o.dataset);
   agent::ProbeConfig pc;
   pc.seed = o.seed;
@@ -47,6 +43,15 @@ void run_probe_command(const ProbeOptions& o) {
   pc.lr = o.lr;
   std::vector<agent::ProbeResult> results;
   std::vector<std::string> names;
+  for (const std::string& path : o.checkpoints) {
+    agent::LoadedEncoder enc = agent::load_checkpoint_encoder(path);
+    try {
+      results.push_back(agent::run_probe(enc.learner->online, ds, pc));
+    } catch (const std::invalid_argument& e) {
+      throw Error(path + ": " + e.what());
+    }
+    names.push_back(enc.agent + " " + enc.task + " (" + path + ")");
+  }
   for (const std::string& preset : o.random_init) {
     nets::ModelConfig cfg;
     try {

@@ -6,6 +6,8 @@
 
 #include <set>
 
+#include "agent/serialize.h"
+#include "agent/train.h"
 #include "arena/alloc_counter.h"
 #include "engine/rng.h"
 
@@ -181,6 +183,55 @@ TEST(Probe, EndToEndSmallDatasetSeededEncoder) {
   Dataset wrong = ds;
   wrong.patch_size = 64;
   EXPECT_THROW(run_probe(enc, wrong, c), std::invalid_argument);
+}
+
+TEST(Probe, EndToEndTinyTrainedCheckpoint) {
+  // a tiny LOAD run (120 steps, as tests/agent/train_test.cc) -> its checkpoint -> the probe
+  const std::string dir = ::testing::TempDir() + "loadkit_probe_ckpt";
+  std::system(("rm -rf '" + dir + "'").c_str());
+  TrainConfig t;
+  t.task = "fill-cup";
+  t.agent = "load";
+  t.preset = "tiny";
+  t.seed = 3;
+  t.steps = 120;
+  t.eval_every = 120;
+  t.eval_frames = 20;
+  t.learn_start = 20;
+  t.update_every = 2;
+  t.replay_frames = 1024;
+  t.sil_frames = 1024;
+  t.out = dir;
+  t.progress = false;
+  train(t);
+  LoadedEncoder enc = load_checkpoint_encoder(dir + "/checkpoint.bin");
+  EXPECT_EQ(enc.agent, "load");
+  EXPECT_EQ(enc.task, "fill-cup");
+  // the weights are the trained ones, not a fresh initialisation
+  AgentSpec spec;
+  ASSERT_TRUE(parse_agent("load", &spec));
+  const nets::ModelConfig net = enc.learner->online.cfg;
+  Learner fresh(net, spec, learner_config_for(net), t.seed);
+  EXPECT_NE(nets::hash_values(enc.learner->online.params), nets::hash_values(fresh.online.params));
+  DatasetConfig dc;
+  dc.seed = 2;
+  dc.kitchens = 1;
+  dc.stride = 8;
+  dc.random_samples = 40;
+  const Dataset ds = build_dataset(dc);
+  ProbeConfig c;
+  c.epochs = 20;
+  const ProbeResult r = run_probe(enc.learner->online, ds, c);
+  for (int set = 0; set < kNumFeatureSets; ++set) {
+    EXPECT_GT(r.sets[set].test.columns, 0);
+    EXPECT_GT(r.sets[set].test.map, 0.0);
+    EXPECT_LE(r.sets[set].test.map, 1.0);
+  }
+  // not a checkpoint, or none at all: one-line FormatError
+  const std::string other = std::string(LOADKIT_BINARY_DIR) + "/tests/probe_not_ckpt.lkds";
+  save_dataset(other, ds);
+  EXPECT_THROW(load_checkpoint_encoder(other), FormatError);
+  EXPECT_THROW(load_checkpoint_encoder(dir + "/missing.bin"), FormatError);
 }
 
 }  // namespace
