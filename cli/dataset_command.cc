@@ -54,6 +54,21 @@ void run_dataset(const DatasetOptions& o) {
   std::printf("%-28s %10d %10d\n", "random interaction samples", k.random_samples, 4000);
   std::printf("%-28s %10d %10s\n", "frames", k.frames, "-");
   std::printf("%-28s %10d %10s\n", "object samples", k.objects, "-");
+  // label positives: which properties and relations the probe can be scored on
+  int props[agent::kNumProperties] = {}, contain[agent::kNumContainment] = {}, cats = 0;
+  int per_cat[agent::kNumCategories] = {};
+  for (const agent::ObjectSample& s : ds.objects) {
+    for (int b = 0; b < agent::kNumProperties; ++b) props[b] += (s.props >> b) & 1;
+    for (int b = 0; b < agent::kNumContainment; ++b) contain[b] += (s.contain >> b) & 1;
+    ++per_cat[s.category];
+  }
+  for (int c = 0; c < agent::kNumCategories; ++c) cats += per_cat[c] > 0;
+  std::printf("categories present %d/%d; positives:", cats, agent::kNumCategories);
+  for (int b = 0; b < agent::kNumProperties; ++b)
+    std::printf(" %s %d", agent::kPropertyNames[b], props[b]);
+  for (int b = 0; b < agent::kNumContainment; ++b)
+    std::printf(" %s %d", agent::kContainmentNames[b], contain[b]);
+  std::printf("\n");
   std::printf("wrote %s (hash %016llx) in %.1f s\n", o.out.c_str(),
               static_cast<unsigned long long>(agent::hash_dataset(ds)), sec);
 }
