@@ -24,3 +24,16 @@ add_test(NAME cli.unknown_subcommand_fails COMMAND ${PROJECT_BINARY_DIR}/loadkit
 set_tests_properties(cli.unknown_subcommand_fails PROPERTIES WILL_FAIL TRUE LABELS cli)
 add_test(NAME cli.help_lists_version COMMAND ${PROJECT_BINARY_DIR}/loadkit --help)
 set_tests_properties(cli.help_lists_version PROPERTIES PASS_REGULAR_EXPRESSION "version" LABELS cli)
+
+# The kitchen through the CLI: every task solvable from every spawn, the step bench runs
+# allocation-free, and an unknown task is refused.
+add_test(NAME cli.solve_all_tasks_all_spawns
+         COMMAND ${PROJECT_BINARY_DIR}/loadkit solve --task all --spawns all)
+set_tests_properties(cli.solve_all_tasks_all_spawns PROPERTIES
+  PASS_REGULAR_EXPRESSION "solved 648/648" LABELS cli)
+add_test(NAME cli.bench_env_has_no_allocations
+         COMMAND ${PROJECT_BINARY_DIR}/loadkit bench env --json --steps 20000)
+set_tests_properties(cli.bench_env_has_no_allocations PROPERTIES
+  PASS_REGULAR_EXPRESSION "\"allocs_per_step\": 0(\\.0+)?[,}]" LABELS cli)
+add_test(NAME cli.unknown_task_fails COMMAND ${PROJECT_BINARY_DIR}/loadkit solve --task no-such-task)
+set_tests_properties(cli.unknown_task_fails PROPERTIES WILL_FAIL TRUE LABELS cli)
