@@ -18,6 +18,7 @@
 #include "agent/learner.h"
 #include "agent/replay.h"
 #include "agent/serialize.h"
+#include "arena/alloc_counter.h"
 #include "engine/fingerprint.h"
 #include "engine/hash.h"
 #include "kitchen/model.h"
@@ -521,6 +522,56 @@ EvalResult evaluate_checkpoint(const std::string& checkpoint, std::uint64_t epis
   Env env;
   env_init(env, task, c.patch);
   return run_eval(L, env, 0, episodes, seed, epsilon);
+}
+
+TrainBench bench_train(const TrainConfig& cfg, std::uint64_t timed_steps) {
+  TrainConfig c = cfg;
+  c.out.clear();
+  c.progress = false;
+  c.steps = c.learn_start + timed_steps + 1;
+  c.eval_every = c.steps + 1;
+  Run run;
+  build_run(run, c);
+  start_episode(run);
+  Learner& L = *run.learner;
+  TrainState& st = run.st;
+  TrainBench b;
+  double update_seconds = 0.0;
+  std::uint64_t update_allocs = 0;
+  auto one_step = [&](bool timed) {
+    const float eps = epsilon_at(c.epsilon, st.step, c.steps);
+    const int a = act(L, env_frame(run.env), eps, st.explore);
+    const kitchen::Action action = decode_action(a);
+    const kitchen::StepResult r = env_step(run.env, action);
+    replay_step(run.main, action.type, action.target, r.reward, r.success, env_frame(run.env));
+    ++st.step;
+    if (r.done) {
+      if (r.success) replay_copy_episode(run.main, st.episode_start, run.sil);
+      start_episode(run);
+    }
+    if (st.step >= c.learn_start && st.step % static_cast<std::uint64_t>(c.update_every) == 0) {
+      const std::uint64_t a0 = arena::counted_allocations();
+      const double t0 = now_seconds();
+      update(L, run.main, run.sil);
+      if (timed) {
+        update_seconds += now_seconds() - t0;
+        update_allocs += arena::counted_allocations() - a0;
+        ++b.updates;
+      }
+    }
+  };
+  while (st.step < c.learn_start + static_cast<std::uint64_t>(c.update_every)) one_step(false);
+  arena::AllocGuard guard;
+  const double t0 = now_seconds();
+  for (std::uint64_t i = 0; i < timed_steps; ++i) one_step(true);
+  const double dt = now_seconds() - t0;
+  b.steps = timed_steps;
+  b.env_steps_per_sec = timed_steps / std::max(1e-9, dt);
+  b.ms_per_update = b.updates > 0 ? 1000.0 * update_seconds / b.updates : 0.0;
+  b.allocs_per_update = b.updates > 0 ? static_cast<double>(update_allocs) / b.updates : 0.0;
+  b.allocs_per_step =
+      static_cast<double>(guard.allocations()) / std::max<std::uint64_t>(1, timed_steps);
+  return b;
 }
 
 std::string metrics_header() {

@@ -74,6 +74,17 @@ TrainResult resume(const std::string& run_dir,
 EvalResult evaluate_checkpoint(const std::string& checkpoint, std::uint64_t episodes,
                                std::uint64_t seed, float epsilon);
 
+// Speed of the training loop as configured (acting + stepping + rendering + replay +
+// updates every c.update_every steps), after c.learn_start warm-up steps; no evaluation.
+struct TrainBench {
+  double env_steps_per_sec = 0;  // timed steps / wall time, updates included
+  double ms_per_update = 0;      // mean wall time of one update
+  double allocs_per_update = 0;  // malloc-level allocations per update (AllocGuard)
+  double allocs_per_step = 0;    // ... per env step, updates included
+  std::uint64_t steps = 0, updates = 0;
+};
+TrainBench bench_train(const TrainConfig& c, std::uint64_t timed_steps);
+
 std::string metrics_header();
 std::string format_row(const MetricsRow& r);
 

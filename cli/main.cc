@@ -13,11 +13,12 @@ int main(int argc, char** argv) {
   cli::add_version_command(app);
   cli::add_solve_command(app);
   cli::add_render_command(app);
-  cli::add_train_command(app);
-  cli::add_eval_command(app);
   cli::add_record_command(app);
   cli::add_replay_command(app);
   cli::add_diff_command(app);
+  cli::add_train_command(app);
+  cli::add_eval_command(app);
+  cli::add_report_command(app);
   cli::add_dataset_command(app);
   cli::add_probe_command(app);
   // `loadkit bench <what>`: each module adds its benchmark as a sub-subcommand here.
@@ -25,6 +26,7 @@ int main(int argc, char** argv) {
   bench->require_subcommand(1);
   cli::add_bench_env_command(*bench);
   cli::add_bench_nets_command(*bench);
+  cli::add_bench_train_command(*bench);
   cli::add_bench_render_command(*bench);
   (void)bench;
   if (argc > 1 && argv[1][0] != '-') {

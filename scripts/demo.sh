@@ -1,9 +1,36 @@
 #!/usr/bin/env bash
-# The main job: set-up, build, then train LOAD on the default task with progress, and
-# write the report and plot. (Until the agent lands this prints what exists.)
+# The main job: set up, build, train LOAD (compact preset) on the default task with a
+# progress bar, then write the report (tables + plot) and say where it is.
+#
+#   scripts/demo.sh              # default task slice-bread, 60,000 frames (docs/agent.md)
+#   DEMO_TASK=fill-cup DEMO_STEPS=100000 scripts/demo.sh
+#
+# A demo that was interrupted (Ctrl-C, kill) continues from its last checkpoint when run
+# again; a finished one is started afresh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 scripts/build.sh build
 ./build/loadkit version
-echo "demo: the training job arrives with the agent (issue 6); this build has: $(./build/loadkit --help | sed -n '/Subcommands:/,$p' | tail -n +2 | awk '{print $1}' | tr '\n' ' ')"
+
+task="${DEMO_TASK:-slice-bread}"
+steps="${DEMO_STEPS:-60000}"
+out="runs/demo-load-${task}"
+mkdir -p runs
+if [ -f "$out/checkpoint.bin" ] && [ ! -f "$out/summary.txt" ]; then
+  echo "demo: resuming $out"
+  ./build/loadkit train --resume "$out"
+else
+  rm -rf "$out"
+  # Budget (docs/agent.md "Demo budget"): an update every 8 frames, evaluation every
+  # 10,000 frames for 2,000 frames, buffers sized to the budget.
+  ./build/loadkit train --task "$task" --agent load --preset compact --seed 1 \
+    --steps "$steps" --update-every 8 --eval-every 10000 --eval-frames 2000 \
+    --replay "$steps" --sil $((steps / 3)) --out "$out"
+fi
+./build/loadkit report "$out" --out "$out/report"
+echo
+echo "demo: metrics   $out/metrics.csv"
+echo "demo: report    $out/report/report.md"
+echo "demo: plot      $out/report/plot_${task}.png (and .svg)"
+echo "demo: evaluate  ./build/loadkit eval --checkpoint $out/checkpoint.bin --episodes 20"

@@ -1,0 +1,240 @@
+#include "agent/report.h"
+
+#include <dirent.h>
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "agent/agents.h"
+
+namespace agent {
+
+namespace {
+
+bool is_file(const std::string& p) {
+  struct stat sb;
+  return stat(p.c_str(), &sb) == 0 && S_ISREG(sb.st_mode);
+}
+
+RunRecord read_run(const std::string& dir) {
+  RunRecord r;
+  r.dir = dir;
+  std::ifstream cfg(dir + "/config.txt");
+  if (!cfg) throw std::runtime_error("report: " + dir + "/config.txt is missing");
+  std::string key, value;
+  while (cfg >> key) {
+    std::getline(cfg, value);
+    const std::size_t b = value.find_first_not_of(' ');
+    value = b == std::string::npos ? "" : value.substr(b);
+    if (key == "task") r.task = value;
+    if (key == "agent") r.agent = value;
+    if (key == "seed") r.seed = std::strtoull(value.c_str(), nullptr, 10);
+  }
+  if (r.task.empty() || r.agent.empty())
+    throw std::runtime_error("report: " + dir + "/config.txt lacks task or agent");
+  std::ifstream m(dir + "/metrics.csv");
+  if (!m) throw std::runtime_error("report: " + dir + "/metrics.csv is missing");
+  std::string line;
+  std::getline(m, line);
+  if (line.rfind("step,eval_success,eval_return", 0) != 0)
+    throw std::runtime_error("report: " + dir + "/metrics.csv has an unknown header");
+  while (std::getline(m, line)) {
+    if (line.empty()) continue;
+    double s = 0, succ = 0, ret = 0;
+    if (std::sscanf(line.c_str(), "%lf,%lf,%lf", &s, &succ, &ret) != 3)
+      throw std::runtime_error("report: malformed row in " + dir + "/metrics.csv");
+    r.step.push_back(s);
+    r.success.push_back(succ);
+    r.ret.push_back(ret);
+  }
+  return r;
+}
+
+int agent_order(const std::string& slug) {
+  AgentSpec s;
+  return parse_agent(slug, &s) ? static_cast<int>(s.id) : 100;
+}
+
+double trapezoid(const std::vector<double>& x, const std::vector<double>& y, double x_end) {
+  double a = 0;
+  for (std::size_t i = 0; i + 1 < x.size() && x[i + 1] <= x_end; ++i)
+    a += 0.5 * (y[i] + y[i + 1]) * (x[i + 1] - x[i]);
+  return a;
+}
+
+std::string label_of(const std::string& slug) {
+  AgentSpec s;
+  return parse_agent(slug, &s) ? s.label : slug;
+}
+
+}  // namespace
+
+std::vector<RunRecord> load_runs(const std::vector<std::string>& paths) {
+  std::vector<RunRecord> out;
+  for (const std::string& p : paths) {
+    if (is_file(p + "/metrics.csv")) {
+      out.push_back(read_run(p));
+      continue;
+    }
+    DIR* d = opendir(p.c_str());
+    if (d == nullptr) throw std::runtime_error("report: cannot read " + p);
+    std::vector<std::string> names;
+    while (dirent* e = readdir(d)) {
+      const std::string n = e->d_name;
+      if (n != "." && n != ".." && is_file(p + "/" + n + "/metrics.csv")) names.push_back(n);
+    }
+    closedir(d);
+    std::sort(names.begin(), names.end());
+    for (const std::string& n : names) out.push_back(read_run(p + "/" + n));
+  }
+  if (out.empty()) throw std::runtime_error("report: no runs (directories with metrics.csv) found");
+  return out;
+}
+
+Report aggregate(const std::vector<RunRecord>& runs) {
+  std::map<std::pair<std::string, int>, std::vector<const RunRecord*>> groups;
+  std::map<std::pair<std::string, int>, std::string> slugs;
+  for (const RunRecord& r : runs) {
+    groups[{r.task, agent_order(r.agent)}].push_back(&r);
+    slugs[{r.task, agent_order(r.agent)}] = r.agent;
+  }
+  Report rep;
+  for (const auto& [key, rs] : groups) {
+    Curve c;
+    c.task = key.first;
+    c.agent = slugs[key];
+    c.seeds = static_cast<int>(rs.size());
+    // the steps every seed has reached
+    for (std::size_t i = 0; i < rs[0]->step.size(); ++i) {
+      const double s = rs[0]->step[i];
+      std::vector<double> v;
+      for (const RunRecord* r : rs) {
+        const auto it = std::find(r->step.begin(), r->step.end(), s);
+        if (it != r->step.end()) v.push_back(r->success[it - r->step.begin()]);
+      }
+      if (v.size() != rs.size()) continue;
+      double mean = 0;
+      for (double x : v) mean += x;
+      mean /= v.size();
+      double var = 0;
+      for (double x : v) var += (x - mean) * (x - mean);
+      const double se = v.size() > 1 ? std::sqrt(var / (v.size() - 1)) / std::sqrt(v.size()) : 0.0;
+      c.step.push_back(s);
+      c.mean.push_back(mean);
+      c.se.push_back(se);
+      if (mean > c.max_mean || c.step.size() == 1) c.max_mean = mean, c.max_se = se;
+    }
+    rep.curves.push_back(c);
+    if (std::find(rep.tasks.begin(), rep.tasks.end(), c.task) == rep.tasks.end())
+      rep.tasks.push_back(c.task);
+  }
+  // % of the oracle's AUC, both from step 0 (success 0 before learning) to the shorter end
+  for (Curve& c : rep.curves) {
+    const Curve* oracle = nullptr;
+    for (const Curve& o : rep.curves)
+      if (o.task == c.task && o.agent == "oracle") oracle = &o;
+    std::vector<double> x = c.step, y = c.mean;
+    x.insert(x.begin(), 0.0);
+    y.insert(y.begin(), 0.0);
+    const double end = c.step.empty() ? 0.0 : c.step.back();
+    c.auc = end > 0 ? trapezoid(x, y, end) / end : 0.0;
+    if (oracle == nullptr || oracle->step.empty() || c.step.empty()) continue;
+    std::vector<double> ox = oracle->step, oy = oracle->mean;
+    ox.insert(ox.begin(), 0.0);
+    oy.insert(oy.begin(), 0.0);
+    const double common = std::min(end, oracle->step.back());
+    const double oa = trapezoid(ox, oy, common), ca = trapezoid(x, y, common);
+    if (oa > 0) c.oracle_auc_pct = 100.0 * ca / oa;
+  }
+  return rep;
+}
+
+std::string report_markdown(const Report& r) {
+  std::ostringstream o;
+  char b[128];
+  o << "# loadkit report\n\nEvaluation success rate (epsilon 0.1) per (task, agent): mean over "
+       "seeds, standard error = sd / sqrt(seeds). AUC runs from step 0 (success 0) to the last "
+       "evaluation every seed reached; \"% of oracle AUC\" compares on the steps both reached.\n\n";
+  o << "## Max success rate (%), Table 3 layout\n\n| agent |";
+  for (const std::string& t : r.tasks) o << " " << t << " |";
+  o << "\n| --- |";
+  for (std::size_t i = 0; i < r.tasks.size(); ++i) o << " --- |";
+  o << "\n";
+  std::vector<std::string> agents;
+  for (const Curve& c : r.curves)
+    if (std::find(agents.begin(), agents.end(), c.agent) == agents.end()) agents.push_back(c.agent);
+  std::sort(agents.begin(), agents.end(), [](const std::string& a, const std::string& b) {
+    return agent_order(a) < agent_order(b);
+  });
+  for (const std::string& a : agents) {
+    o << "| " << label_of(a) << " (`" << a << "`) |";
+    for (const std::string& t : r.tasks) {
+      const Curve* c = nullptr;
+      for (const Curve& x : r.curves)
+        if (x.task == t && x.agent == a) c = &x;
+      if (c == nullptr) {
+        o << " - |";
+      } else {
+        std::snprintf(b, sizeof b, " %.1f ± %.1f (%d) |", 100 * c->max_mean, 100 * c->max_se,
+                      c->seeds);
+        o << b;
+      }
+    }
+    o << "\n";
+  }
+  o << "\n(value ± s.e. (seeds))\n\n## Sample efficiency\n\n| task | agent | seeds | last step | "
+       "mean AUC | % of oracle AUC |\n| --- | --- | --- | --- | --- | --- |\n";
+  for (const Curve& c : r.curves) {
+    std::snprintf(b, sizeof b, "| %s | %s | %d | %.0f | %.3f | ", c.task.c_str(), c.agent.c_str(),
+                  c.seeds, c.step.empty() ? 0.0 : c.step.back(), c.auc);
+    o << b;
+    if (c.oracle_auc_pct >= 0) {
+      std::snprintf(b, sizeof b, "%.1f |\n", c.oracle_auc_pct);
+      o << b;
+    } else {
+      o << "n/a |\n";
+    }
+  }
+  return o.str();
+}
+
+std::string curves_csv(const Report& r) {
+  std::ostringstream o;
+  o << "task,agent,seeds,step,mean_success,se_success\n";
+  char b[256];
+  for (const Curve& c : r.curves)
+    for (std::size_t i = 0; i < c.step.size(); ++i) {
+      std::snprintf(b, sizeof b, "%s,%s,%d,%.0f,%.6f,%.6f\n", c.task.c_str(), c.agent.c_str(),
+                    c.seeds, c.step[i], c.mean[i], c.se[i]);
+      o << b;
+    }
+  return o.str();
+}
+
+Plot task_plot(const Report& r, const std::string& task) {
+  Plot p;
+  p.title = task + " - eval success rate (mean, s.e. band)";
+  p.x_label = "environment frames";
+  p.y_label = "success";
+  for (const Curve& c : r.curves) {
+    if (c.task != task) continue;
+    Series s;
+    s.label = c.agent + " (" + std::to_string(c.seeds) + ")";
+    s.x = c.step;
+    s.y = c.mean;
+    s.se = c.se;
+    s.x.insert(s.x.begin(), 0.0);
+    s.y.insert(s.y.begin(), 0.0);
+    s.se.insert(s.se.begin(), 0.0);
+    p.series.push_back(s);
+  }
+  return p;
+}
+
+}  // namespace agent

@@ -1,0 +1,47 @@
+// Aggregation of training runs: per (task, agent) mean +- standard error of the evaluation
+// success rate over seeds, % of the oracle's success-rate AUC, and the max-success table
+// in the layout of the paper's Table 3 (agents as rows, tasks as columns).
+//
+//   std::vector<agent::RunRecord> runs = agent::load_runs({"runs/"});   // dirs or parents
+//   agent::Report r = agent::aggregate(runs);
+//   std::string md = agent::report_markdown(r);        // tables + how they were computed
+//   agent::Plot p = agent::task_plot(r, "fill-cup");   // one line per agent (agent/plot.h)
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "agent/plot.h"
+
+namespace agent {
+
+struct RunRecord {
+  std::string dir, task, agent;
+  std::uint64_t seed = 0;
+  std::vector<double> step, success, ret;
+};
+
+struct Curve {
+  std::string task, agent;
+  int seeds = 0;
+  std::vector<double> step, mean, se;  // over seeds, at the steps all seeds reached
+  double auc = 0;                      // trapezoid of the mean over step / last step
+  double max_mean = 0, max_se = 0;     // best evaluation of the seed mean (and its s.e.)
+  double oracle_auc_pct = -1;          // 100 * auc / oracle's auc on the same steps; -1 n/a
+};
+
+struct Report {
+  std::vector<Curve> curves;  // sorted by task, then agent slug order
+  std::vector<std::string> tasks;
+};
+
+// Each path is a run directory (has metrics.csv + config.txt) or a directory whose
+// subdirectories are runs (read in sorted name order). Throws on unreadable runs.
+std::vector<RunRecord> load_runs(const std::vector<std::string>& paths);
+Report aggregate(const std::vector<RunRecord>& runs);
+std::string report_markdown(const Report& r);
+std::string curves_csv(const Report& r);
+Plot task_plot(const Report& r, const std::string& task);
+
+}  // namespace agent

@@ -1,0 +1,69 @@
+// `loadkit bench train`: speed and allocations of the training loop as `loadkit train`
+// runs it (acting, kitchen step, rendering, replay, an update every --update-every steps).
+//
+//   loadkit bench train --json --agent load --preset compact [--steps 400 --task fill-cup]
+//
+// Prints env_steps_per_sec (updates included), ms_per_update, allocs_per_update,
+// allocs_per_step and peak_rss_mb (the process's high-water resident set, buffers sized
+// as in a real run unless --replay/--sil shrink them).
+#include <sys/resource.h>
+
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "agent/train.h"
+#include "cli/commands.h"
+
+namespace cli {
+
+void add_bench_train_command(CLI::App& bench) {
+  auto* cmd = bench.add_subcommand("train", "Time the training loop (env steps + updates)");
+  struct Opts {
+    agent::TrainConfig c;
+    std::uint64_t steps = 400;
+    bool json = false;
+  };
+  auto o = std::make_shared<Opts>();
+  o->c.learn_start = 200;
+  cmd->add_flag("--json", o->json, "Print one JSON object");
+  cmd->add_option("--agent", o->c.agent, "Agent slug");
+  cmd->add_option("--preset", o->c.preset, "Network preset: compact|paper|tiny");
+  cmd->add_option("--task", o->c.task, "Task slug");
+  cmd->add_option("--steps", o->steps, "Timed environment steps");
+  cmd->add_option("--update-every", o->c.update_every, "Env steps per gradient step");
+  cmd->add_option("--learn-start", o->c.learn_start, "Warm-up steps before timing");
+  cmd->add_option("--replay", o->c.replay_frames, "Replay buffer frames (paper: 150000)");
+  cmd->add_option("--sil", o->c.sil_frames, "SIL buffer frames (paper: 50000)");
+  cmd->add_option("--seed", o->c.seed, "Seed");
+  cmd->callback([o] {
+    if (o->steps < 1 || o->steps > 10000000) throw Error("--steps must be in 1..10000000");
+    try {
+      agent::validate(o->c);
+    } catch (const std::invalid_argument& e) {
+      throw Error(e.what());
+    }
+    const agent::TrainBench b = agent::bench_train(o->c, o->steps);
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    const double rss_mb = ru.ru_maxrss / 1024.0;  // Linux: kilobytes
+    if (o->json) {
+      std::printf(
+          "{\"bench\": \"train\", \"agent\": \"%s\", \"preset\": \"%s\", \"task\": \"%s\", "
+          "\"update_every\": %d, \"steps\": %llu, \"updates\": %llu, \"env_steps_per_sec\": %.2f, "
+          "\"ms_per_update\": %.3f, \"allocs_per_update\": %.3f, \"allocs_per_step\": %.3f, "
+          "\"peak_rss_mb\": %.1f}\n",
+          o->c.agent.c_str(), o->c.preset.c_str(), o->c.task.c_str(), o->c.update_every,
+          static_cast<unsigned long long>(b.steps), static_cast<unsigned long long>(b.updates),
+          b.env_steps_per_sec, b.ms_per_update, b.allocs_per_update, b.allocs_per_step, rss_mb);
+    } else {
+      std::printf(
+          "%s/%s on %s: %.1f env steps/s with an update every %d steps, %.2f ms/update, "
+          "%.2f allocs/update, %.2f allocs/step, peak RSS %.0f MB\n",
+          o->c.agent.c_str(), o->c.preset.c_str(), o->c.task.c_str(), b.env_steps_per_sec,
+          o->c.update_every, b.ms_per_update, b.allocs_per_update, b.allocs_per_step, rss_mb);
+    }
+  });
+}
+
+}  // namespace cli

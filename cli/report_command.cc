@@ -1,0 +1,50 @@
+// `loadkit report`: aggregate runs into tables (markdown), curves.csv and one plot per task.
+//
+//   loadkit report runs/ [--out runs/report]
+//
+// Each argument is a run directory or a directory of runs. Writes report.md, curves.csv,
+// plot_TASK.png and plot_TASK.svg into --out (default: <first argument>/report).
+#include <sys/stat.h>
+
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "agent/report.h"
+#include "agent/serialize.h"
+#include "cli/commands.h"
+#include "cli/png_write.h"
+
+namespace cli {
+
+void add_report_command(CLI::App& app) {
+  auto* cmd = app.add_subcommand("report", "Tables and plots from training runs");
+  struct Opts {
+    std::vector<std::string> paths;
+    std::string out;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("runs", o->paths, "Run directories or directories of runs")->required();
+  cmd->add_option("--out", o->out, "Output directory (default FIRST/report)");
+  cmd->callback([o] {
+    const std::vector<agent::RunRecord> runs = agent::load_runs(o->paths);
+    const agent::Report r = agent::aggregate(runs);
+    std::string out = o->out.empty() ? o->paths[0] + "/report" : o->out;
+    mkdir(out.c_str(), 0755);
+    agent::write_file_atomic(out + "/report.md", agent::report_markdown(r));
+    agent::write_file_atomic(out + "/curves.csv", agent::curves_csv(r));
+    for (const std::string& t : r.tasks) {
+      const agent::Plot p = agent::task_plot(r, t);
+      const int w = 900, h = 520;
+      const std::vector<std::uint8_t> rgb = agent::render_plot(p, w, h);
+      write_png(out + "/plot_" + t + ".png", rgb.data(), w, h, 3);
+      agent::write_file_atomic(out + "/plot_" + t + ".svg", agent::plot_svg(p, w, h));
+    }
+    std::printf(
+        "%zu runs, %zu (task, agent) groups -> %s/report.md, %s/curves.csv, %s/plot_*.png\n",
+        runs.size(), r.curves.size(), out.c_str(), out.c_str(), out.c_str());
+  });
+}
+
+}  // namespace cli

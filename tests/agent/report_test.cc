@@ -1,0 +1,67 @@
+#include "agent/report.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+#include "agent/train.h"
+
+namespace {
+
+void fake_run(const std::string& dir, const std::string& agent, int seed,
+              const std::vector<double>& success) {
+  std::system(("mkdir -p '" + dir + "'").c_str());
+  std::ofstream(dir + "/config.txt")
+      << "task fill-cup\nagent " << agent << "\nseed " << seed << "\n";
+  std::ofstream m(dir + "/metrics.csv");
+  m << agent::metrics_header();
+  for (std::size_t i = 0; i < success.size(); ++i) {
+    agent::MetricsRow r;
+    r.step = 25000 * (i + 1);
+    r.eval_success = success[i];
+    m << agent::format_row(r);
+  }
+}
+
+TEST(Report, MeanStandardErrorAucAndTable) {
+  const std::string root = ::testing::TempDir() + "loadkit_report";
+  std::system(("rm -rf '" + root + "'").c_str());
+  fake_run(root + "/a", "load", 1, {0.2, 0.6});
+  fake_run(root + "/b", "load", 2, {0.4, 0.8, 0.9});  // one row more than seed 1
+  fake_run(root + "/c", "oracle", 1, {0.5, 1.0});
+  const agent::Report r = agent::aggregate(agent::load_runs({root}));
+  ASSERT_EQ(r.curves.size(), 2u);
+  const agent::Curve& load = r.curves[0];  // slug order: load before oracle
+  EXPECT_EQ(load.agent, "load");
+  EXPECT_EQ(load.seeds, 2);
+  ASSERT_EQ(load.step.size(), 2u);  // only the steps both seeds reached
+  EXPECT_NEAR(load.mean[1], 0.7, 1e-12);
+  EXPECT_NEAR(load.se[1], std::sqrt(0.02) / std::sqrt(2.0), 1e-12);  // sd 0.1414 / sqrt 2
+  EXPECT_NEAR(load.max_mean, 0.7, 1e-12);
+  // AUC from (0, 0): load 0.5*0.3*25k + 0.5*(0.3+0.7)*25k; oracle 0.5*0.5*25k + 0.5*1.5*25k
+  EXPECT_NEAR(load.oracle_auc_pct, 100.0 * (0.15 + 0.5) / (0.25 + 0.75), 1e-9);
+  const std::string md = agent::report_markdown(r);
+  EXPECT_NE(md.find("| LOAD (`load`) | 70.0 ± 10.0 (2) |"), std::string::npos) << md;
+  // the plot draws something in each series' colour
+  const std::vector<std::uint8_t> rgb =
+      agent::render_plot(agent::task_plot(r, "fill-cup"), 400, 300);
+  int red = 0;
+  for (std::size_t i = 0; i < rgb.size(); i += 3) red += rgb[i] == 214 && rgb[i + 1] == 39;
+  EXPECT_GT(red, 50);
+  EXPECT_NE(agent::plot_svg(agent::task_plot(r, "fill-cup"), 400, 300).find("polyline"),
+            std::string::npos);
+}
+
+TEST(Report, MissingOrMalformedRunsAreErrors) {
+  const std::string root = ::testing::TempDir() + "loadkit_report_bad";
+  std::system(("rm -rf '" + root + "' && mkdir -p '" + root + "/x'").c_str());
+  EXPECT_THROW(agent::load_runs({root}), std::runtime_error);  // no runs inside
+  std::ofstream(root + "/x/metrics.csv") << "nonsense\n";
+  std::ofstream(root + "/x/config.txt") << "task fill-cup\nagent load\n";
+  EXPECT_THROW(agent::load_runs({root + "/x"}), std::runtime_error);
+}
+
+}  // namespace
