@@ -54,6 +54,17 @@ void run_dataset(const DatasetOptions& o) {
   std::printf("%-28s %10d %10d\n", "random interaction samples", k.random_samples, 4000);
   std::printf("%-28s %10d %10s\n", "frames", k.frames, "-");
   std::printf("%-28s %10d %10s\n", "object samples", k.objects, "-");
+  // sequences and successes per abstract task kind
+  int kind_n[agent::kNumTaskKinds] = {}, kind_ok[agent::kNumTaskKinds] = {};
+  for (const agent::Sequence& q : ds.sequences) {
+    ++kind_n[q.kind];
+    kind_ok[q.kind] += q.success;
+  }
+  std::printf("successful/sequences per kind:");
+  for (int i = 0; i < agent::kNumTaskKinds; ++i)
+    std::printf(" %s %d/%d", agent::task_kind_name(static_cast<agent::TaskKind>(i)), kind_ok[i],
+                kind_n[i]);
+  std::printf("\n");
   // label positives: which properties and relations the probe can be scored on
   int props[agent::kNumProperties] = {}, contain[agent::kNumContainment] = {}, cats = 0;
   int per_cat[agent::kNumCategories] = {};
