@@ -160,7 +160,7 @@ std::vector<std::uint8_t> render_plot(const Plot& p, int width, int height) {
   // bands, then lines, then the legend
   for (std::size_t s = 0; s < p.series.size(); ++s) {
     const Series& se = p.series[s];
-    const unsigned char* c = kColors[s % kNumColors];
+    const unsigned char* c = kColors[(se.color >= 0 ? se.color : static_cast<int>(s)) % kNumColors];
     if (se.se.size() == se.y.size())
       for (std::size_t i = 0; i + 1 < se.x.size(); ++i)
         for (int x = static_cast<int>(f.px(se.x[i])); x <= static_cast<int>(f.px(se.x[i + 1]));
@@ -175,7 +175,7 @@ std::vector<std::uint8_t> render_plot(const Plot& p, int width, int height) {
   }
   for (std::size_t s = 0; s < p.series.size(); ++s) {
     const Series& se = p.series[s];
-    const unsigned char* c = kColors[s % kNumColors];
+    const unsigned char* c = kColors[(se.color >= 0 ? se.color : static_cast<int>(s)) % kNumColors];
     for (std::size_t i = 0; i + 1 < se.x.size(); ++i)
       cv.line(f.px(se.x[i]), f.py(se.y[i]), f.px(se.x[i + 1]), f.py(se.y[i + 1]), c, 3);
     if (se.x.size() == 1)
@@ -219,7 +219,7 @@ std::string plot_svg(const Plot& p, int width, int height) {
   o += b;
   for (std::size_t s = 0; s < p.series.size(); ++s) {
     const Series& se = p.series[s];
-    const unsigned char* c = kColors[s % kNumColors];
+    const unsigned char* c = kColors[(se.color >= 0 ? se.color : static_cast<int>(s)) % kNumColors];
     char color[16];
     std::snprintf(color, sizeof color, "#%02x%02x%02x", c[0], c[1], c[2]);
     if (se.se.size() == se.y.size() && !se.x.empty()) {

@@ -16,6 +16,7 @@ namespace agent {
 struct Series {
   std::string label;
   std::vector<double> x, y, se;  // se may be empty
+  int color = -1;                // palette index (-1: by position)
 };
 
 struct Plot {

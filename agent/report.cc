@@ -226,6 +226,11 @@ Plot task_plot(const Report& r, const std::string& task) {
     if (c.task != task) continue;
     Series s;
     s.label = c.agent + " (" + std::to_string(c.seeds) + ")";
+    // the paper's Figure 3 colours where it has them: LOAD red, no auxiliary task grey,
+    // oracle black; the others follow the palette
+    static const int kByAgent[kNumAgents] = {1, 0, 3, 2, 4, 5, 6, 7, 8};
+    const int id = agent_order(c.agent);
+    s.color = id < kNumAgents ? kByAgent[id] : -1;
     s.x = c.step;
     s.y = c.mean;
     s.se = c.se;

@@ -29,7 +29,8 @@ namespace agent {
 namespace {
 
 constexpr char kMagic[8] = {'L', 'K', 'R', 'U', 'N', 'C', 'K', 'P'};
-constexpr std::uint32_t kRunVersion = 1;
+// 2: the learner section records whether a COBRA head follows (version 1 had no such byte)
+constexpr std::uint32_t kRunVersion = 2;
 
 // Everything of the loop that is not in the learner, the env or the replay: one list for
 // save, load and hash.
