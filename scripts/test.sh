@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite: set-up, optimized build + ctest, sanitizer build + ctest of the
-# unit tests, then short fuzz runs. Exit status is non-zero if anything fails.
+# unit tests, then short fuzz runs. ctest runs serially: several cases share scratch files
+# in the build tree, and the machine has 2 cores anyway. Exit status is non-zero if anything fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$(date +%s)
@@ -12,13 +13,13 @@ scripts/setup.sh
 stamp "build (Release)"
 scripts/build.sh build
 stamp "ctest (Release)"
-(cd build && ctest --output-on-failure -j "$(nproc)" --timeout 900)
+(cd build && ctest --output-on-failure --timeout 900)
 
 stamp "build (ASan+UBSan)"
 scripts/build.sh build-asan -DLOADKIT_SANITIZE=ON -DLOADKIT_BUILD_BENCH=OFF
 stamp "ctest (ASan+UBSan, unit tests)"
 (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --output-on-failure -j "$(nproc)" --timeout 900 -LE slow)
+  ctest --output-on-failure --timeout 900 -LE slow)
 
 if [ -x scripts/fuzz.sh ] && ls fuzz/*_fuzz.cc >/dev/null 2>&1; then
   for target in $(ls fuzz/*_fuzz.cc | xargs -n1 basename | sed 's/_fuzz.cc//'); do
