@@ -248,43 +248,8 @@ ProbeResult run_probe(nets::Model& encoder, const Dataset& ds, const ProbeConfig
 }
 
 LoadedEncoder load_checkpoint_encoder(const std::string& path) {
-  // mirrors agent/train.cc write_header/read_header (kMagic, kRunVersion = 1)
-  static const char kRunMagic[8] = {'L', 'K', 'R', 'U', 'N', 'C', 'K', 'P'};
   Reader r(path);
-  char magic[8];
-  r.bytes(magic, sizeof magic);
-  if (std::memcmp(magic, kRunMagic, sizeof magic) != 0)
-    throw FormatError(path + ": not a loadkit run checkpoint");
-  std::uint32_t version = 0;
-  r.pod(&version);
-  if (version != 1)
-    throw FormatError(path + ": run checkpoint version " + std::to_string(version) +
-                      ", the probe reads 1");
-  std::uint64_t fp = 0;
-  r.pod(&fp);
-  if (fp != engine::build_fingerprint().hash)
-    throw FormatError(path + ": written by another build (fingerprint mismatch)");
-  TrainConfig c;
-  c.task = r.str(64);
-  c.agent = r.str(64);
-  c.preset = r.str(64);
-  r.pod(&c.seed);
-  r.pod(&c.steps);
-  r.pod(&c.eval_every);
-  r.pod(&c.eval_frames);
-  r.pod(&c.eval_epsilon);
-  r.pod(&c.learn_start);
-  r.pod(&c.update_every);
-  r.pod(&c.epsilon);
-  r.pod(&c.replay_frames);
-  r.pod(&c.sil_frames);
-  r.pod(&c.patch);
-  r.section_end();
-  try {
-    validate(c);
-  } catch (const std::invalid_argument& e) {
-    throw FormatError(path + ": malformed configuration (" + e.what() + ")");
-  }
+  const TrainConfig c = read_run_header(r);
   AgentSpec spec;
   parse_agent(c.agent, &spec);
   nets::ModelConfig net = net_config(c.preset);

@@ -418,6 +418,10 @@ void truncate_metrics(const std::string& path, std::uint64_t step) {
 
 }  // namespace
 
+TrainConfig read_run_header(Reader& r) {
+  return read_header(r);
+}
+
 nets::ModelConfig net_config(const std::string& preset) {
   if (preset == "tiny") {
     nets::ModelConfig c;

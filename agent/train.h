@@ -66,6 +66,13 @@ struct EvalResult {
 // runs only: the same code at a fraction of the cost; never reported as a result).
 nets::ModelConfig net_config(const std::string& preset);
 
+class Reader;  // agent/serialize.h
+
+// Reads the header section of a run checkpoint (magic, version, build fingerprint, config)
+// and leaves `r` at the learner section; throws FormatError with one line. The probe uses
+// it to load a trained encoder, so there is one reader of the format.
+TrainConfig read_run_header(Reader& r);
+
 // Throws std::invalid_argument (one line) for unknown task / agent / preset or bad numbers.
 void validate(const TrainConfig& c);
 TrainResult train(const TrainConfig& c);
