@@ -37,3 +37,17 @@ set_tests_properties(cli.bench_env_has_no_allocations PROPERTIES
   PASS_REGULAR_EXPRESSION "\"allocs_per_step\": 0(\\.0+)?[,}]" LABELS cli)
 add_test(NAME cli.unknown_task_fails COMMAND ${PROJECT_BINARY_DIR}/loadkit solve --task no-such-task)
 set_tests_properties(cli.unknown_task_fails PROPERTIES WILL_FAIL TRUE LABELS cli)
+
+# Traces through the CLI: record -> replay has no divergence; a damaged trace is refused.
+add_test(NAME cli.record_then_replay_has_no_divergence
+         COMMAND sh -c "'${PROJECT_BINARY_DIR}/loadkit' record --task cook-potato --seed 7 --steps 300 --out cli_test.trace && '${PROJECT_BINARY_DIR}/loadkit' replay cli_test.trace && '${PROJECT_BINARY_DIR}/loadkit' diff cli_test.trace cli_test.trace"
+         WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+set_tests_properties(cli.record_then_replay_has_no_divergence PROPERTIES
+  PASS_REGULAR_EXPRESSION "replayed 300 steps, 0 divergences" LABELS cli)
+add_test(NAME cli.replay_refuses_garbage
+         COMMAND sh -c "head -c 300 '${PROJECT_BINARY_DIR}/loadkit' > cli_garbage.trace; if '${PROJECT_BINARY_DIR}/loadkit' replay cli_garbage.trace; then echo ACCEPTED; fi"
+         WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+# the one-line refusal, and a non-zero exit (ACCEPTED would be printed otherwise)
+set_tests_properties(cli.replay_refuses_garbage PROPERTIES
+  PASS_REGULAR_EXPRESSION "loadkit: error: .*not a loadkit trace" FAIL_REGULAR_EXPRESSION "ACCEPTED"
+  LABELS cli)
