@@ -21,10 +21,20 @@ stamp "ctest (ASan+UBSan, unit tests)"
 (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --output-on-failure --timeout 900 -LE slow)
 
+# Short deterministic fuzz runs (seed 1, a fixed execution count per target, at most
+# LOADKIT_FUZZ_SECONDS each); long exploratory runs: scripts/fuzz.sh TARGET SECONDS.
+fuzz_runs() {
+  case "$1" in
+    trace_load) echo 200000 ;;
+    arena_ops) echo 50000 ;;
+    checkpoint_load) echo 20000 ;;
+    *) echo 2000 ;;
+  esac
+}
 if [ -x scripts/fuzz.sh ] && ls fuzz/*_fuzz.cc >/dev/null 2>&1; then
   for target in $(ls fuzz/*_fuzz.cc | xargs -n1 basename | sed 's/_fuzz.cc//'); do
     stamp "fuzz $target"
-    scripts/fuzz.sh "$target" "${LOADKIT_FUZZ_SECONDS:-30}"
+    scripts/fuzz.sh "$target" "${LOADKIT_FUZZ_SECONDS:-60}" "$(fuzz_runs "$target")"
   done
 fi
 stamp "all tests passed"
