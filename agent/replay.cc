@@ -223,7 +223,7 @@ void replay_load(Replay& r, Reader& rd) {
   rd.pod(&l);
   rd.pod(&frames);
   rd.pod(&records);
-  if (std::memcmp(&l, &r.layout, sizeof l) != 0 || frames != r.frames || records != r.records)
+  if (!(l == r.layout) || frames != r.frames || records != r.records)
     throw FormatError(rd.path() + ": replay layout differs from this run's configuration");
   rd.pod(&r.head);
   rd.pod(&r.tail);

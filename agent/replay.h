@@ -47,12 +47,20 @@ struct FrameView {
   int oracle_stride = 0;                  // bytes between consecutive oracle rows
 };
 
+// Written to run checkpoints as raw bytes, so it has no implicit padding (the padding
+// after `oracle` was indeterminate and made resume fail under ASan).
 struct ReplayLayout {
   int ego_bytes = 84 * 84;
   int patch_bytes = 32 * 32;  // 0 when the agent does not see pixels of objects
   bool oracle = false;        // store the 14 ground-truth features per object
+  std::uint8_t reserved[3] = {};
   int max_objects = 20;
 };
+static_assert(sizeof(ReplayLayout) == 16, "ReplayLayout must stay free of implicit padding");
+inline bool operator==(const ReplayLayout& a, const ReplayLayout& b) {
+  return a.ego_bytes == b.ego_bytes && a.patch_bytes == b.patch_bytes && a.oracle == b.oracle &&
+         a.max_objects == b.max_objects;
+}
 
 enum : std::uint8_t {
   kValid = 1,     // the frame has a recorded transition to the next slot
