@@ -21,9 +21,9 @@ add_library(loadkit_flags INTERFACE)
 target_compile_options(loadkit_flags INTERFACE
   # a*b+c must round twice on every machine; fused multiply-add would change bits.
   -ffp-contract=off
-  # never -ffast-math: it licenses reassociation, i.e. different sums per build.
+  # never fast-math: it licenses reassociation, i.e. different sums per build.
   -fno-fast-math
-  # one fixed ISA level, never -march=native: same instructions on every x86-64-v3 host.
+  # one fixed ISA level, never the build host's own: same instructions on every x86-64-v3 host.
   -march=x86-64-v3
   # errno from sqrt etc. is not state we want; it also blocks inlining sqrt.
   -fno-math-errno
