@@ -259,6 +259,7 @@ UpdateStats update(Learner& L, const Replay& main, const Replay& sil) {
       nets::zero_grad(L.head->params);
       st.aux_loss = nets::object_model_loss(*L.head, in, L.cfg.model_beta, L.dz,
                                             L.head->cfg.attention ? L.dattn : nullptr);
+      st.aux_capped = static_cast<float>(L.head->capped_fraction);
       extra.dattention = L.head->cfg.attention ? L.dattn : nullptr;
     } else if (L.cobra != nullptr) {
       nets::CobraBatch in;

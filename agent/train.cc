@@ -557,8 +557,12 @@ TrainBench bench_train(const TrainConfig& cfg, std::uint64_t timed_steps) {
     if (st.step >= c.learn_start && st.step % static_cast<std::uint64_t>(c.update_every) == 0) {
       const std::uint64_t a0 = arena::counted_allocations();
       const double t0 = now_seconds();
-      update(L, run.main, run.sil);
+      const UpdateStats u = update(L, run.main, run.sil);
       if (timed) {
+        b.aux_loss += u.aux_loss;
+        b.aux_capped += u.aux_capped;
+        b.td_loss += u.td_loss;
+        b.grad_norm += u.grad_norm;
         update_seconds += now_seconds() - t0;
         update_allocs += arena::counted_allocations() - a0;
         ++b.updates;
@@ -574,6 +578,12 @@ TrainBench bench_train(const TrainConfig& cfg, std::uint64_t timed_steps) {
   b.env_steps_per_sec = timed_steps / std::max(1e-9, dt);
   b.ms_per_update = b.updates > 0 ? 1000.0 * update_seconds / b.updates : 0.0;
   b.allocs_per_update = b.updates > 0 ? static_cast<double>(update_allocs) / b.updates : 0.0;
+  if (b.updates > 0) {
+    b.aux_loss /= static_cast<double>(b.updates);
+    b.aux_capped /= static_cast<double>(b.updates);
+    b.td_loss /= static_cast<double>(b.updates);
+    b.grad_norm /= static_cast<double>(b.updates);
+  }
   b.allocs_per_step =
       static_cast<double>(guard.allocations()) / std::max<std::uint64_t>(1, timed_steps);
   return b;

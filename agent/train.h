@@ -84,10 +84,13 @@ EvalResult evaluate_checkpoint(const std::string& checkpoint, std::uint64_t epis
 // Speed of the training loop as configured (acting + stepping + rendering + replay +
 // updates every c.update_every steps), after c.learn_start warm-up steps; no evaluation.
 struct TrainBench {
-  double env_steps_per_sec = 0;  // timed steps / wall time, updates included
-  double ms_per_update = 0;      // mean wall time of one update
-  double allocs_per_update = 0;  // malloc-level allocations per update (AllocGuard)
-  double allocs_per_step = 0;    // ... per env step, updates included
+  double env_steps_per_sec = 0;       // timed steps / wall time, updates included
+  double ms_per_update = 0;           // mean wall time of one update
+  double allocs_per_update = 0;       // malloc-level allocations per update (AllocGuard)
+  double allocs_per_step = 0;         // ... per env step, updates included
+  double aux_loss = 0;                // mean unscaled auxiliary loss over the timed updates
+  double aux_capped = 0;              // LOAD head: mean share of logits above the cap m
+  double td_loss = 0, grad_norm = 0;  // means over the timed updates (norm before clipping)
   std::uint64_t steps = 0, updates = 0;
 };
 TrainBench bench_train(const TrainConfig& c, std::uint64_t timed_steps);

@@ -16,19 +16,20 @@ class Error : public std::runtime_error {
 };
 
 void add_version_command(CLI::App& app);
-void add_solve_command(CLI::App& app);        // `loadkit solve`
-void add_render_command(CLI::App& app);       // `loadkit render`
-void add_record_command(CLI::App& app);       // `loadkit record` (trace a policy run)
-void add_replay_command(CLI::App& app);       // `loadkit replay` (traces, run episodes)
-void add_diff_command(CLI::App& app);         // `loadkit diff` (first divergent step)
-void add_train_command(CLI::App& app);        // `loadkit train` (agent/train.h)
-void add_eval_command(CLI::App& app);         // `loadkit eval`
-void add_report_command(CLI::App& app);       // `loadkit report`
-void add_dataset_command(CLI::App& app);      // `loadkit dataset` (agent/dataset.h)
-void add_probe_command(CLI::App& app);        // `loadkit probe` (agent/probe.h)
-void add_bench_env_command(CLI::App& bench);  // `loadkit bench env`
-void add_bench_nets_command(CLI::App& bench);  // `loadkit bench nets`
-void add_bench_train_command(CLI::App& bench);  // `loadkit bench train`
-void add_bench_render_command(CLI::App& bench);  // `loadkit bench render`
+void add_solve_command(CLI::App& app);            // `loadkit solve`
+void add_render_command(CLI::App& app);           // `loadkit render`
+void add_record_command(CLI::App& app);           // `loadkit record` (trace a policy run)
+void add_replay_command(CLI::App& app);           // `loadkit replay` (traces, run episodes)
+void add_diff_command(CLI::App& app);             // `loadkit diff` (first divergent step)
+void add_train_command(CLI::App& app);            // `loadkit train` (agent/train.h)
+void add_eval_command(CLI::App& app);             // `loadkit eval`
+void add_report_command(CLI::App& app);           // `loadkit report`
+void add_dataset_command(CLI::App& app);          // `loadkit dataset` (agent/dataset.h)
+void add_probe_command(CLI::App& app);            // `loadkit probe` (agent/probe.h)
+void add_bench_env_command(CLI::App& bench);      // `loadkit bench env`
+void add_bench_nets_command(CLI::App& bench);     // `loadkit bench nets`
+void add_bench_train_command(CLI::App& bench);    // `loadkit bench train`
+void add_bench_render_command(CLI::App& bench);   // `loadkit bench render`
+void add_bench_explore_command(CLI::App& bench);  // `loadkit bench explore`
 
 }  // namespace cli

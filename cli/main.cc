@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   cli::add_bench_nets_command(*bench);
   cli::add_bench_train_command(*bench);
   cli::add_bench_render_command(*bench);
+  cli::add_bench_explore_command(*bench);
   (void)bench;
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;

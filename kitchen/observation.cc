@@ -39,7 +39,7 @@ void observe(const Model& m, Data& d, Renderer& r, Observation& obs, const Obser
   render_raster(m, d, r);
   sw.lap(&ObserveProfile::raster);
   InstanceStats st;
-  render_resolve(r, nullptr, &st);
+  render_resolve(r, nullptr, &st, opt.instance_ids);
   sw.lap(&ObserveProfile::resolve);
   engine::resize_area(r.gray, kImageSize, {0, 0, kImageSize, kImageSize}, obs.ego, kEgoSize,
                       kEgoSize);

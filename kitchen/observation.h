@@ -61,6 +61,9 @@ struct ObserveProfile {
 struct ObserveOptions {
   int patch_size = kPatchSmall;       // kPatchSmall or kPatchLarge; others throw
   ObserveProfile* profile = nullptr;  // when set, stage times are added to it
+  // Also fill the renderer's per-pixel instance buffer (r.ids). Off by default: the
+  // observation needs only per-object counts and boxes, and the buffer costs ~10% of a frame.
+  bool instance_ids = false;
 };
 
 // Renders d and fills obs (see the header comment). Throws std::invalid_argument for a bad

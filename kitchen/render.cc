@@ -1,5 +1,7 @@
 #include "kitchen/render.h"
 
+#include <immintrin.h>
+
 #include <cstring>
 
 #include "engine/detmath.h"
@@ -62,7 +64,7 @@ void render(const Model& m, const Data& d, Renderer& r, std::uint8_t* rgb) {
   render_resolve(r, rgb);
 }
 
-void render_resolve(Renderer& r, std::uint8_t* rgb, InstanceStats* st) {
+void render_resolve(Renderer& r, std::uint8_t* rgb, InstanceStats* st, bool write_ids) {
   if (rgb) engine::raster_resolve(r.raster, rgb, nullptr, nullptr);
   if (st) {
     for (int i = 0; i <= kMaxObjects; ++i) {
@@ -73,6 +75,7 @@ void render_resolve(Renderer& r, std::uint8_t* rgb, InstanceStats* st) {
   }
   // runs of equal tags per row: one table lookup and one bounds update per run
   const std::uint16_t* inst = r.raster.slot_instance;
+  const __m256i tex_mask = _mm256_set1_epi16(static_cast<short>(0xFFFE));
   for (int y = 0; y < kImageSize; ++y) {
     const std::uint16_t* row = r.raster.tag + y * kImageSize;
     std::uint16_t* out = r.ids + y * kImageSize;
@@ -80,17 +83,22 @@ void render_resolve(Renderer& r, std::uint8_t* rgb, InstanceStats* st) {
     while (x < kImageSize) {
       const std::uint16_t t = row[x] & 0xFFFE;  // texture bit does not change the instance
       int e = x + 1;
-      // four tags per compare (texture bits masked off), then the tail one by one
-      const std::uint64_t t4 = 0x0001000100010001ull * t;
-      while (e + 4 <= kImageSize) {
-        std::uint64_t q;
-        std::memcpy(&q, row + e, sizeof q);
-        if ((q & 0xFFFEFFFEFFFEFFFEull) != t4) break;
-        e += 4;
+      // sixteen tags per AVX2 compare (texture bits masked off), then the tail one by one
+      const __m256i vt = _mm256_set1_epi16(static_cast<short>(t));
+      while (e + 16 <= kImageSize) {
+        const __m256i q = _mm256_and_si256(
+            _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + e)), tex_mask);
+        const unsigned ne = ~static_cast<unsigned>(_mm256_movemask_epi8(_mm256_cmpeq_epi16(q, vt)));
+        if (ne != 0) {
+          e += __builtin_ctz(ne) / 2;
+          break;
+        }
+        e += 16;
       }
       while (e < kImageSize && (row[e] & 0xFFFE) == t) ++e;
       const std::uint16_t v = inst[t >> 1];
-      for (int k = x; k < e; ++k) out[k] = v;
+      if (write_ids)
+        for (int k = x; k < e; ++k) out[k] = v;
       if (st && v != 0 && v <= kMaxObjects) {
         st->count[v] += static_cast<std::uint32_t>(e - x);
         if (x < st->x0[v]) st->x0[v] = static_cast<std::int16_t>(x);

@@ -48,8 +48,10 @@ void renderer_init(Renderer& r, const Model& m);
 void render(const Model& m, const Data& d, Renderer& r, std::uint8_t* rgb = nullptr);
 // The two halves of render(), for profiling: rasterize, then resolve into r.gray/r.ids.
 void render_raster(const Model& m, const Data& d, Renderer& r);
-// Fills r.ids (and stats, when non-null) in one run-length pass over the tag buffer.
-void render_resolve(Renderer& r, std::uint8_t* rgb = nullptr, InstanceStats* stats = nullptr);
+// Fills stats (when non-null) and r.ids (when write_ids) in one run-length pass over the
+// tag buffer. The training path skips r.ids: only the per-object stats feed the observation.
+void render_resolve(Renderer& r, std::uint8_t* rgb = nullptr, InstanceStats* stats = nullptr,
+                    bool write_ids = true);
 // The pose an object is drawn at (the hand pose for held objects and their contents).
 engine::Pose draw_pose(const Model& m, const Data& d, int id);
 

@@ -49,7 +49,8 @@ ObjectModel::ObjectModel(const Model& dqn, const ObjectModelConfig& c, std::uint
 }
 
 double contrastive_loss(const float* pred, const float* cands, int R, int K1, int d, float tau,
-                        float cap, float scale, float* dpred) {
+                        float cap, float scale, float* dpred, long* capped) {
+  if (capped != nullptr) *capped = 0;
   if (R == 0) return 0.0f;
   double total = 0;
   float s[256], ds[256];
@@ -58,6 +59,8 @@ double contrastive_loss(const float* pred, const float* cands, int R, int K1, in
     const float* p = pred + static_cast<std::size_t>(r) * d;
     const float* c = cands + static_cast<std::size_t>(r) * K1 * d;
     for (int k = 0; k < K1; ++k) s[k] = static_cast<float>(dotf(p, c + k * d, d));
+    if (capped != nullptr)
+      for (int k = 0; k < K1; ++k) *capped += static_cast<double>(s[k]) / tau > cap ? 1 : 0;
     total += softmax_xent(s, K1, 0, tau, cap, dpred ? ds : nullptr, scale / R);
     if (dpred != nullptr) {
       float* dp = dpred + static_cast<std::size_t>(r) * d;
@@ -76,6 +79,7 @@ double object_model_loss(ObjectModel& om, const ObjectModelBatch& in, float scal
   const int B = in.B, N = om.n_objects, d = om.d_o, da = om.cfg.d_a;
   if (B < 1 || B > om.max_batch) throw std::invalid_argument("object model: batch out of range");
   const int K = om.cfg.negatives, K1 = K + 1;
+  om.capped_fraction = 0;
   std::memset(dz, 0, sizeof(float) * B * N * d);
   if (dattn != nullptr) std::memset(dattn, 0, sizeof(float) * B * N * d);
   arena::Arena& s = om.scratch;
@@ -170,8 +174,10 @@ double object_model_loss(ObjectModel& om, const ObjectModelBatch& in, float scal
   leaky_relu(h, static_cast<std::int64_t>(R) * om.cfg.hidden);
   forward(p, om.fc[1], h, R, D);
   float* dD = alloc(s, static_cast<std::size_t>(R) * d);
+  long capped = 0;
   const double loss =
-      contrastive_loss(D, cands, R, K1, d, om.cfg.temperature, om.cfg.cap, scale, dD);
+      contrastive_loss(D, cands, R, K1, d, om.cfg.temperature, om.cfg.cap, scale, dD, &capped);
+  om.capped_fraction = R > 0 ? static_cast<double>(capped) / (static_cast<double>(R) * K1) : 0.0;
 
   // backward into the head and the DQN's z / attention
   Params& pg = om.params;

@@ -50,6 +50,8 @@ class ObjectModel {
   arena::Arena scratch;
   engine::Rng rng;  // negative sampling
   Linear w_o, w_b, fc[2];
+  // diagnostics of the last object_model_loss: share of its logits above the cap
+  double capped_fraction = 0;
 };
 
 struct ObjectModelBatch {
@@ -73,8 +75,10 @@ double object_model_loss(ObjectModel& om, const ObjectModelBatch& in, float scal
 // Softmax contrastive loss over candidate sets, candidate 0 the positive:
 //   loss = mean_r xent(min(pred_r . cand_{r,k} / tau, cap), target 0)
 // pred [R, d], cands [R, K1, d]. dpred (written, scaled) may be nullptr.
+// `capped`, when non-null, receives the number of logits s / tau above the cap (they pass no
+// gradient): a diagnostic of how much of the loss the cap silences.
 double contrastive_loss(const float* pred, const float* cands, int R, int K1, int d, float tau,
-                        float cap, float scale, float* dpred);
+                        float cap, float scale, float* dpred, long* capped = nullptr);
 
 // OCN (appendix, n-tuplet softmax with temperature): anchor z_t^i, positive the present
 // next-step encoding of the same state nearest in L2, negatives the other present ones.

@@ -33,6 +33,7 @@ struct World {
   void observe(int patch = kitchen::kPatchSmall) {
     kitchen::ObserveOptions o;
     o.patch_size = patch;
+    o.instance_ids = true;  // the tests compare against the per-pixel buffer
     kitchen::observe(*m, *d, *r, *obs, o);
   }
   int find(ObjectType t) const {
@@ -215,6 +216,17 @@ TEST(Observation, SameDataGivesIdenticalBytes) {
   auto first = std::make_unique<Observation>(*a.obs);
   a.observe();
   EXPECT_EQ(std::memcmp(first.get(), a.obs.get(), sizeof(Observation)), 0);
+}
+
+TEST(Observation, SkippingTheInstanceBufferChangesNoObservationByte) {
+  // the training path leaves r.ids alone; counts, boxes and patches must not depend on it
+  World a(kitchen::TaskId::MakeSalad, 3, 17), b(kitchen::TaskId::MakeSalad, 3, 17);
+  a.face(a.m->dining_table);
+  b.face(b.m->dining_table);
+  a.observe();
+  kitchen::observe(*b.m, *b.d, *b.r, *b.obs, kitchen::ObserveOptions{});
+  ASSERT_GT(a.obs->num_visible, 0);
+  EXPECT_EQ(std::memcmp(a.obs.get(), b.obs.get(), sizeof(Observation)), 0);
 }
 
 TEST(Observation, LocIsEyePositionAndAngles) {
