@@ -4,8 +4,9 @@
 //   loadkit replay cook.trace                    # "replayed 500 steps, 0 divergences"
 //
 // Policies: `random` (kitchen/scenarios.h RandomPolicy seeded with --seed; a finished
-// episode restarts with the policy's next episode seed, recorded in the trace). `scripted`
-// and checkpoints are refused with a reason (see docs/formats.md "Trace").
+// episode restarts with the policy's next episode seed, recorded in the trace); `scripted`
+// (the task's scripted solver, kitchen/solver.h, for one episode from reset(--seed);
+// --steps caps the recorded steps). See docs/formats.md "Trace".
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -41,21 +42,22 @@ void run_record(const RecordOptions& o) {
     throw Error("--visibility must be geometric or rendered, got '" + o.visibility + "'");
   if (o.patch != kitchen::kPatchSmall && o.patch != kitchen::kPatchLarge)
     throw Error("--patch must be 32 or 64");
-  if (o.policy == "scripted")
+  if (o.policy != "random" && o.policy != "scripted")
     throw Error(
-        "--policy scripted is not recordable yet: kitchen::solve steps internally and exposes "
-        "no per-step action hook");
-  if (o.policy != "random")
-    throw Error(
-        "--policy must be random (checkpoint policies need the agent's act-from-"
+        "--policy must be random or scripted (checkpoint policies need the agent's act-from-"
         "checkpoint API, which does not exist yet), got '" +
         o.policy + "'");
   kitchen::TraceHeader h = kitchen::trace_header(task, cfg, o.seed);
   h.patch_size = o.patch;
-  const kitchen::Trace t = kitchen::record_random(h, o.steps);
+  kitchen::SolveResult solved{};
+  const kitchen::Trace t = o.policy == "scripted" ? kitchen::record_scripted(h, o.steps, &solved)
+                                                  : kitchen::record_random(h, o.steps);
   kitchen::save_trace(t, o.out);
   int resets = 0;
   for (const kitchen::TraceStep& s : t.steps) resets += (s.flags & kitchen::kStepReset) != 0;
+  if (o.policy == "scripted")
+    std::printf("scripted solver: %s after %d steps%s%s\n", solved.success ? "success" : "failed",
+                solved.steps, solved.success ? "" : " at ", solved.failure);
   std::printf("recorded %zu steps (%d episode%s) of %s seed %llu to %s\n", t.steps.size(),
               resets + 1, resets == 0 ? "" : "s", kitchen::task_slug(task),
               static_cast<unsigned long long>(o.seed), o.out.c_str());
@@ -69,8 +71,7 @@ void add_record_command(CLI::App& app) {
   c->add_option("--task", o->task, "Task slug")->required();
   c->add_option("--seed", o->seed, "Reset seed (and the random policy's seed)")
       ->capture_default_str();
-  c->add_option("--policy", o->policy, "random (scripted / CHECKPOINT: not yet)")
-      ->capture_default_str();
+  c->add_option("--policy", o->policy, "random or scripted")->capture_default_str();
   c->add_option("--steps", o->steps, "Steps to record")->capture_default_str();
   c->add_option("--out", o->out, "Trace file to write")->required();
   c->add_option("--visibility", o->visibility, "geometric or rendered")->capture_default_str();

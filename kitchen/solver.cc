@@ -44,9 +44,16 @@ int find(const Model& m, const Data& d, T type, int skip = -1) {
   return -1;
 }
 
+// Every step of the solver goes through here, so a hook sees all of them.
+StepResult hooked_step(const Model& m, Data& d, Action a, const SolveHook* hook) {
+  const StepResult r = step(m, d, a);
+  if (hook != nullptr && hook->after_step != nullptr) hook->after_step(hook->ctx, d, a, r);
+  return r;
+}
+
 }  // namespace
 
-bool go_to(const Model& m, Data& d, int id) {
+bool go_to(const Model& m, Data& d, int id, const SolveHook* hook) {
   if (d.done || id < 0) return false;
   if (visible_index(d, id) >= 0 && eye_distance(m, d, id) <= kMaxInteractDist) return true;
   // BFS over (cell, yaw, pitch); the held object and the world do not change while moving
@@ -115,21 +122,21 @@ bool go_to(const Model& m, Data& d, int id) {
   int n = 0;
   for (int s = goal; prev[s] != -1; s = prev[s]) path[n++] = how[s];
   for (int k = n - 1; k >= 0; --k) {
-    const StepResult r = step(m, d, make_action(static_cast<ActionType>(path[k])));
+    const StepResult r = hooked_step(m, d, make_action(static_cast<ActionType>(path[k])), hook);
     if (r.done || !r.action_ok) return false;
   }
   return visible_index(d, id) >= 0;
 }
 
-bool act_on(const Model& m, Data& d, int id, ActionType a) {
-  if (!go_to(m, d, id)) return false;
+bool act_on(const Model& m, Data& d, int id, ActionType a, const SolveHook* hook) {
+  if (!go_to(m, d, id, hook)) return false;
   const int k = visible_index(d, id);
   if (k < 0) return false;
-  const StepResult r = step(m, d, make_action(a, k));
+  const StepResult r = hooked_step(m, d, make_action(a, k), hook);
   return r.action_ok;
 }
 
-SolveResult solve(const Model& m, Data& d) {
+SolveResult solve(const Model& m, Data& d, const SolveHook* hook) {
   SolveResult res{false, 0, ""};
   auto fail = [&](const char* why) {
     res.success = d.success != 0;
@@ -144,73 +151,74 @@ SolveResult solve(const Model& m, Data& d) {
   // wait for effects over time (heat): LookDown/LookUp never change the world
   auto wait = [&]() {
     for (int k = 0; k < 2 * 20 && !d.done; ++k)
-      step(
+      hooked_step(
           m, d,
-          make_action(d.agent_pitch + 1 < kNumPitches ? ActionType::LookDown : ActionType::LookUp));
+          make_action(d.agent_pitch + 1 < kNumPitches ? ActionType::LookDown : ActionType::LookUp),
+          hook);
   };
   auto pickup = [&](T t, const char* why) {
-    return need(act_on(m, d, find(m, d, t), ActionType::Pickup), why);
+    return need(act_on(m, d, find(m, d, t), ActionType::Pickup, hook), why);
   };
   const int knife = find(m, d, T::Knife);
   switch (m.task) {
     case TaskId::SliceBread:
       if (!pickup(T::Knife, "pickup knife")) return fail(res.failure);
-      act_on(m, d, find(m, d, T::Bread), ActionType::Slice);
+      act_on(m, d, find(m, d, T::Bread), ActionType::Slice, hook);
       break;
     case TaskId::SliceLettuceTomato:
       if (!pickup(T::Knife, "pickup knife")) return fail(res.failure);
-      if (!need(act_on(m, d, find(m, d, T::Lettuce), ActionType::Slice), "slice lettuce"))
+      if (!need(act_on(m, d, find(m, d, T::Lettuce), ActionType::Slice, hook), "slice lettuce"))
         return fail(res.failure);
-      act_on(m, d, find(m, d, T::Tomato), ActionType::Slice);
+      act_on(m, d, find(m, d, T::Tomato), ActionType::Slice, hook);
       break;
     case TaskId::SliceApplePotatoLettuce:
       if (!pickup(T::Knife, "pickup knife")) return fail(res.failure);
-      if (!need(act_on(m, d, find(m, d, T::Lettuce), ActionType::Slice), "slice lettuce"))
+      if (!need(act_on(m, d, find(m, d, T::Lettuce), ActionType::Slice, hook), "slice lettuce"))
         return fail(res.failure);
-      if (!need(act_on(m, d, find(m, d, T::Apple), ActionType::Slice), "slice apple"))
+      if (!need(act_on(m, d, find(m, d, T::Apple), ActionType::Slice, hook), "slice apple"))
         return fail(res.failure);
-      act_on(m, d, find(m, d, T::Potato), ActionType::Slice);
+      act_on(m, d, find(m, d, T::Potato), ActionType::Slice, hook);
       break;
     case TaskId::CookPotato: {
       if (!pickup(T::Potato, "pickup potato")) return fail(res.failure);
-      if (!need(act_on(m, d, m.pot, ActionType::Put), "put potato in pot"))
+      if (!need(act_on(m, d, m.pot, ActionType::Put, hook), "put potato in pot"))
         return fail(res.failure);
       const int burner = d.parent[m.pot];
       if (burner == kNone || d.type[burner] != T::StoveBurner)
         return fail("pot is not on a burner");
-      if (!need(act_on(m, d, m.objects[burner].link, ActionType::ToggleOn), "turn on knob"))
+      if (!need(act_on(m, d, m.objects[burner].link, ActionType::ToggleOn, hook), "turn on knob"))
         return fail(res.failure);
       wait();
       break;
     }
     case TaskId::FillCup:
       if (!pickup(T::Cup, "pickup cup")) return fail(res.failure);
-      if (!need(act_on(m, d, m.sink_basin, ActionType::Put), "put cup in sink"))
+      if (!need(act_on(m, d, m.sink_basin, ActionType::Put, hook), "put cup in sink"))
         return fail(res.failure);
-      act_on(m, d, find(m, d, T::Cup), ActionType::Fill);
+      act_on(m, d, find(m, d, T::Cup), ActionType::Fill, hook);
       break;
     case TaskId::ToastBread:
       if (!pickup(T::BreadSliced, "pickup bread slice")) return fail(res.failure);
-      if (!need(act_on(m, d, m.toaster, ActionType::Put), "put slice in toaster"))
+      if (!need(act_on(m, d, m.toaster, ActionType::Put, hook), "put slice in toaster"))
         return fail(res.failure);
-      if (!need(act_on(m, d, m.toaster, ActionType::ToggleOn), "turn on toaster"))
+      if (!need(act_on(m, d, m.toaster, ActionType::ToggleOn, hook), "turn on toaster"))
         return fail(res.failure);
       wait();
       break;
     case TaskId::ApplePlateTable:
       if (!pickup(T::Apple, "pickup apple")) return fail(res.failure);
-      if (!need(act_on(m, d, m.plate, ActionType::Put), "put apple on plate"))
+      if (!need(act_on(m, d, m.plate, ActionType::Put, hook), "put apple on plate"))
         return fail(res.failure);
-      if (!need(act_on(m, d, m.plate, ActionType::Pickup), "pickup plate"))
+      if (!need(act_on(m, d, m.plate, ActionType::Pickup, hook), "pickup plate"))
         return fail(res.failure);
-      act_on(m, d, m.dining_table, ActionType::Put);
+      act_on(m, d, m.dining_table, ActionType::Put, hook);
       break;
     case TaskId::MakeSalad:
       if (!pickup(T::TomatoSliced, "pickup tomato slice")) return fail(res.failure);
-      if (!need(act_on(m, d, m.plate, ActionType::Put), "put tomato slice on plate"))
+      if (!need(act_on(m, d, m.plate, ActionType::Put, hook), "put tomato slice on plate"))
         return fail(res.failure);
       if (!pickup(T::LettuceSliced, "pickup lettuce slice")) return fail(res.failure);
-      act_on(m, d, m.plate, ActionType::Put);
+      act_on(m, d, m.plate, ActionType::Put, hook);
       break;
   }
   (void)knife;

@@ -15,6 +15,7 @@
 #include "engine/fingerprint.h"
 #include "engine/hash.h"
 #include "kitchen/scenarios.h"
+#include "kitchen/solver.h"
 #include "kitchen/step.h"
 
 namespace kitchen {
@@ -277,22 +278,23 @@ std::unique_ptr<TraceSim> make_trace_sim(const TraceHeader& h) {
   return s;
 }
 
+namespace {
+void sim_observe(TraceSim& s) {
+  if (!s.header.observe) return;
+  ObserveOptions opt;
+  opt.patch_size = s.header.patch_size;
+  observe(s.model, s.d, s.renderer, s.obs, opt);
+}
+}  // namespace
+
 void sim_reset(TraceSim& s, std::uint64_t seed) {
   reset(s.model, s.d, seed);
-  if (s.header.observe) {
-    ObserveOptions opt;
-    opt.patch_size = s.header.patch_size;
-    observe(s.model, s.d, s.renderer, s.obs, opt);
-  }
+  sim_observe(s);
 }
 
 StepResult sim_step(TraceSim& s, Action a) {
   const StepResult r = step(s.model, s.d, a);
-  if (s.header.observe) {
-    ObserveOptions opt;
-    opt.patch_size = s.header.patch_size;
-    observe(s.model, s.d, s.renderer, s.obs, opt);
-  }
+  sim_observe(s);
   return r;
 }
 
@@ -322,6 +324,37 @@ Trace record_random(const TraceHeader& h, int steps) {
     sim_step(*s, a);
     rec.add(s->d, obs, a, flags, seed);
   }
+  return std::move(rec.trace());
+}
+
+namespace {
+struct ScriptedRecording {
+  TraceSim* sim;
+  TraceRecorder* rec;
+  int max_steps;
+};
+// The solver's per-step hook: observe as a replay will, then record the step.
+void record_solver_step(void* ctx, Data& d, Action a, const StepResult&) {
+  auto* r = static_cast<ScriptedRecording*>(ctx);
+  (void)d;  // the solver steps r->sim->d itself
+  sim_observe(*r->sim);
+  if (static_cast<int>(r->rec->trace().steps.size()) < r->max_steps)
+    r->rec->add(r->sim->d, r->sim->header.observe ? &r->sim->obs : nullptr, a, 0, 0);
+}
+}  // namespace
+
+Trace record_scripted(const TraceHeader& h, int max_steps, SolveResult* result) {
+  if (max_steps < 1 || static_cast<std::uint32_t>(max_steps) > kMaxTraceSteps)
+    throw std::invalid_argument("steps must be in [1, " + std::to_string(kMaxTraceSteps) + "]");
+  auto s = make_trace_sim(h);
+  TraceRecorder rec(h);
+  rec.trace().header.policy = TracePolicy::Scripted;
+  sim_reset(*s, h.seed);
+  rec.begin(s->d, h.observe ? &s->obs : nullptr);
+  ScriptedRecording ctx{s.get(), &rec, max_steps};
+  const SolveHook hook{record_solver_step, &ctx};
+  const SolveResult r = solve(s->model, s->d, &hook);
+  if (result != nullptr) *result = r;
   return std::move(rec.trace());
 }
 

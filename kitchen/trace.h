@@ -3,6 +3,7 @@
 //
 //   kitchen::TraceHeader h = kitchen::trace_header(kitchen::TaskId::CookPotato, {}, 7);
 //   kitchen::Trace t = kitchen::record_random(h, /*steps=*/200);     // or TraceRecorder
+//   kitchen::Trace s = kitchen::record_scripted(h, /*max_steps=*/500);  // the solver's steps
 //   kitchen::save_trace(t, "cook.trace");                 // writes cook.trace.tmp, renames
 //   kitchen::Trace u;  std::string err;
 //   if (!kitchen::load_trace("cook.trace", &u, &err)) ...   // bad bytes: false + one line
@@ -28,6 +29,7 @@
 #include "kitchen/model.h"
 #include "kitchen/observation.h"
 #include "kitchen/render.h"
+#include "kitchen/solver.h"
 
 namespace kitchen {
 
@@ -126,6 +128,11 @@ std::uint64_t sim_obs_hash(const TraceSim& s);
 // Runs the random policy (kitchen/scenarios.h, seeded with h.seed) for `steps` steps from
 // reset(h.seed), resetting with the policy's next episode seed whenever an episode ends.
 Trace record_random(const TraceHeader& h, int steps);
+
+// Runs the scripted solver (kitchen/solver.h) for one episode from reset(h.seed), recording
+// every step it takes through its SolveHook; the trace keeps the first max_steps of them
+// (the solver's episode ends at cfg.max_steps anyway). *result: the solver's verdict.
+Trace record_scripted(const TraceHeader& h, int max_steps, SolveResult* result = nullptr);
 
 // Applies delta k of t to `ref` (the previous reference state). Returns false when the
 // delta is malformed (load_trace has already validated loaded traces).

@@ -44,6 +44,12 @@ add_test(NAME cli.record_then_replay_has_no_divergence
          WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
 set_tests_properties(cli.record_then_replay_has_no_divergence PROPERTIES
   PASS_REGULAR_EXPRESSION "replayed 300 steps, 0 divergences" LABELS cli)
+# The scripted solver recorded on every task replays with no divergence and succeeds.
+add_test(NAME cli.record_scripted_every_task_replays
+         COMMAND sh -c "set -e; for t in slice-bread slice-lettuce-tomato slice-apple-potato-lettuce cook-potato fill-cup toast-bread apple-plate-table make-salad; do '${PROJECT_BINARY_DIR}/loadkit' record --task $t --seed 5 --policy scripted --out cli_scripted.trace | grep -q 'scripted solver: success'; '${PROJECT_BINARY_DIR}/loadkit' replay cli_scripted.trace | grep -q ', 0 divergences'; done; echo scripted-every-task-ok"
+         WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+set_tests_properties(cli.record_scripted_every_task_replays PROPERTIES
+  PASS_REGULAR_EXPRESSION "scripted-every-task-ok" LABELS cli)
 add_test(NAME cli.replay_refuses_garbage
          COMMAND sh -c "head -c 300 '${PROJECT_BINARY_DIR}/loadkit' > cli_garbage.trace; if '${PROJECT_BINARY_DIR}/loadkit' replay cli_garbage.trace; then echo ACCEPTED; fi"
          WORKING_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -13,6 +13,7 @@
 #include "engine/hash.h"
 #include "kitchen/replay.h"
 #include "kitchen/scenarios.h"
+#include "kitchen/solver.h"
 #include "kitchen/step.h"
 
 namespace kitchen {
@@ -53,6 +54,65 @@ TEST(Trace, RecordSaveLoadReplayEveryTask) {
     EXPECT_FALSE(r.diverged) << task_slug(task) << "\n" << r.report;
     EXPECT_EQ(r.steps, 120);
   }
+}
+
+// `loadkit record --policy scripted`: the solver's hook records every step it takes; the
+// trace replays with 0 divergences and ends in the task's success, and recording does not
+// change what the solver does (same steps and final state as solve() without a hook).
+TEST(Trace, ScriptedPolicyEveryTaskReplaysToSuccess) {
+  for (int ti = 0; ti < kNumTasks; ++ti) {
+    const TaskId task = static_cast<TaskId>(ti);
+    const std::uint64_t seed = 3 + ti;
+    SolveResult solved{};
+    const Trace t = record_scripted(trace_header(task, {}, seed), 500, &solved);
+    ASSERT_TRUE(solved.success) << task_slug(task) << ": " << solved.failure;
+    EXPECT_EQ(t.header.policy, TracePolicy::Scripted);
+    ASSERT_EQ(static_cast<int>(t.steps.size()), solved.steps) << task_slug(task);
+    const std::string path = temp_path(std::string(task_slug(task)) + "_scripted.trace");
+    save_trace(t, path);
+    Trace u;
+    std::string err;
+    ASSERT_TRUE(load_trace(path, &u, &err)) << err;
+    bool ended_in_success = false;
+    ReplayOptions opt;
+    opt.ctx = &ended_in_success;
+    opt.after_step = [](void* ctx, int, TraceSim& sim) {
+      *static_cast<bool*>(ctx) = sim.d.success != 0;
+    };
+    const ReplayResult r = replay_trace(u, opt);
+    EXPECT_FALSE(r.diverged) << task_slug(task) << "\n" << r.report;
+    EXPECT_EQ(r.steps, solved.steps);
+    EXPECT_TRUE(ended_in_success) << task_slug(task);
+
+    const Model m = build_model(task, {});
+    Data d;
+    reset(m, d, seed);
+    const SolveResult plain = solve(m, d);
+    EXPECT_EQ(plain.steps, solved.steps) << task_slug(task);
+    EXPECT_EQ(hash(d), t.steps.back().data_hash) << task_slug(task);
+  }
+}
+
+// In Rendered visibility the hook's observe() rewrites d.visible, and the solver plans on
+// it; the replay re-executes the same observe, so it still matches step for step.
+TEST(Trace, ScriptedPolicyRenderedVisibilityReplays) {
+  KitchenConfig cfg;
+  cfg.visibility = Visibility::Rendered;
+  const Trace t = record_scripted(trace_header(TaskId::FillCup, cfg, 2), 500);
+  ASSERT_GT(t.steps.size(), 0u);
+  const ReplayResult r = replay_trace(t, {});
+  EXPECT_FALSE(r.diverged) << r.report;
+  EXPECT_EQ(r.steps, static_cast<int>(t.steps.size()));
+}
+
+// --steps caps a scripted trace: the first N of the solver's steps, replayable.
+TEST(Trace, ScriptedPolicyCapKeepsTheFirstSteps) {
+  const TraceHeader h = trace_header(TaskId::CookPotato, {}, 4);
+  const Trace whole = record_scripted(h, 500), capped = record_scripted(h, 10);
+  ASSERT_GT(whole.steps.size(), 10u);
+  ASSERT_EQ(capped.steps.size(), 10u);
+  for (int k = 0; k < 10; ++k) EXPECT_EQ(capped.steps[k].data_hash, whole.steps[k].data_hash);
+  EXPECT_FALSE(replay_trace(capped, {}).diverged);
 }
 
 TEST(Trace, StepsChangeTheStateAndObservationHashes) {
