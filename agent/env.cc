@@ -30,16 +30,20 @@ kitchen::StepResult env_step(Env& e, kitchen::Action a) {
   return r;
 }
 
-FrameView env_frame(const Env& e) {
+FrameView observation_frame(const kitchen::Observation& obs) {
   FrameView f;
-  f.ego = e.obs->ego;
-  f.loc = e.obs->loc;
-  f.count = e.obs->num_visible;
-  f.patches = &e.obs->patches[0][0];
-  f.patch_stride = static_cast<int>(sizeof e.obs->patches[0]);
-  f.oracle = &e.obs->oracle[0][0];
-  f.oracle_stride = static_cast<int>(sizeof e.obs->oracle[0]);
+  f.ego = obs.ego;
+  f.loc = obs.loc;
+  f.count = obs.num_visible;
+  f.patches = &obs.patches[0][0];
+  f.patch_stride = static_cast<int>(sizeof obs.patches[0]);
+  f.oracle = &obs.oracle[0][0];
+  f.oracle_stride = static_cast<int>(sizeof obs.oracle[0]);
   return f;
+}
+
+FrameView env_frame(const Env& e) {
+  return observation_frame(*e.obs);
 }
 
 ReplayLayout env_layout(const Env& e, bool pixels, bool oracle) {

@@ -36,6 +36,8 @@ kitchen::StepResult env_step(Env& e, kitchen::Action a);
 // Re-renders the observation of the current data (after loading a checkpointed Data).
 void env_observe(Env& e);
 FrameView env_frame(const Env& e);
+// Views into any observation (a trace replay's, agent/policy.cc), as env_frame does.
+FrameView observation_frame(const kitchen::Observation& obs);
 ReplayLayout env_layout(const Env& e, bool pixels, bool oracle);
 
 }  // namespace agent

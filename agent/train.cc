@@ -16,6 +16,7 @@
 #include "agent/agents.h"
 #include "agent/env.h"
 #include "agent/learner.h"
+#include "agent/policy.h"
 #include "agent/replay.h"
 #include "agent/serialize.h"
 #include "arena/alloc_counter.h"
@@ -513,20 +514,10 @@ TrainResult resume(const std::string& run_dir, const std::function<void(std::uin
 
 EvalResult evaluate_checkpoint(const std::string& checkpoint, std::uint64_t episodes,
                                std::uint64_t seed, float epsilon) {
-  Reader r(checkpoint);
-  TrainConfig c = read_header(r);
-  AgentSpec spec;
-  parse_agent(c.agent, &spec);
-  kitchen::TaskId task;
-  kitchen::parse_task(c.task, &task);
-  nets::ModelConfig net = net_config(c.preset);
-  net.patch = c.patch;
-  Learner L(net, spec, learner_config_for(net), c.seed);
-  learner_load(L, r);
-  r.section_end();
+  const std::unique_ptr<CheckpointAgent> p = load_checkpoint_agent(checkpoint);
   Env env;
-  env_init(env, task, c.patch);
-  return run_eval(L, env, 0, episodes, seed, epsilon);
+  env_init(env, p->task, p->cfg.patch);
+  return run_eval(*p->learner, env, 0, episodes, seed, epsilon);
 }
 
 TrainBench bench_train(const TrainConfig& cfg, std::uint64_t timed_steps) {

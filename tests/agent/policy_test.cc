@@ -1,0 +1,108 @@
+// agent/policy.h: a trained checkpoint's agent records traces that replay exactly, act
+// greedily at epsilon 0, and depend only on (checkpoint, seed, steps, epsilon).
+#include "agent/policy.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <string>
+
+#include "agent/env.h"
+#include "agent/serialize.h"
+#include "kitchen/replay.h"
+
+namespace {
+
+// A tiny run (tests/agent/train_test.cc's budget): enough for a real checkpoint.
+std::string train_tiny_checkpoint(const std::string& name) {
+  const std::string dir = ::testing::TempDir() + "loadkit_policy_" + name;
+  std::system(("rm -rf '" + dir + "'").c_str());
+  agent::TrainConfig c;
+  c.task = "fill-cup";
+  c.agent = "load";
+  c.preset = "tiny";
+  c.seed = 3;
+  c.steps = 120;
+  c.eval_every = 60;
+  c.eval_frames = 30;
+  c.learn_start = 20;
+  c.update_every = 2;
+  c.replay_frames = 1024;
+  c.sil_frames = 1024;
+  c.out = dir;
+  c.progress = false;
+  agent::train(c);
+  return dir + "/checkpoint.bin";
+}
+
+TEST(CheckpointPolicy, TraceReplaysAndDependsOnlyOnTheSeed) {
+  const std::string ckpt = train_tiny_checkpoint("replay");
+  auto p = agent::load_checkpoint_agent(ckpt);
+  EXPECT_EQ(p->cfg.agent, "load");
+  EXPECT_EQ(p->task, kitchen::TaskId::FillCup);
+  const kitchen::Trace t = agent::record_checkpoint(*p, 7, 600, 0.1f);
+  ASSERT_EQ(t.steps.size(), 600u);
+  EXPECT_EQ(t.header.policy, kitchen::TracePolicy::Checkpoint);
+  EXPECT_STREQ(t.header.agent, "load");
+  EXPECT_STREQ(t.header.preset, "tiny");
+  EXPECT_EQ(t.header.seed, 7u);
+  EXPECT_EQ(t.header.cfg.visibility, kitchen::Visibility::Rendered);
+  EXPECT_EQ(t.header.patch_size, 32);
+  int resets = 0;
+  for (const kitchen::TraceStep& s : t.steps) resets += (s.flags & kitchen::kStepReset) != 0;
+  EXPECT_GE(resets, 1);  // 600 steps > the 500-step episode limit
+
+  const std::string path = ::testing::TempDir() + "loadkit_policy.trace";
+  kitchen::save_trace(t, path);
+  kitchen::Trace u;
+  std::string err;
+  ASSERT_TRUE(kitchen::load_trace(path, &u, &err)) << err;
+  const kitchen::ReplayResult r = kitchen::replay_trace(u, {});
+  EXPECT_FALSE(r.diverged) << r.report;
+  EXPECT_EQ(r.steps, 600);
+
+  // a fresh load with the same seed gives the same trace; another seed another one
+  auto q = agent::load_checkpoint_agent(ckpt);
+  const kitchen::Trace again = agent::record_checkpoint(*q, 7, 600, 0.1f);
+  ASSERT_EQ(again.steps.size(), t.steps.size());
+  for (std::size_t k = 0; k < t.steps.size(); ++k)
+    ASSERT_EQ(again.steps[k].data_hash, t.steps[k].data_hash) << "step " << k + 1;
+  const kitchen::Trace other = agent::record_checkpoint(*q, 8, 600, 0.1f);
+  EXPECT_NE(other.steps.back().data_hash, t.steps.back().data_hash);
+}
+
+struct GreedyCheck {
+  agent::Learner* learner;
+  const kitchen::Trace* trace;
+  int checked = 0, mismatches = 0;
+};
+
+// At epsilon 0 every recorded action is the network's greedy action on the observation the
+// replay rebuilds before that step.
+TEST(CheckpointPolicy, EpsilonZeroActsGreedily) {
+  const std::string ckpt = train_tiny_checkpoint("greedy");
+  auto p = agent::load_checkpoint_agent(ckpt);
+  const kitchen::Trace t = agent::record_checkpoint(*p, 11, 200, 0.0f);
+  GreedyCheck g{p->learner.get(), &t};
+  kitchen::ReplayOptions opt;
+  opt.ctx = &g;
+  opt.after_step = [](void* ctx, int step, kitchen::TraceSim& sim) {
+    auto* c = static_cast<GreedyCheck*>(ctx);
+    if (step >= static_cast<int>(c->trace->steps.size())) return;
+    const kitchen::TraceStep& next = c->trace->steps[step];
+    if (next.flags & kitchen::kStepReset) return;  // chosen on the reset's observation
+    const int a = agent::greedy_action(*c->learner, agent::observation_frame(sim.obs));
+    ++c->checked;
+    c->mismatches += a != agent::encode_action(next.action);
+  };
+  EXPECT_FALSE(kitchen::replay_trace(t, opt).diverged);
+  EXPECT_GE(g.checked, 150);
+  EXPECT_EQ(g.mismatches, 0);
+}
+
+TEST(CheckpointPolicy, BadCheckpointIsRefusedInOneLine) {
+  EXPECT_THROW(agent::load_checkpoint_agent(::testing::TempDir() + "no_such_checkpoint.bin"),
+               agent::FormatError);
+}
+
+}  // namespace
