@@ -277,7 +277,7 @@ UpdateStats update(Learner& L, const Replay& main, const Replay& sil) {
     } else {
       st.aux_loss = nets::ocn_loss(nets::z_objects(L.online), L.s.mask, L.z_next, L.s2.mask, B, N,
                                    L.online.d_o, L.cfg.ocn_temperature, L.cfg.ocn_cap,
-                                   L.cfg.ocn_beta, L.dz, L.online.scratch);
+                                   L.cfg.ocn_beta, L.dz, L.online.scratch, L.cfg.ocn_cap_mode);
     }
     extra.dz_objects = L.dz;
     ex = &extra;

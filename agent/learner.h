@@ -38,8 +38,9 @@ struct LearnerConfig {
   float ocn_temperature = 5e-5f;  // OCN tau
   float ocn_beta = 0.0047f;       // beta^ocn
   float ocn_cap = 85.0f;          // same logit upper bound as the object model (paper silent)
-  nets::CobraConfig cobra;        // beta^kl = 26; decoder widths follow the preset
-  float cobra_beta = 0.0032f;     // beta^cobra
+  nets::CapMode ocn_cap_mode = nets::CapMode::kSoft;  // as the object model's
+  nets::CobraConfig cobra;     // beta^kl = 26; decoder widths follow the preset
+  float cobra_beta = 0.0032f;  // beta^cobra
 };
 
 // The learner's sizes for a preset (d_a and f_model hidden follow the preset's widths).

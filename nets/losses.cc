@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "arena/arena.h"
 #include "engine/detmath.h"
 
 namespace nets {
@@ -18,30 +19,42 @@ double mse(const float* pred, const float* target, std::int64_t n, float* dpred,
   return acc / static_cast<double>(n);
 }
 
+namespace {
+
+// The capped logit and its derivative d l / d x for a raw logit x (see CapMode).
+struct Capped {
+  double l, dl;
+};
+
+Capped apply_cap(double x, double cap, CapMode mode) {
+  if (mode == CapMode::kHard) return x > cap ? Capped{cap, 0.0} : Capped{x, 1.0};
+  const double t = engine::detmath::tanh(x / cap);
+  return {cap * t, 1.0 - t * t};
+}
+
+}  // namespace
+
 double softmax_xent(const float* s, int n, int target, float temperature, float cap, float* ds,
-                    float scale) {
+                    float scale, CapMode mode) {
   // logits in double: s / temperature can be ~1e4 before the cap.
+  constexpr int kMaxLogits = 256;  // the object model's K + 1 and OCN's rows fit
+  if (n > kMaxLogits) arena::throw_capacity("softmax_xent: kMaxLogits", kMaxLogits);
+  Capped c[kMaxLogits];
   double mx = -INFINITY;
-  for (int j = 0; j < n; ++j)
-    mx = std::max(mx, std::min(static_cast<double>(s[j]) / temperature, static_cast<double>(cap)));
-  double sum = 0.0;
   for (int j = 0; j < n; ++j) {
-    const double l = std::min(static_cast<double>(s[j]) / temperature, static_cast<double>(cap));
-    sum += engine::detmath::exp(l - mx);
+    c[j] = apply_cap(static_cast<double>(s[j]) / temperature, cap, mode);
+    mx = std::max(mx, c[j].l);
   }
+  double sum = 0.0;
+  for (int j = 0; j < n; ++j) sum += engine::detmath::exp(c[j].l - mx);
   const double lse = mx + engine::detmath::log(sum);
-  const double lt =
-      std::min(static_cast<double>(s[target]) / temperature, static_cast<double>(cap));
   if (ds != nullptr) {
     for (int j = 0; j < n; ++j) {
-      const double raw = static_cast<double>(s[j]) / temperature;
-      const double l = std::min(raw, static_cast<double>(cap));
-      double g = engine::detmath::exp(l - lse) - (j == target ? 1.0 : 0.0);
-      if (raw > cap) g = 0.0;  // clamped: no gradient through the cap
-      ds[j] = static_cast<float>(scale * g / temperature);
+      const double g = engine::detmath::exp(c[j].l - lse) - (j == target ? 1.0 : 0.0);
+      ds[j] = static_cast<float>(scale * g * c[j].dl / temperature);
     }
   }
-  return lse - lt;
+  return lse - c[target].l;
 }
 
 void reparameterize(const float* mu, const float* logvar, std::int64_t n, engine::Rng& rng,

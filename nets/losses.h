@@ -23,13 +23,18 @@ inline constexpr float kLogitCap = 85.0f;
 double mse(const float* pred, const float* target, std::int64_t n, float* dpred,
            float scale = 1.0f);
 
+// How the paper's "upper-bound m" bounds a logit x = s / temperature (docs/nets.md):
+//   kSoft: l = m tanh(x / m)  - smooth, every logit keeps a gradient (the default);
+//   kHard: l = min(x, m)      - the literal clamp; a logit above m passes no gradient, and
+//          at the paper's tau = 8.75e-5 training drives almost all logits there, where the
+//          loss is flat (measured: docs/results.md).
+enum class CapMode : std::uint8_t { kSoft = 0, kHard = 1 };
+
 // Cross-entropy of softmax over n logits with the correct class `target`:
-//   l_j = min(s_j / temperature, cap);  loss = logsumexp(l) - l_target.
-// The cap is a hard clamp (d l_j / d s_j = 0 where s_j / temperature > cap), which is how
-// we read the paper's "upper-bound m" (it keeps exp finite at tiny temperatures).
-// ds_j = scale * (softmax(l)_j - [j == target]) / temperature, zero where capped.
+//   l_j = cap_mode(s_j / temperature);  loss = logsumexp(l) - l_target.
+// ds_j = scale * (softmax(l)_j - [j == target]) * dl_j/dx_j / temperature.
 double softmax_xent(const float* s, int n, int target, float temperature, float cap, float* ds,
-                    float scale = 1.0f);
+                    float scale = 1.0f, CapMode mode = CapMode::kSoft);
 
 // z = mu + exp(0.5 logvar) * eps with eps ~ N(0, 1) drawn from rng (Box-Muller, detmath);
 // eps is kept for the backward pass.

@@ -49,7 +49,7 @@ ObjectModel::ObjectModel(const Model& dqn, const ObjectModelConfig& c, std::uint
 }
 
 double contrastive_loss(const float* pred, const float* cands, int R, int K1, int d, float tau,
-                        float cap, float scale, float* dpred, long* capped) {
+                        float cap, float scale, float* dpred, long* capped, CapMode mode) {
   if (capped != nullptr) *capped = 0;
   if (R == 0) return 0.0f;
   double total = 0;
@@ -61,7 +61,7 @@ double contrastive_loss(const float* pred, const float* cands, int R, int K1, in
     for (int k = 0; k < K1; ++k) s[k] = static_cast<float>(dotf(p, c + k * d, d));
     if (capped != nullptr)
       for (int k = 0; k < K1; ++k) *capped += static_cast<double>(s[k]) / tau > cap ? 1 : 0;
-    total += softmax_xent(s, K1, 0, tau, cap, dpred ? ds : nullptr, scale / R);
+    total += softmax_xent(s, K1, 0, tau, cap, dpred ? ds : nullptr, scale / R, mode);
     if (dpred != nullptr) {
       float* dp = dpred + static_cast<std::size_t>(r) * d;
       for (int t = 0; t < d; ++t) {
@@ -175,8 +175,8 @@ double object_model_loss(ObjectModel& om, const ObjectModelBatch& in, float scal
   forward(p, om.fc[1], h, R, D);
   float* dD = alloc(s, static_cast<std::size_t>(R) * d);
   long capped = 0;
-  const double loss =
-      contrastive_loss(D, cands, R, K1, d, om.cfg.temperature, om.cfg.cap, scale, dD, &capped);
+  const double loss = contrastive_loss(D, cands, R, K1, d, om.cfg.temperature, om.cfg.cap, scale,
+                                       dD, &capped, om.cfg.cap_mode);
   om.capped_fraction = R > 0 ? static_cast<double>(capped) / (static_cast<double>(R) * K1) : 0.0;
 
   // backward into the head and the DQN's z / attention
@@ -215,7 +215,7 @@ double object_model_loss(ObjectModel& om, const ObjectModelBatch& in, float scal
 
 double ocn_loss(const float* z, const float* mask, const float* z_next, const float* mask_next,
                 int B, int N, int d, float tau, float cap, float scale, float* dz,
-                arena::Arena& scratch) {
+                arena::Arena& scratch, CapMode mode) {
   std::memset(dz, 0, sizeof(float) * B * N * d);
   arena::Mark mark(scratch);
   float* s = alloc(scratch, N);
@@ -257,7 +257,7 @@ double ocn_loss(const float* z, const float* mask, const float* z_next, const fl
       for (int k = 0; k < n; ++k)
         s[k] = static_cast<float>(
             dotf(f, z_next + (static_cast<std::size_t>(b) * N + order[k]) * d, d));
-      total += softmax_xent(s, n, 0, tau, cap, ds, scale / rows);
+      total += softmax_xent(s, n, 0, tau, cap, ds, scale / rows, mode);
       float* dfi = dz + (static_cast<std::size_t>(b) * N + i) * d;
       for (int k = 0; k < n; ++k) {
         const float* g = z_next + (static_cast<std::size_t>(b) * N + order[k]) * d;

@@ -23,18 +23,20 @@
 #include "arena/arena.h"
 #include "engine/rng.h"
 #include "nets/layers.h"
+#include "nets/losses.h"
 #include "nets/models.h"
 #include "nets/params.h"
 
 namespace nets {
 
 struct ObjectModelConfig {
-  bool attention = true;         // f_model([z, A(z, Z), z_a]); false: f_model([z, z_a])
-  int d_a = 64;                  // table: W^o MLP(512-64), W^b MLP(8-64)
-  int hidden = 256;              // table: f_model MLP(1088-256)-AF-MLP(256-512)
-  int negatives = 20;            // hyperparameter table: number of negative examples
-  float temperature = 8.75e-5f;  // hyperparameter table: temperature tau
-  float cap = kLogitCapDefault;  // hyperparameter table: upper bound m = 85
+  bool attention = true;              // f_model([z, A(z, Z), z_a]); false: f_model([z, z_a])
+  int d_a = 64;                       // table: W^o MLP(512-64), W^b MLP(8-64)
+  int hidden = 256;                   // table: f_model MLP(1088-256)-AF-MLP(256-512)
+  int negatives = 20;                 // hyperparameter table: number of negative examples
+  float temperature = 8.75e-5f;       // hyperparameter table: temperature tau
+  float cap = kLogitCapDefault;       // hyperparameter table: upper bound m = 85
+  CapMode cap_mode = CapMode::kSoft;  // how m bounds a logit (nets/losses.h, docs/nets.md)
   static constexpr float kLogitCapDefault = 85.0f;
 };
 
@@ -73,12 +75,13 @@ double object_model_loss(ObjectModel& om, const ObjectModelBatch& in, float scal
                          float* dattn);
 
 // Softmax contrastive loss over candidate sets, candidate 0 the positive:
-//   loss = mean_r xent(min(pred_r . cand_{r,k} / tau, cap), target 0)
+//   loss = mean_r xent(cap_mode(pred_r . cand_{r,k} / tau, cap), target 0)
 // pred [R, d], cands [R, K1, d]. dpred (written, scaled) may be nullptr.
-// `capped`, when non-null, receives the number of logits s / tau above the cap (they pass no
-// gradient): a diagnostic of how much of the loss the cap silences.
+// `capped`, when non-null, receives the number of raw logits s / tau above the cap (with
+// CapMode::kHard they pass no gradient): a diagnostic of how much of the loss the cap flattens.
 double contrastive_loss(const float* pred, const float* cands, int R, int K1, int d, float tau,
-                        float cap, float scale, float* dpred, long* capped = nullptr);
+                        float cap, float scale, float* dpred, long* capped = nullptr,
+                        CapMode mode = CapMode::kSoft);
 
 // OCN (appendix, n-tuplet softmax with temperature): anchor z_t^i, positive the present
 // next-step encoding of the same state nearest in L2, negatives the other present ones.
@@ -87,6 +90,6 @@ double contrastive_loss(const float* pred, const float* cands, int R, int K1, in
 // constants.
 double ocn_loss(const float* z, const float* mask, const float* z_next, const float* mask_next,
                 int B, int N, int d, float tau, float cap, float scale, float* dz,
-                arena::Arena& scratch);
+                arena::Arena& scratch, CapMode mode = CapMode::kSoft);
 
 }  // namespace nets

@@ -37,7 +37,10 @@ class CaseFile {
   }
   // Writes the file and runs the script; returns its exit status.
   int run(const std::string& c) {
-    const std::string path = std::string(LOADKIT_BINARY_DIR) + "/nets_torch_" + c + ".bin";
+    // one file per test (not per case): two tests of one case may run in parallel under ctest
+    const std::string path = std::string(LOADKIT_BINARY_DIR) + "/nets_torch_" +
+                             ::testing::UnitTest::GetInstance()->current_test_info()->name() +
+                             ".bin";
     std::FILE* f = std::fopen(path.c_str(), "wb");
     if (f == nullptr) return -1;
     const std::uint32_t count = static_cast<std::uint32_t>(arrays_.size());
@@ -152,7 +155,7 @@ TEST(TorchCrossCheck, MaskedAttention) {
   RUN_CASE(f, "attention");
 }
 
-TEST(TorchCrossCheck, LoadContrastiveLossWithCapAndTemperature) {
+void contrastive_case(nets::CapMode mode) {
   const int R = 6, K1 = 21, d = 16;  // K = 20 negatives, as in the paper
   const float tau = 0.05f, cap = 85.0f;
   engine::Rng rng = engine::Rng::from_seed(4);
@@ -161,16 +164,24 @@ TEST(TorchCrossCheck, LoadContrastiveLossWithCapAndTemperature) {
   fill_uniform(cands.data(), cands.size(), rng);
   // row 0: positive = 3 * pred, so its logit (> 85) is capped
   for (int t = 0; t < d; ++t) cands[t] = 3.0f * pred[t];
-  const float loss = static_cast<float>(
-      nets::contrastive_loss(pred.data(), cands.data(), R, K1, d, tau, cap, 1.0f, dpred.data()));
-  const float meta[2] = {tau, cap};
+  const float loss = static_cast<float>(nets::contrastive_loss(
+      pred.data(), cands.data(), R, K1, d, tau, cap, 1.0f, dpred.data(), nullptr, mode));
+  const float meta[3] = {tau, cap, mode == nets::CapMode::kHard ? 1.0f : 0.0f};
   CaseFile f;
-  f.add("meta", {2}, meta);
+  f.add("meta", {3}, meta);
   f.add("pred", {R, d}, pred);
   f.add("cands", {R, K1, d}, cands);
   f.add("out_loss", {1}, &loss);
   f.add("out_dpred", {R, d}, dpred);
   RUN_CASE(f, "contrastive");
+}
+
+TEST(TorchCrossCheck, LoadContrastiveLossWithSoftCapAndTemperature) {
+  contrastive_case(nets::CapMode::kSoft);
+}
+
+TEST(TorchCrossCheck, LoadContrastiveLossWithHardCapAndTemperature) {
+  contrastive_case(nets::CapMode::kHard);
 }
 
 TEST(TorchCrossCheck, AdamSteps) {

@@ -80,9 +80,11 @@ def case_attention(a):
 
 
 def case_contrastive(a):
-    tau, cap = float(a["meta"][0]), float(a["meta"][1])
+    tau, cap, hard = float(a["meta"][0]), float(a["meta"][1]), float(a["meta"][2]) != 0.0
     pred = leaf(a["pred"])
-    logits = torch.clamp(torch.einsum("rd,rkd->rk", pred, a["cands"]) / tau, max=cap)
+    raw = torch.einsum("rd,rkd->rk", pred, a["cands"]) / tau
+    # nets::CapMode: kHard clamps, kSoft is cap * tanh(x / cap)
+    logits = torch.clamp(raw, max=cap) if hard else cap * torch.tanh(raw / cap)
     loss = F.cross_entropy(logits, torch.zeros(pred.shape[0], dtype=torch.long))
     loss.backward()
     return {"loss": loss.reshape(1), "dpred": pred.grad}
