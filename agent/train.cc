@@ -31,7 +31,8 @@ namespace {
 
 constexpr char kMagic[8] = {'L', 'K', 'R', 'U', 'N', 'C', 'K', 'P'};
 // 2: the learner section records whether a COBRA head follows (version 1 had no such byte)
-constexpr std::uint32_t kRunVersion = 2;
+// 3: the episode log's record count and open training episode follow the kitchen Data
+constexpr std::uint32_t kRunVersion = 3;
 
 // Everything of the loop that is not in the learner, the env or the replay: one list for
 // save, load and hash.
@@ -50,7 +51,8 @@ constexpr std::uint32_t kRunVersion = 2;
   X(evals, std::uint64_t)           /* metrics rows written */                     \
   X(max_eval_success, double)                                                      \
   X(last_eval_success, double)                                                     \
-  X(seconds, double)                /* wall time spent training (not evaluating) */
+  X(seconds, double)                /* wall time spent training (not evaluating) */    \
+  X(logged_episodes, std::uint64_t) /* records in OUT/episodes.bin at the checkpoint */
 // clang-format on
 
 struct TrainState {
@@ -122,25 +124,35 @@ void start_episode(Run& run) {
 }
 
 // Runs `frames` evaluation frames with epsilon-greedy actions; only finished episodes
-// count (an episode cut by the frame budget is dropped).
+// count (an episode cut by the frame budget is dropped, and is not logged). With a log,
+// each finished episode is appended as an evaluation record of training step `step`.
 EvalResult run_eval(Learner& L, Env& env, std::uint64_t frames, std::uint64_t episodes_max,
-                    std::uint64_t seed, float epsilon) {
+                    std::uint64_t seed, float epsilon, kitchen::EpisodeLog* log = nullptr,
+                    std::uint64_t step = 0) {
+  constexpr kitchen::EpisodeKind kEval = kitchen::EpisodeKind::Evaluation;
   EvalResult r;
   engine::Rng rng = engine::Rng::from_seed(seed, 0x6576616cull);
   std::uint64_t seeds = seed;
-  env_reset(env, next_seed(seeds));
+  auto reset = [&] {
+    const std::uint64_t s = next_seed(seeds);
+    env_reset(env, s);
+    if (log != nullptr) kitchen::episode_log_begin(*log, s, kEval);
+  };
+  reset();
   double ret = 0.0, ret_sum = 0.0;
   while ((frames == 0 || r.frames < frames) && (episodes_max == 0 || r.episodes < episodes_max)) {
-    const int a = act(L, env_frame(env), epsilon, rng);
-    const kitchen::StepResult s = env_step(env, decode_action(a));
+    const kitchen::Action a = decode_action(act(L, env_frame(env), epsilon, rng));
+    if (log != nullptr) kitchen::episode_log_action(*log, a, kEval);
+    const kitchen::StepResult s = env_step(env, a);
     ++r.frames;
     ret += s.reward;
     if (s.done) {
+      if (log != nullptr) kitchen::episode_log_end(*log, kitchen::hash(*env.data), kEval, step);
       ++r.episodes;
       r.successes += s.success ? 1 : 0;
       ret_sum += ret;
       ret = 0.0;
-      env_reset(env, next_seed(seeds));
+      reset();
     }
   }
   r.success_rate = r.episodes > 0 ? static_cast<double>(r.successes) / r.episodes : 0.0;
@@ -213,6 +225,26 @@ TrainConfig read_header(Reader& r) {
   return c;
 }
 
+// The open training episode of the log, field by field (OpenEpisode has padding).
+void save_open_episode(const kitchen::OpenEpisode& e, Writer& w) {
+  w.pod(e.seed);
+  w.pod(static_cast<std::int32_t>(e.num_actions));
+  w.pod(static_cast<std::uint8_t>(e.open ? 1 : 0));
+  w.bytes(e.actions, sizeof(kitchen::Action) * static_cast<std::size_t>(e.num_actions));
+}
+void load_open_episode(kitchen::OpenEpisode& e, Reader& r) {
+  std::int32_t n = 0;
+  std::uint8_t is_open = 0;
+  r.pod(&e.seed);
+  r.pod(&n);
+  r.pod(&is_open);
+  if (n < 0 || n > kitchen::kMaxEpisodeActions || is_open > 1)
+    throw FormatError(r.path() + ": malformed open episode");
+  e.num_actions = n;
+  e.open = is_open != 0;
+  r.bytes(e.actions, sizeof(kitchen::Action) * static_cast<std::size_t>(n));
+}
+
 void save_checkpoint(const Run& run) {
   if (run.cfg.out.empty()) return;
   Writer w;
@@ -222,6 +254,7 @@ void save_checkpoint(const Run& run) {
   w.section_end();
   save_state(run.st, w);
   w.bytes(run.env.data.get(), sizeof(kitchen::Data));
+  save_open_episode(run.episodes->episode[static_cast<int>(kitchen::EpisodeKind::Training)], w);
   w.section_end();
   replay_save(run.main, w);
   w.section_end();
@@ -302,7 +335,9 @@ TrainResult loop(Run& run) {
     seg_steps += 1;
     if (r.done) {
       // episode log hook: one appended record per finished episode
-      if (run.episodes) kitchen::episode_log_end(*run.episodes, kitchen::hash(*run.env.data));
+      if (run.episodes)
+        kitchen::episode_log_end(*run.episodes, kitchen::hash(*run.env.data),
+                                 kitchen::EpisodeKind::Training, st.step);
       ++st.episodes;
       if (r.success) {
         ++st.successes;
@@ -332,7 +367,8 @@ TrainResult loop(Run& run) {
       st.seconds += t - seg_start;
       sps = seg_steps / std::max(1e-9, t - seg_start);
       const std::uint64_t eval_seed = engine::hash_combine(c.seed, st.evals + 1);
-      const EvalResult e = run_eval(L, run.eval_env, c.eval_frames, 0, eval_seed, c.eval_epsilon);
+      const EvalResult e = run_eval(L, run.eval_env, c.eval_frames, 0, eval_seed, c.eval_epsilon,
+                                    run.episodes.get(), st.step);
       MetricsRow row;
       row.step = st.step;
       row.eval_success = e.success_rate;
@@ -351,6 +387,7 @@ TrainResult loop(Run& run) {
       st.last_eval_success = e.success_rate;
       if (e.success_rate > st.max_eval_success) st.max_eval_success = e.success_rate;
       append_row(run, row);
+      if (run.episodes) st.logged_episodes = run.episodes->next_index;
       save_checkpoint(run);
       if (c.progress) {
         if (tty) std::fputc('\n', stderr);
@@ -488,7 +525,8 @@ TrainResult train(const TrainConfig& c) {
   return loop(run);
 }
 
-TrainResult resume(const std::string& run_dir, const std::function<void(std::uint64_t)>& on_step) {
+TrainResult resume(const std::string& run_dir, const std::function<void(std::uint64_t)>& on_step,
+                   std::uint64_t steps) {
   const std::string path = join(run_dir, "checkpoint.bin");
   Reader r(path);
   TrainConfig c = read_header(r);
@@ -500,15 +538,26 @@ TrainResult resume(const std::string& run_dir, const std::function<void(std::uin
   r.section_end();
   load_state(run.st, r);
   r.bytes(run.env.data.get(), sizeof(kitchen::Data));
+  kitchen::OpenEpisode open_episode;
+  load_open_episode(open_episode, r);
   r.section_end();
   replay_load(run.main, r);
   r.section_end();
   replay_load(run.sil, r);
   r.section_end();
+  if (steps != 0) {
+    if (steps < run.st.step)
+      throw std::invalid_argument("--steps " + std::to_string(steps) + " is below the " +
+                                  std::to_string(run.st.step) + " steps already taken");
+    run.cfg.steps = steps;  // a longer budget: the epsilon schedule stretches with it
+    write_file_atomic(join(run_dir, "config.txt"), config_text(run.cfg));
+  }
   env_observe(run.env);
   truncate_metrics(join(run_dir, "metrics.csv"), run.st.step);
-  // keeps the episodes finished before the checkpoint; the one in progress is not logged
-  open_episode_log(run, static_cast<std::uint32_t>(run.st.episodes));
+  // keeps the records written before the checkpoint (later ones are played again) and
+  // continues the training episode that was open then, so the log has no gap and no repeat
+  open_episode_log(run, static_cast<std::uint32_t>(run.st.logged_episodes));
+  run.episodes->episode[static_cast<int>(kitchen::EpisodeKind::Training)] = open_episode;
   return loop(run);
 }
 

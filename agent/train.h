@@ -5,12 +5,14 @@
 //   agent::TrainConfig c;  c.task = "fill-cup";  c.agent = "load";  c.out = "runs/x";
 //   agent::TrainResult r = agent::train(c);            // runs to c.steps, writes runs/x/*
 //   agent::TrainResult r2 = agent::resume("runs/x");   // continues from checkpoint.bin
+//   agent::resume("runs/x", {}, /*steps=*/1000000);    // ... to a longer budget
 //   agent::EvalResult e = agent::evaluate_checkpoint("runs/x/checkpoint.bin", 20, seed);
 //
 // Run directory: config.txt (the options), metrics.csv (one row per evaluation),
 // checkpoint.bin (everything needed to continue: weights, Adam, RNGs, kitchen Data,
-// replay contents, counters; versioned, fingerprinted, checksummed, written to .tmp and
-// renamed), summary.txt (the final summary line).
+// replay contents, counters, the open episode of the log; versioned, fingerprinted,
+// checksummed, written to .tmp and renamed), summary.txt (the final summary line),
+// episodes.bin (every finished training and evaluation episode, kitchen/trace.h).
 #pragma once
 
 #include <cstdint>
@@ -76,8 +78,11 @@ TrainConfig read_run_header(Reader& r);
 // Throws std::invalid_argument (one line) for unknown task / agent / preset or bad numbers.
 void validate(const TrainConfig& c);
 TrainResult train(const TrainConfig& c);
+// Continues the run in run_dir from its checkpoint to its step budget, or to `steps` when
+// given (a longer budget, e.g. train 250K then resume to 500K; epsilon then anneals over
+// the new budget, so the run differs from one trained with that budget from the start).
 TrainResult resume(const std::string& run_dir,
-                   const std::function<void(std::uint64_t)>& on_step = {});
+                   const std::function<void(std::uint64_t)>& on_step = {}, std::uint64_t steps = 0);
 EvalResult evaluate_checkpoint(const std::string& checkpoint, std::uint64_t episodes,
                                std::uint64_t seed, float epsilon);
 

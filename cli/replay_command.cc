@@ -2,8 +2,10 @@
 //
 //   loadkit replay cook.trace                   # "replayed 500 steps, 0 divergences"
 //   loadkit replay cook.trace --until 40 --frames out/   # out/step_00000.png ...
-//   loadkit replay runs/NAME --episode 12       # episode 12 of runs/NAME/episodes.bin
+//   loadkit replay runs/NAME --episode 12       # record 12 of runs/NAME/episodes.bin
 //
+// Records of a run's episode log are its training and evaluation episodes, indexed in the
+// order they ended; the output names which one it was and its training step.
 // A divergence prints the first divergent step with every differing Data element (values
 // as hex floats) and exits 1. A trace recorded by another build is refused unless
 // --any-build is given (then it is replayed anyway: useful to see where builds differ).
@@ -84,9 +86,12 @@ void run_replay(const ReplayCliOptions& o) {
       throw Error("episode " + std::to_string(o.episode) + ": replayed " + std::to_string(r.steps) +
                   " steps, final hash " + engine::hex64(r.final_hash) +
                   " differs from the logged " + engine::hex64(e.final_hash));
-    std::printf("replayed episode %d of %s: %d steps, %s, final hash %s\n", o.episode,
-                kitchen::task_slug(h.task), r.steps, r.success ? "success" : "no success",
-                r.match ? "matches" : "not checked (--until)");
+    std::printf(
+        "replayed episode %d of %s (%s episode, %s step %llu): %d steps, %s, final hash %s\n",
+        o.episode, kitchen::task_slug(h.task), kitchen::episode_kind_name(e.kind),
+        e.kind == kitchen::EpisodeKind::Evaluation ? "evaluation at" : "ended at",
+        static_cast<unsigned long long>(e.step), r.steps, r.success ? "success" : "no success",
+        r.match ? "matches" : "not checked (--until)");
     return;
   }
   if (o.episode >= 0) throw Error("--episode needs a run directory, got " + o.path);

@@ -2,7 +2,7 @@
 //
 //   loadkit train --task fill-cup --agent load --seed 1 --steps 500000 --preset compact
 //                 --out runs/fill-cup-load-1 [--eval-every 25000 --eval-frames 5000]
-//   loadkit train --resume runs/fill-cup-load-1
+//   loadkit train --resume runs/fill-cup-load-1 [--steps 1000000]   # to a longer budget
 //
 // Writes config.txt, metrics.csv (a row per evaluation), checkpoint.bin (atomic) and
 // summary.txt into --out; prints a progress bar on a TTY, periodic lines otherwise, and a
@@ -44,11 +44,17 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--patch", o->c.patch, "Object patch side: 32 or 64");
   cmd->add_option("--resume", o->resume, "Continue the run in this directory");
   cmd->add_flag("--quiet", o->quiet, "No progress output");
-  cmd->callback([o] {
+  cmd->callback([o, cmd] {
     agent::TrainResult r;
     o->c.progress = !o->quiet;
     if (!o->resume.empty()) {
-      r = agent::resume(o->resume);
+      // --steps with --resume: continue to a longer (or the same) budget
+      const std::uint64_t steps = cmd->get_option("--steps")->count() > 0 ? o->c.steps : 0;
+      try {
+        r = agent::resume(o->resume, {}, steps);
+      } catch (const std::invalid_argument& e) {
+        throw Error(e.what());
+      }
       o->c.out = o->resume;
     } else {
       if (o->c.out.empty())

@@ -26,7 +26,7 @@ namespace {
 
 constexpr char kTraceMagic[8] = {'L', 'K', 'T', 'R', 'A', 'C', 'E', '\0'};
 constexpr char kLogMagic[8] = {'L', 'K', 'E', 'P', 'L', 'O', 'G', '\0'};
-constexpr std::uint32_t kRecordMagic = 0x31455045u;  // "EPE1"
+constexpr std::uint32_t kRecordMagic = 0x32455045u;  // "EPE2"
 // Bytes of the fixed part of a trace step record: u8 type, u8 target, u8 flags, u8 0,
 // u64 reset_seed, u64 data_hash, u64 obs_hash, u32 delta length.
 constexpr std::size_t kStepRecordBytes = 4 + 8 + 8 + 8 + 4;
@@ -517,18 +517,21 @@ bool load_trace(const std::string& path, Trace* out, std::string* err) {
 
 // ---- episode log ----
 //
-// File: magic "LKEPLOG\0", u32 version, u32 0, the trace header fields, u64 checksum of
-// those bytes; then records: u32 "EPE1", u32 index, u64 seed, u64 final hash, u32 count,
-// u16 actions[count] (type | target << 8), u64 XXH64 of the record bytes before it.
+// File: magic "LKEPLOG\0", u32 version 2, u32 0, the trace header fields, u64 checksum of
+// those bytes; then records: u32 "EPE2", u32 index, u32 kind, u32 0, u64 step, u64 seed,
+// u64 final hash, u32 count, u16 actions[count] (type | target << 8), u64 XXH64 of the
+// record bytes before it.
 
 namespace {
-constexpr std::size_t kLogRecordFixed = 4 + 4 + 8 + 8 + 4;
+constexpr std::size_t kLogRecordFixed = 4 + 4 + 4 + 4 + 8 + 8 + 8 + 4;
+static_assert(kLogRecordFixed + 2 * kMaxEpisodeActions + 8 <= sizeof(EpisodeLog::record),
+              "record buffer");
 
 std::vector<std::uint8_t> log_header_bytes(const TraceHeader& h) {
   std::vector<std::uint8_t> out;
   Writer w{out};
   w.bytes(kLogMagic, sizeof kLogMagic);
-  w.pod(kTraceVersion);
+  w.pod(kEpisodeLogVersion);
   w.pod(std::uint32_t{0});
   put_header(w, h);
   w.pod(engine::hash_bytes(out.data(), out.size()));
@@ -561,8 +564,9 @@ std::uint32_t scan_log(const std::string& path, std::uint32_t index, TraceHeader
   std::uint32_t version, reserved;
   r.pod(&version);
   r.pod(&reserved);
-  if (version != kTraceVersion) {
-    bad(err, path + ": episode log version mismatch");
+  if (version != kEpisodeLogVersion) {
+    bad(err, path + ": episode log version " + std::to_string(version) + ", this build reads " +
+                 std::to_string(kEpisodeLogVersion));
     return 0;
   }
   if (!get_header(r, h, err)) return 0;
@@ -577,14 +581,19 @@ std::uint32_t scan_log(const std::string& path, std::uint32_t index, TraceHeader
     if (valid_end != nullptr) *valid_end = static_cast<std::uint64_t>(f.tellg());
     // a torn or corrupt record ends the readable log
     if (!f.read(reinterpret_cast<char*>(rec.data()), kLogRecordFixed)) return k;
-    std::uint32_t magic_rec, idx, count;
-    std::uint64_t seed, fh;
+    std::uint32_t magic_rec, idx, kind, reserved_rec, count;
+    std::uint64_t step, seed, fh;
     std::memcpy(&magic_rec, rec.data(), 4);
     std::memcpy(&idx, rec.data() + 4, 4);
-    std::memcpy(&seed, rec.data() + 8, 8);
-    std::memcpy(&fh, rec.data() + 16, 8);
-    std::memcpy(&count, rec.data() + 24, 4);
-    if (magic_rec != kRecordMagic || idx != k || count > kMaxEpisodeActions) return k;
+    std::memcpy(&kind, rec.data() + 8, 4);
+    std::memcpy(&reserved_rec, rec.data() + 12, 4);
+    std::memcpy(&step, rec.data() + 16, 8);
+    std::memcpy(&seed, rec.data() + 24, 8);
+    std::memcpy(&fh, rec.data() + 32, 8);
+    std::memcpy(&count, rec.data() + 40, 4);
+    if (magic_rec != kRecordMagic || idx != k || kind >= kNumEpisodeKinds || reserved_rec != 0 ||
+        count > kMaxEpisodeActions)
+      return k;
     const std::size_t body = static_cast<std::size_t>(count) * 2;
     if (!f.read(reinterpret_cast<char*>(rec.data() + kLogRecordFixed),
                 static_cast<std::streamsize>(body + 8)))
@@ -594,6 +603,8 @@ std::uint32_t scan_log(const std::string& path, std::uint32_t index, TraceHeader
     if (engine::hash_bytes(rec.data(), kLogRecordFixed + body) != rsum) return k;
     if (k == index) {
       out->index = idx;
+      out->kind = static_cast<EpisodeKind>(kind);
+      out->step = step;
       out->seed = seed;
       out->final_hash = fh;
       out->actions.resize(count);
@@ -656,38 +667,51 @@ void episode_log_open(EpisodeLog& log, const std::string& path, const TraceHeade
   if (log.file == nullptr) throw std::runtime_error("cannot append to " + path);
   log.header = h;
   log.next_index = existing;
-  log.open_episode = false;
+  for (OpenEpisode& e : log.episode) e.open = false;
 }
 
-void episode_log_begin(EpisodeLog& log, std::uint64_t seed) {
-  log.seed = seed;
-  log.num_actions = 0;
-  log.open_episode = true;
+const char* episode_kind_name(EpisodeKind k) {
+  return k == EpisodeKind::Evaluation ? "evaluation" : "training";
 }
 
-void episode_log_action(EpisodeLog& log, Action a) {
-  if (!log.open_episode) return;  // e.g. the episode a resumed run was in
-  if (log.num_actions >= kMaxEpisodeActions)
+void episode_log_begin(EpisodeLog& log, std::uint64_t seed, EpisodeKind kind) {
+  OpenEpisode& e = log.episode[static_cast<int>(kind)];
+  e.seed = seed;
+  e.num_actions = 0;
+  e.open = true;
+}
+
+void episode_log_action(EpisodeLog& log, Action a, EpisodeKind kind) {
+  OpenEpisode& e = log.episode[static_cast<int>(kind)];
+  if (!e.open) return;
+  if (e.num_actions >= kMaxEpisodeActions)
     arena::throw_capacity("episode log actions", kMaxEpisodeActions);
-  log.actions[log.num_actions++] = a;
+  e.actions[e.num_actions++] = a;
 }
 
-void episode_log_end(EpisodeLog& log, std::uint64_t final_data_hash) {
-  if (log.file == nullptr || !log.open_episode) return;
+void episode_log_end(EpisodeLog& log, std::uint64_t final_data_hash, EpisodeKind kind,
+                     std::uint64_t step) {
+  OpenEpisode& e = log.episode[static_cast<int>(kind)];
+  if (log.file == nullptr || !e.open) return;
   std::uint8_t* p = log.record;
   auto put = [&p](const void* v, std::size_t n) {
     std::memcpy(p, v, n);
     p += n;
   };
-  const auto count = static_cast<std::uint32_t>(log.num_actions);
+  const auto count = static_cast<std::uint32_t>(e.num_actions);
+  const auto kind_u32 = static_cast<std::uint32_t>(kind);
+  const std::uint32_t zero = 0;
   put(&kRecordMagic, 4);
   put(&log.next_index, 4);
-  put(&log.seed, 8);
+  put(&kind_u32, 4);
+  put(&zero, 4);
+  put(&step, 8);
+  put(&e.seed, 8);
   put(&final_data_hash, 8);
   put(&count, 4);
-  for (int k = 0; k < log.num_actions; ++k) {
+  for (int k = 0; k < e.num_actions; ++k) {
     const std::uint16_t v =
-        static_cast<std::uint16_t>(log.actions[k].type | (log.actions[k].target << 8));
+        static_cast<std::uint16_t>(e.actions[k].type | (e.actions[k].target << 8));
     put(&v, 2);
   }
   const std::uint64_t sum =
@@ -697,13 +721,13 @@ void episode_log_end(EpisodeLog& log, std::uint64_t final_data_hash) {
   if (std::fwrite(log.record, 1, n, log.file) != n || std::fflush(log.file) != 0)
     throw std::runtime_error("episode log: write failed");
   ++log.next_index;
-  log.open_episode = false;
+  e.open = false;
 }
 
 void episode_log_close(EpisodeLog& log) {
   if (log.file != nullptr) std::fclose(log.file);
   log.file = nullptr;
-  log.open_episode = false;
+  for (OpenEpisode& e : log.episode) e.open = false;
 }
 
 bool read_logged_episode(const std::string& path, std::uint32_t index, TraceHeader* h,

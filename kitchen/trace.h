@@ -153,40 +153,62 @@ std::vector<std::uint8_t> serialize_trace(const Trace& t);
 //   kitchen::episode_log_open(log, "runs/x/episodes.bin", header);   // creates or appends
 //   kitchen::episode_log_begin(log, seed);                // right after reset(m, d, seed)
 //   kitchen::episode_log_action(log, a);                  // before each step(m, d, a)
-//   kitchen::episode_log_end(log, kitchen::hash(d));      // one fwrite + fflush per episode
+//   kitchen::episode_log_end(log, kitchen::hash(d), kind, step);  // one fwrite + fflush
 //
 // Each episode is one self-checking record, appended with a single write; a torn record at
-// the end (a crash mid-write) is ignored by readers, so the file is always readable.
+// the end (a crash mid-write) is ignored by readers, so the file is always readable. Records
+// are training or evaluation episodes (EpisodeKind): an evaluation runs while a training
+// episode is open, so each kind has its own open episode, and records are indexed 0, 1, 2,
+// ... in the order they end, whatever their kind.
 
+// 2: records carry their kind and training step (version 1 had training episodes only).
+inline constexpr std::uint32_t kEpisodeLogVersion = 2;
 // Actions per logged episode: the paper's 500-step limit with 2x headroom; past it
 // episode_log_action throws arena::CapacityError.
 inline constexpr int kMaxEpisodeActions = 1000;
 
+enum class EpisodeKind : std::uint8_t { Training = 0, Evaluation = 1 };
+inline constexpr int kNumEpisodeKinds = 2;
+const char* episode_kind_name(EpisodeKind k);
+
+// The episode being logged (one per kind). Plain data: agent/train.cc keeps the open
+// training episode in its checkpoint, so a resumed run logs it whole.
+struct OpenEpisode {
+  std::uint64_t seed = 0;
+  int num_actions = 0;
+  bool open = false;
+  Action actions[kMaxEpisodeActions];
+};
+
 struct EpisodeLog {
   std::FILE* file = nullptr;
   TraceHeader header{};
-  std::uint32_t next_index = 0;  // index of the episode being logged
-  std::uint64_t seed = 0;
-  int num_actions = 0;
-  bool open_episode = false;
-  Action actions[kMaxEpisodeActions];
-  std::uint8_t record[32 + 2 * kMaxEpisodeActions];  // one encoded record
+  std::uint32_t next_index = 0;  // index of the next record
+  OpenEpisode episode[kNumEpisodeKinds];
+  std::uint8_t record[64 + 2 * kMaxEpisodeActions];  // one encoded record
 };
 
 // Opens (creating with the header written via PATH.tmp + rename) or appends to a log. An
-// existing log with another task/config/layout is refused (throws std::runtime_error). A
-// torn tail is dropped, and so is every record past the first `keep` (a resumed training
-// run keeps the episodes finished before its checkpoint; a fresh run passes 0).
+// existing log with another task/config/layout/version is refused (throws
+// std::runtime_error). A torn tail is dropped, and so is every record past the first
+// `keep` (a resumed training run keeps the records written before its checkpoint; a fresh
+// run passes 0).
 inline constexpr std::uint32_t kKeepAllEpisodes = 0xFFFFFFFFu;
 void episode_log_open(EpisodeLog& log, const std::string& path, const TraceHeader& h,
                       std::uint32_t keep = kKeepAllEpisodes);
-void episode_log_begin(EpisodeLog& log, std::uint64_t seed);
-void episode_log_action(EpisodeLog& log, Action a);
-void episode_log_end(EpisodeLog& log, std::uint64_t final_data_hash);
+void episode_log_begin(EpisodeLog& log, std::uint64_t seed,
+                       EpisodeKind kind = EpisodeKind::Training);
+void episode_log_action(EpisodeLog& log, Action a, EpisodeKind kind = EpisodeKind::Training);
+// Appends the open episode of `kind` as the next record; `step`: the training env step at
+// which it ended (training) or at which the evaluation ran (evaluation).
+void episode_log_end(EpisodeLog& log, std::uint64_t final_data_hash,
+                     EpisodeKind kind = EpisodeKind::Training, std::uint64_t step = 0);
 void episode_log_close(EpisodeLog& log);
 
 struct LoggedEpisode {
   std::uint32_t index;
+  EpisodeKind kind;
+  std::uint64_t step;
   std::uint64_t seed;
   std::uint64_t final_hash;
   std::vector<Action> actions;

@@ -1,10 +1,12 @@
-// agent/train.cc's episode-log hook: every finished training episode of a run is appended
-// to OUT/episodes.bin (kitchen/trace.h) and replays exactly by index, as
-// `loadkit replay OUT --episode K` does.
+// agent/train.cc's episode-log hooks: every finished training and evaluation episode of a
+// run is appended to OUT/episodes.bin (kitchen/trace.h) and replays exactly by index, as
+// `loadkit replay OUT --episode K` does, also across `resume`.
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <set>
 #include <string>
+#include <vector>
 
 #include "agent/train.h"
 #include "kitchen/replay.h"
@@ -37,6 +39,7 @@ TEST(TrainEpisodeLog, TrainingEpisodesReplayByIndex) {
     kitchen::LoggedEpisode e;
     std::string err;
     ASSERT_TRUE(kitchen::read_logged_episode(log, k, &h, &e, &err)) << err;
+    EXPECT_EQ(e.kind, kitchen::EpisodeKind::Training);  // eval_every is past the budget...
     EXPECT_EQ(h.task, kitchen::TaskId::FillCup);
     EXPECT_EQ(h.cfg.visibility, kitchen::Visibility::Rendered);
     EXPECT_STREQ(h.agent, "aodqn");
@@ -49,8 +52,79 @@ TEST(TrainEpisodeLog, TrainingEpisodesReplayByIndex) {
   kitchen::TraceHeader h;
   kitchen::LoggedEpisode e;
   std::string err;
-  EXPECT_FALSE(kitchen::read_logged_episode(log, static_cast<std::uint32_t>(r.episodes), &h, &e,
-                                            &err));  // the unfinished episode is not logged
+  // ... except the final one (10 frames: no finished episode); the unfinished training
+  // episode is not logged either
+  EXPECT_FALSE(
+      kitchen::read_logged_episode(log, static_cast<std::uint32_t>(r.episodes), &h, &e, &err));
+}
+
+std::vector<kitchen::LoggedEpisode> read_all(const std::string& log, kitchen::TraceHeader* h) {
+  std::vector<kitchen::LoggedEpisode> all;
+  kitchen::LoggedEpisode e;
+  std::string err;
+  while (kitchen::read_logged_episode(log, static_cast<std::uint32_t>(all.size()), h, &e, &err))
+    all.push_back(e);
+  return all;
+}
+
+// Train N steps, resume to 2N: evaluation episodes are logged (marked as evaluation, with
+// their training step), indices continue after the resume without a repeat or a gap (the
+// training episode open at the checkpoint is logged whole), and an episode of each kind
+// from each half replays exactly.
+TEST(TrainEpisodeLog, EvaluationEpisodesAndResumeToALongerBudget) {
+  const std::string out = ::testing::TempDir() + "loadkit_episode_log_resume";
+  std::filesystem::remove_all(out);
+  constexpr std::uint64_t kHalf = 700;
+  agent::TrainConfig c;
+  c.task = "fill-cup";
+  c.agent = "aodqn";
+  c.preset = "tiny";
+  c.seed = 6;
+  c.steps = kHalf;
+  c.eval_every = 350;
+  c.eval_frames = 520;  // at least one finished 500-step evaluation episode
+  c.learn_start = 600;
+  c.update_every = 20;
+  c.replay_frames = 1024;
+  c.sil_frames = 1024;
+  c.out = out;
+  c.progress = false;
+  const agent::TrainResult first = agent::train(c);
+  const agent::TrainResult second = agent::resume(out, {}, 2 * kHalf);
+  EXPECT_EQ(second.steps, 2 * kHalf);
+
+  kitchen::TraceHeader h;
+  const std::vector<kitchen::LoggedEpisode> all = read_all(out + "/episodes.bin", &h);
+  std::uint64_t training = 0, eval_rows = 0, spanning = 0;
+  std::set<std::uint64_t> train_seeds;
+  bool kind_half[2][2] = {};  // [kind][second half]
+  for (const kitchen::LoggedEpisode& e : all) {
+    const bool late = e.step > kHalf;
+    kind_half[static_cast<int>(e.kind)][late] = true;
+    if (e.kind == kitchen::EpisodeKind::Training) {
+      ++training;
+      EXPECT_TRUE(train_seeds.insert(e.seed).second) << "training episode logged twice";
+      // begun before the resume, ended after it: logged whole
+      if (late && e.step - e.actions.size() < kHalf) ++spanning;
+    } else {
+      EXPECT_EQ(e.step % c.eval_every, 0u);
+      ++eval_rows;
+    }
+  }
+  EXPECT_EQ(training, second.episodes) << "one record per training episode, no gap";
+  EXPECT_GT(first.episodes, 0u);
+  EXPECT_EQ(spanning, 1u);
+  EXPECT_GE(eval_rows, 4u);  // evaluations at 350, 700, 1050, 1400
+  for (int kind = 0; kind < 2; ++kind)
+    for (int late = 0; late < 2; ++late)
+      EXPECT_TRUE(kind_half[kind][late]) << "kind " << kind << " half " << late;
+  for (const kitchen::LoggedEpisode& e : all) {
+    const kitchen::EpisodeReplay rep = kitchen::replay_logged_episode(h, e, {});
+    EXPECT_TRUE(rep.match) << "record " << e.index << " (" << kitchen::episode_kind_name(e.kind)
+                           << ", step " << e.step << ")";
+    EXPECT_EQ(rep.steps, static_cast<int>(e.actions.size()));
+  }
+  EXPECT_THROW(agent::resume(out, {}, kHalf), std::invalid_argument);  // below the steps taken
 }
 
 }  // namespace

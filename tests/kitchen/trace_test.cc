@@ -298,5 +298,55 @@ TEST(EpisodeLog, AppendReadBackReplayAndTornTail) {
   delete other;
 }
 
+// An evaluation runs while a training episode is open: each kind keeps its own open
+// episode, records are indexed in the order they end, and each carries its kind and step.
+TEST(EpisodeLog, EvaluationInsideATrainingEpisodeKeepsBoth) {
+  const std::string path = temp_path("episodes_kinds.bin");
+  std::filesystem::remove(path);
+  KitchenConfig cfg;
+  cfg.max_steps = 30;
+  const TraceHeader h = trace_header(TaskId::FillCup, cfg, 0);
+  auto train_sim = make_trace_sim(h), eval_sim = make_trace_sim(h);
+  RandomPolicy pol = RandomPolicy::from_seed(5);
+  auto* log = new EpisodeLog;
+  episode_log_open(*log, path, h);
+  sim_reset(*train_sim, 21);
+  episode_log_begin(*log, 21);
+  for (int k = 0; k < 10; ++k) {  // the training episode is 10 steps in
+    const Action a = pol.draw(train_sim->d);
+    episode_log_action(*log, a);
+    sim_step(*train_sim, a);
+  }
+  sim_reset(*eval_sim, 77);
+  episode_log_begin(*log, 77, EpisodeKind::Evaluation);
+  while (!eval_sim->d.done) {
+    const Action a = pol.draw(eval_sim->d);
+    episode_log_action(*log, a, EpisodeKind::Evaluation);
+    sim_step(*eval_sim, a);
+  }
+  episode_log_end(*log, hash(eval_sim->d), EpisodeKind::Evaluation, /*step=*/10);
+  while (!train_sim->d.done) {
+    const Action a = pol.draw(train_sim->d);
+    episode_log_action(*log, a);
+    sim_step(*train_sim, a);
+  }
+  episode_log_end(*log, hash(train_sim->d), EpisodeKind::Training, /*step=*/30);
+  episode_log_close(*log);
+  delete log;
+  TraceHeader rh;
+  LoggedEpisode ep;
+  std::string err;
+  ASSERT_TRUE(read_logged_episode(path, 0, &rh, &ep, &err)) << err;
+  EXPECT_EQ(ep.kind, EpisodeKind::Evaluation);
+  EXPECT_EQ(ep.step, 10u);
+  EXPECT_EQ(ep.seed, 77u);
+  EXPECT_TRUE(replay_logged_episode(rh, ep, {}).match);
+  ASSERT_TRUE(read_logged_episode(path, 1, &rh, &ep, &err)) << err;
+  EXPECT_EQ(ep.kind, EpisodeKind::Training);
+  EXPECT_EQ(ep.step, 30u);
+  EXPECT_EQ(ep.actions.size(), 30u);
+  EXPECT_TRUE(replay_logged_episode(rh, ep, {}).match);
+}
+
 }  // namespace
 }  // namespace kitchen
