@@ -13,9 +13,9 @@
 // so the reference state of every step can be rebuilt exactly and compared field by field
 // when a replay diverges. Episodes restart inside a trace (flag kStepReset + the seed).
 //
-// Training runs log episodes compactly with EpisodeLog (seed + actions + final hash,
-// appended to runs/NAME/episodes.bin); `loadkit replay runs/NAME --episode K` rebuilds a
-// trace from one of them.
+// Training runs log their training and evaluation episodes compactly with EpisodeLog
+// (seed + actions + final hash, appended to runs/NAME/episodes.bin); `loadkit replay
+// runs/NAME --episode K` re-executes one of them.
 #pragma once
 
 #include <cstdint>

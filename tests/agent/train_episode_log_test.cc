@@ -2,8 +2,13 @@
 // run is appended to OUT/episodes.bin (kitchen/trace.h) and replays exactly by index, as
 // `loadkit replay OUT --episode K` does, also across `resume`.
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <set>
 #include <string>
 #include <vector>
@@ -125,6 +130,66 @@ TEST(TrainEpisodeLog, EvaluationEpisodesAndResumeToALongerBudget) {
     EXPECT_EQ(rep.steps, static_cast<int>(e.actions.size()));
   }
   EXPECT_THROW(agent::resume(out, {}, kHalf), std::invalid_argument);  // below the steps taken
+}
+
+std::string file_bytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+
+// A run killed after a record was appended past its last checkpoint: resume drops that
+// record, continues the open episode, and the log ends byte-identical to an uninterrupted
+// run's (same binary, so the same header fingerprint).
+TEST(TrainEpisodeLog, KilledRunLogEqualsTheWholeRun) {
+  auto config = [](const std::string& out) {
+    agent::TrainConfig c;
+    c.task = "fill-cup";
+    c.agent = "aodqn";
+    c.preset = "tiny";
+    c.seed = 8;
+    c.steps = 1100;
+    c.eval_every = 550;
+    c.eval_frames = 520;
+    c.learn_start = 1000;
+    c.update_every = 20;
+    c.replay_frames = 1024;
+    c.sil_frames = 1024;
+    c.out = out;
+    c.progress = false;
+    return c;
+  };
+  const std::string whole = ::testing::TempDir() + "loadkit_episode_log_whole";
+  const std::string killed = ::testing::TempDir() + "loadkit_episode_log_killed";
+  std::filesystem::remove_all(whole);
+  std::filesystem::remove_all(killed);
+  agent::train(config(whole));
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    agent::TrainConfig c = config(killed);
+    // checkpoint at 550; training episode 1 ends (and is appended) at 1000
+    c.on_step = [](std::uint64_t step) {
+      if (step == 1050) raise(SIGKILL);
+    };
+    agent::train(c);
+    _exit(0);  // not reached
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+  kitchen::TraceHeader h;
+  // training 0 (ends at 500), evaluation at 550 (the checkpoint), training 1 (ends at 1000,
+  // after the checkpoint: resume must drop it and play it again)
+  const std::vector<kitchen::LoggedEpisode> before = read_all(killed + "/episodes.bin", &h);
+  ASSERT_EQ(before.size(), 3u);
+  EXPECT_EQ(before[2].kind, kitchen::EpisodeKind::Training);
+  EXPECT_EQ(before[2].step, 1000u);
+  agent::resume(killed);
+  const std::vector<kitchen::LoggedEpisode> all = read_all(whole + "/episodes.bin", &h);
+  EXPECT_EQ(all.size(), 4u);  // + the evaluation at 1100
+  const std::string a = file_bytes(whole + "/episodes.bin"),
+                    b = file_bytes(killed + "/episodes.bin");
+  EXPECT_TRUE(a == b) << a.size() << " vs " << b.size() << " bytes";
 }
 
 }  // namespace
