@@ -98,8 +98,10 @@ TEST(Trace, ScriptedPolicyEveryTaskReplaysToSuccess) {
 TEST(Trace, ScriptedPolicyRenderedVisibilityReplays) {
   KitchenConfig cfg;
   cfg.visibility = Visibility::Rendered;
-  const Trace t = record_scripted(trace_header(TaskId::FillCup, cfg, 2), 500);
-  ASSERT_GT(t.steps.size(), 0u);
+  SolveResult solved{};
+  const Trace t = record_scripted(trace_header(TaskId::FillCup, cfg, 1), 500, &solved);
+  EXPECT_TRUE(solved.success) << solved.failure;  // seed 1 succeeds (seed 2 does not)
+  ASSERT_GT(t.steps.size(), 10u);
   const ReplayResult r = replay_trace(t, {});
   EXPECT_FALSE(r.diverged) << r.report;
   EXPECT_EQ(r.steps, static_cast<int>(t.steps.size()));
