@@ -526,12 +526,13 @@ TrainResult train(const TrainConfig& c) {
 }
 
 TrainResult resume(const std::string& run_dir, const std::function<void(std::uint64_t)>& on_step,
-                   std::uint64_t steps) {
+                   std::uint64_t steps, bool progress) {
   const std::string path = join(run_dir, "checkpoint.bin");
   Reader r(path);
   TrainConfig c = read_header(r);
   c.out = run_dir;
   c.on_step = on_step;
+  c.progress = progress;
   Run run;
   build_run(run, c);
   learner_load(*run.learner, r);

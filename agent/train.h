@@ -81,8 +81,10 @@ TrainResult train(const TrainConfig& c);
 // Continues the run in run_dir from its checkpoint to its step budget, or to `steps` when
 // given (a longer budget, e.g. train 250K then resume to 500K; epsilon then anneals over
 // the new budget, so the run differs from one trained with that budget from the start).
+// `progress` as TrainConfig::progress (it is not part of the checkpoint).
 TrainResult resume(const std::string& run_dir,
-                   const std::function<void(std::uint64_t)>& on_step = {}, std::uint64_t steps = 0);
+                   const std::function<void(std::uint64_t)>& on_step = {}, std::uint64_t steps = 0,
+                   bool progress = true);
 EvalResult evaluate_checkpoint(const std::string& checkpoint, std::uint64_t episodes,
                                std::uint64_t seed, float epsilon);
 

@@ -57,9 +57,10 @@ add_test(NAME cli.record_checkpoint_policy_replays
 set_tests_properties(cli.record_checkpoint_policy_replays PROPERTIES
   PASS_REGULAR_EXPRESSION "replayed 300 steps, 0 divergences" LABELS cli)
 # Train 700 steps, resume to 1,400: logged training and evaluation episodes of both halves
-# (records 0-3 at 350, 500, 700, 1000; 3 began before the resume) replay exactly.
+# (records 0-3 at 350, 500, 700, 1000; 3 began before the resume) replay exactly; a quiet
+# resume prints nothing on stderr.
 add_test(NAME cli.replay_episodes_across_resume
-         COMMAND sh -c "set -e; rm -rf cli_resume_run; L='${PROJECT_BINARY_DIR}/loadkit'; $L train --task fill-cup --agent oracle --preset tiny --seed 2 --steps 700 --eval-every 350 --eval-frames 520 --learn-start 600 --update-every 20 --replay 1024 --sil 1024 --out cli_resume_run --quiet > /dev/null 2>&1; $L train --resume cli_resume_run --steps 1400 --quiet > /dev/null 2>&1; for k in 0 1 2 3 4; do $L replay cli_resume_run --episode $k; done"
+         COMMAND sh -c "set -e; rm -rf cli_resume_run; L='${PROJECT_BINARY_DIR}/loadkit'; $L train --task fill-cup --agent oracle --preset tiny --seed 2 --steps 700 --eval-every 350 --eval-frames 520 --learn-start 600 --update-every 20 --replay 1024 --sil 1024 --out cli_resume_run --quiet > /dev/null 2>&1; $L train --resume cli_resume_run --steps 1400 --quiet > /dev/null 2> cli_resume.err; test ! -s cli_resume.err; for k in 0 1 2 3 4; do $L replay cli_resume_run --episode $k; done"
          WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
 set_tests_properties(cli.replay_episodes_across_resume PROPERTIES
   PASS_REGULAR_EXPRESSION "episode 0 of fill-cup \\(evaluation episode, evaluation at step 350\\).*final hash matches.*episode 3 of fill-cup \\(training episode, ended at step 1000\\).*final hash matches.*episode 4 of fill-cup \\(evaluation episode, evaluation at step 1050\\): 500 steps, no success, final hash matches"
