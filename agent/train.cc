@@ -94,7 +94,9 @@ std::uint64_t next_seed(std::uint64_t& state) {
   return engine::splitmix64(state);
 }
 
-void build_run(Run& run, const TrainConfig& c) {
+void build_run(Run& run, const TrainConfig& config) {
+  TrainConfig c = config;
+  if (c.update_every == 0) c.update_every = default_update_every(c.preset);
   validate(c);
   run.cfg = c;
   parse_agent(c.agent, &run.spec);
@@ -570,8 +572,13 @@ EvalResult evaluate_checkpoint(const std::string& checkpoint, std::uint64_t epis
   return run_eval(*p->learner, env, 0, episodes, seed, epsilon);
 }
 
+int default_update_every(const std::string& preset) {
+  return preset == "compact" ? 8 : 4;
+}
+
 TrainBench bench_train(const TrainConfig& cfg, std::uint64_t timed_steps) {
   TrainConfig c = cfg;
+  if (c.update_every == 0) c.update_every = default_update_every(c.preset);
   c.out.clear();
   c.progress = false;
   c.steps = c.learn_start + timed_steps + 1;

@@ -34,7 +34,8 @@ struct TrainConfig {
   std::uint64_t eval_frames = 5000;      // ... for 5K frames
   float eval_epsilon = 0.1f;             // paper appendix table
   std::uint64_t learn_start = 1000;      // env steps before the first update (paper silent)
-  int update_every = 4;                  // env steps per gradient step (docs/agent.md)
+  int update_every = 0;                  // env steps per gradient step; 0: the preset's
+                                         // default_update_every (docs/agent.md)
   EpsilonSchedule epsilon;               // 1 -> 0.1 (docs/agent.md)
   std::uint32_t replay_frames = 150000;  // paper: regular replay buffer
   std::uint32_t sil_frames = 50000;      // paper: SIL buffer
@@ -44,6 +45,11 @@ struct TrainConfig {
   // test hook: called after every env step with the step count (e.g. to SIGKILL)
   std::function<void(std::uint64_t)> on_step;
 };
+
+// Env steps per gradient step when TrainConfig::update_every is 0: 8 for `compact` (so a
+// 500,000-frame run fits the one-hour budget on one core, docs/agent.md), 4 (Atari
+// DQN's ratio) for `paper` and `tiny`.
+int default_update_every(const std::string& preset);
 
 struct MetricsRow {
   std::uint64_t step = 0;

@@ -31,7 +31,8 @@ void add_bench_train_command(CLI::App& bench) {
   cmd->add_option("--preset", o->c.preset, "Network preset: compact|paper|tiny");
   cmd->add_option("--task", o->c.task, "Task slug");
   cmd->add_option("--steps", o->steps, "Timed environment steps");
-  cmd->add_option("--update-every", o->c.update_every, "Env steps per gradient step");
+  cmd->add_option("--update-every", o->c.update_every,
+                  "Env steps per gradient step (default: 8 for compact, 4 for paper/tiny)");
   cmd->add_option("--learn-start", o->c.learn_start, "Warm-up steps before timing");
   cmd->add_option("--replay", o->c.replay_frames, "Replay buffer frames (paper: 150000)");
   cmd->add_option("--sil", o->c.sil_frames, "SIL buffer frames (paper: 50000)");

@@ -35,7 +35,8 @@ void add_train_command(CLI::App& app) {
   cmd->add_option("--out", o->c.out, "Run directory (default runs/TASK-AGENT-SEED)");
   cmd->add_option("--eval-every", o->c.eval_every, "Evaluate every N steps (paper: 25000)");
   cmd->add_option("--eval-frames", o->c.eval_frames, "Frames per evaluation (paper: 5000)");
-  cmd->add_option("--update-every", o->c.update_every, "Env steps per gradient step");
+  cmd->add_option("--update-every", o->c.update_every,
+                  "Env steps per gradient step (default: 8 for compact, 4 for paper/tiny)");
   cmd->add_option("--learn-start", o->c.learn_start, "Env steps before the first update");
   cmd->add_option("--epsilon-fraction", o->c.epsilon.fraction,
                   "Fraction of the steps over which epsilon goes 1 -> 0.1");
