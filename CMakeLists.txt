@@ -38,7 +38,13 @@ target_compile_definitions(loadkit_flags INTERFACE
   # one thread per learner: no OpenMP-split reductions inside Eigen.
   EIGEN_DONT_PARALLELIZE
   # lets the allocation guard forbid Eigen heap use in hot paths.
-  EIGEN_RUNTIME_NO_MALLOC)
+  EIGEN_RUNTIME_NO_MALLOC
+  # Eigen's GEMM packs operand panels on the stack up to this many bytes, on the heap past
+  # it; nets/layers.cc keeps every panel under it (docs/nets.md). Set here, for every file:
+  # the GEMM templates are instantiated in several files and the linker keeps one copy, so
+  # a value set in one file only is an ODR violation (clang's build kept the 128 KB default
+  # copy from nets/benchmark.cc and the learner's products allocated).
+  EIGEN_STACK_ALLOCATION_LIMIT=2097152)
 
 if(LOADKIT_SANITIZE)
   target_compile_options(loadkit_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer

@@ -1,11 +1,10 @@
 #include "nets/layers.h"
 
 // Eigen's GEMM packs blocks of its operands into buffers it allocates per product: on the
-// stack (alloca) up to this many bytes, on the heap past it. Every product here goes
-// through the chunked helpers below, which keep each block under ~1.1 MB, so with this
-// limit no product touches the heap (tests/nets/models_test.cc proves it with AllocGuard).
-// Only this file multiplies large matrices; it must be defined before Eigen is included.
-#define EIGEN_STACK_ALLOCATION_LIMIT (2 << 20)
+// stack (alloca) up to EIGEN_STACK_ALLOCATION_LIMIT bytes (2 MB, set for every file in
+// CMakeLists.txt), on the heap past it. Every product here goes through the chunked
+// helpers below, which keep each block under ~1.1 MB, so no product touches the heap
+// (tests/nets/models_test.cc proves it with AllocGuard).
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
