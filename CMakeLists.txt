@@ -46,18 +46,29 @@ target_compile_definitions(loadkit_flags INTERFACE
   # copy from nets/benchmark.cc and the learner's products allocated).
   EIGEN_STACK_ALLOCATION_LIMIT=2097152)
 
-if(LOADKIT_SANITIZE)
-  target_compile_options(loadkit_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
-                         -fno-sanitize-recover=undefined)
-  target_link_options(loadkit_flags INTERFACE -fsanitize=address,undefined)
-  target_compile_definitions(loadkit_flags INTERFACE LOADKIT_SANITIZE=1)
-endif()
+# Sanitizer trees. LOADKIT_SANITIZE: ASan+UBSan on everything, UBSan fatal (no recovery).
+# LOADKIT_FUZZ (clang only): the same sanitizers plus libFuzzer coverage on every project
+# object; fuzz targets add -fsanitize=fuzzer (fuzz/CMakeLists.txt). Both together are the
+# one clang tree of scripts/test.sh (build-san): unit tests and fuzz targets from the same
+# objects. LOADKIT_FUZZ alone keeps the flags of the manual fuzz tree (build-fuzz), whose
+# UBSan reports are made fatal at run time by scripts/fuzz.sh (UBSAN_OPTIONS=halt_on_error=1).
 if(LOADKIT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "LOADKIT_FUZZ needs clang (CC=clang-14 CXX=clang++-14)")
+  endif()
   # Every project object is coverage-instrumented; fuzz targets add -fsanitize=fuzzer.
   target_compile_options(loadkit_flags INTERFACE -fsanitize=fuzzer-no-link,address,undefined
                          -fno-omit-frame-pointer)
   target_link_options(loadkit_flags INTERFACE -fsanitize=address,undefined)
   target_compile_definitions(loadkit_flags INTERFACE LOADKIT_SANITIZE=1 LOADKIT_FUZZ=1)
+  if(LOADKIT_SANITIZE)
+    target_compile_options(loadkit_flags INTERFACE -fno-sanitize-recover=all)
+  endif()
+elseif(LOADKIT_SANITIZE)
+  target_compile_options(loadkit_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                         -fno-sanitize-recover=all)
+  target_link_options(loadkit_flags INTERFACE -fsanitize=address,undefined)
+  target_compile_definitions(loadkit_flags INTERFACE LOADKIT_SANITIZE=1)
 endif()
 
 # ---- dependencies: Debian packages only (scripts/setup.sh installs them) ----

@@ -1,6 +1,9 @@
 # libFuzzer targets: fuzz/<name>_fuzz.cc, each defining LLVMFuzzerTestOneInput.
 # - With LOADKIT_FUZZ=ON (clang): <name>_fuzz binaries linked with -fsanitize=fuzzer,
-#   run by scripts/fuzz.sh.
+#   run by scripts/fuzz.sh. With LOADKIT_BUILD_TESTS=ON as well (the sanitizer tree of
+#   scripts/test.sh), ctest's fuzz.<name>.replay runs that binary once over
+#   fuzz/regressions/<name>/ and fuzz/corpus/<name>/ (libFuzzer -runs=0: every input
+#   once, no mutation, nothing written).
 # - Otherwise: <name>_replay binaries with a plain main() that feeds every file of
 #   fuzz/regressions/<name>/ and fuzz/corpus/<name>/ to the target; ctest runs them, so
 #   every input that ever failed stays fixed.
@@ -31,6 +34,12 @@ foreach(src ${_fuzz_srcs})
     add_executable(${target}_fuzz ${src})
     target_link_libraries(${target}_fuzz PRIVATE ${_libs})
     target_link_options(${target}_fuzz PRIVATE -fsanitize=fuzzer)
+    if(LOADKIT_BUILD_TESTS)
+      add_test(NAME fuzz.${target}.replay
+               COMMAND ${target}_fuzz -runs=0 ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${target}
+                       ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target})
+      set_tests_properties(fuzz.${target}.replay PROPERTIES LABELS fuzz)
+    endif()
   else()
     add_executable(${target}_replay ${src} ${CMAKE_CURRENT_SOURCE_DIR}/replay_main.cc)
     target_link_libraries(${target}_replay PRIVATE ${_libs})

@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
-# The whole test suite: set-up, optimized build + ctest, sanitizer build + ctest of the
-# unit tests, then short fuzz runs. ctest runs serially: several cases share scratch files
-# in the build tree, and the machine has 2 cores anyway. Exit status is non-zero if anything fails.
+# The whole test suite: set-up, optimized (GCC) build + ctest, then one clang-14 sanitizer
+# tree (build-san: ASan+UBSan on everything, libFuzzer coverage on the libraries) that
+# holds both the unit tests and the libFuzzer targets: its ctest without the slow cases,
+# then short fuzz runs of its fuzz binaries. ctest runs serially: several cases share
+# scratch files in the build tree, and the machine has 2 cores anyway. Exit status is
+# non-zero if anything fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$(date +%s)
@@ -15,14 +18,16 @@ scripts/build.sh build
 stamp "ctest (Release)"
 (cd build && ctest --output-on-failure --timeout 900)
 
-stamp "build (ASan+UBSan)"
-scripts/build.sh build-asan -DLOADKIT_SANITIZE=ON -DLOADKIT_BUILD_BENCH=OFF
+stamp "build (clang ASan+UBSan: unit tests + fuzz targets)"
+CC=clang-14 CXX=clang++-14 scripts/build.sh build-san -DLOADKIT_SANITIZE=ON -DLOADKIT_FUZZ=ON \
+  -DLOADKIT_BUILD_TESTS=ON -DLOADKIT_BUILD_BENCH=OFF
 stamp "ctest (ASan+UBSan, unit tests)"
-(cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+(cd build-san && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --output-on-failure --timeout 900 -LE slow)
 
 # Short deterministic fuzz runs (seed 1, a fixed execution count per target, at most
-# LOADKIT_FUZZ_SECONDS each); long exploratory runs: scripts/fuzz.sh TARGET SECONDS.
+# LOADKIT_FUZZ_SECONDS each) from build-san's binaries; long exploratory runs:
+# scripts/fuzz.sh TARGET SECONDS (its own tree, build-fuzz).
 fuzz_runs() {
   case "$1" in
     trace_load) echo 200000 ;;
@@ -34,7 +39,7 @@ fuzz_runs() {
 if [ -x scripts/fuzz.sh ] && ls fuzz/*_fuzz.cc >/dev/null 2>&1; then
   for target in $(ls fuzz/*_fuzz.cc | xargs -n1 basename | sed 's/_fuzz.cc//'); do
     stamp "fuzz $target"
-    scripts/fuzz.sh "$target" "${LOADKIT_FUZZ_SECONDS:-60}" "$(fuzz_runs "$target")"
+    scripts/fuzz.sh -B build-san "$target" "${LOADKIT_FUZZ_SECONDS:-60}" "$(fuzz_runs "$target")"
   done
 fi
 stamp "all tests passed"
