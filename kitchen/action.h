@@ -67,9 +67,11 @@ const char* failure_name(Failure f);
 
 struct StepResult {
   float reward;     // -0.04 every step, +1 more on the step the task is completed
-  bool done;        // success or truncation: the episode is over
-  bool truncated;   // the step limit was reached without success
-  bool success;     // the task predicate holds (terminal)
+  bool done;        // success (cfg.end_on_success) or truncation: the episode is over
+  bool truncated;   // the step limit ended the episode (before, or without end_on_success
+                    // also after, a success)
+  bool success;     // the task predicate holds for the first time this episode (terminal
+                    // unless cfg.end_on_success is false; d.success keeps it)
   bool action_ok;   // the action changed the world as asked
   Failure failure;  // why not, when !action_ok
 };

@@ -62,6 +62,11 @@ struct KitchenConfig {
   int max_steps = 500;         // the paper's episode limit; then truncated
   float step_penalty = 0.04f;  // the paper's time-step penalty
   float success_reward = 1.0f;
+  // true: the step on which the task predicate first holds ends the episode (the paper).
+  // false: that step still reports success (and its reward) once, but the episode goes on
+  // until max_steps, so the state that completed the task can be seen and acted on (the
+  // interaction dataset, agent/dataset.h). Traces record it (docs/formats.md "Trace").
+  bool end_on_success = true;
 };
 
 // Agent and camera constants (the paper's AI2-THOR settings where it gives them).

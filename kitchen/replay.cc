@@ -167,7 +167,8 @@ TraceDiff diff_traces(const Trace& a, const Trace& b) {
   const KitchenConfig &ca = ha.cfg, &cb = hb.cfg;
   if (ca.visibility != cb.visibility || ca.max_steps != cb.max_steps ||
       ca.step_penalty != cb.step_penalty || ca.success_reward != cb.success_reward ||
-      ha.patch_size != hb.patch_size || ha.observe != hb.observe)
+      ca.end_on_success != cb.end_on_success || ha.patch_size != hb.patch_size ||
+      ha.observe != hb.observe)
     h += "  kitchen config / observation settings differ\n";
   if (ha.policy != hb.policy || std::strcmp(ha.agent, hb.agent) != 0)
     h += std::string("  policy: ") + trace_policy_name(ha.policy) + " " + ha.agent + " vs " +

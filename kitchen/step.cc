@@ -226,13 +226,17 @@ StepResult step(const Model& m, Data& d, Action a) {
   r.action_ok = f == Failure::None;
   r.failure = f;
   d.last_failure = static_cast<std::uint8_t>(f);
-  if (task_success(m, d)) {
+  // success is reported (and rewarded) once: on the step the predicate first holds
+  if (!d.success && task_success(m, d)) {
     d.success = 1;
-    d.done = 1;
     r.success = true;
-    r.done = true;
     r.reward += m.cfg.success_reward;
-  } else if (static_cast<int>(d.step_count) >= m.cfg.max_steps) {
+    if (m.cfg.end_on_success) {
+      d.done = 1;
+      r.done = true;
+    }
+  }
+  if (!d.done && static_cast<int>(d.step_count) >= m.cfg.max_steps) {
     d.done = 1;
     r.done = true;
     r.truncated = true;

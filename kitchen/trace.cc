@@ -87,6 +87,23 @@ bool bad(std::string* err, const std::string& why) {
   return false;
 }
 
+// The u32 after the version in traces and episode logs: KitchenConfig settings added after
+// the format, each a bit whose 0 is the behaviour files had before it existed (so those
+// files read unchanged and default configs write the same bytes). Unknown bits are refused.
+constexpr std::uint32_t kCfgContinueAfterSuccess = 1;  // !KitchenConfig::end_on_success
+constexpr std::uint32_t kCfgKnownBits = kCfgContinueAfterSuccess;
+
+std::uint32_t config_flags(const KitchenConfig& c) {
+  return c.end_on_success ? 0u : kCfgContinueAfterSuccess;
+}
+
+bool apply_config_flags(std::uint32_t flags, KitchenConfig* c, std::string* err) {
+  if ((flags & ~kCfgKnownBits) != 0)
+    return bad(err, "unknown kitchen config flags " + std::to_string(flags));
+  c->end_on_success = (flags & kCfgContinueAfterSuccess) == 0;
+  return true;
+}
+
 bool get_header(Reader& r, TraceHeader* h, std::string* err) {
   std::uint8_t task, vis, observe, policy;
   std::int32_t max_steps;
@@ -373,7 +390,7 @@ std::vector<std::uint8_t> serialize_trace(const Trace& t) {
   Writer w{out};
   w.bytes(kTraceMagic, sizeof kTraceMagic);
   w.pod(kTraceVersion);
-  w.pod(std::uint32_t{0});
+  w.pod(config_flags(t.header.cfg));
   put_header(w, t.header);
   w.pod(t.initial_data_hash);
   w.pod(t.initial_obs_hash);
@@ -425,15 +442,15 @@ bool parse_trace(const std::uint8_t* bytes, std::size_t size, Trace* out, std::s
   std::memcpy(&sum, bytes + size - 8, 8);
   if (engine::hash_bytes(bytes, size - 8) != sum) return bad(err, "checksum mismatch (corrupt)");
   Reader r{bytes, size - 8, sizeof kTraceMagic};
-  std::uint32_t version, reserved;
+  std::uint32_t version, cfg_flags;
   r.pod(&version);
-  r.pod(&reserved);
+  r.pod(&cfg_flags);
   if (!r.ok) return bad(err, "truncated header");
   if (version != kTraceVersion)
     return bad(err, "trace version " + std::to_string(version) + ", this build reads " +
                         std::to_string(kTraceVersion));
-  if (reserved != 0) return bad(err, "reserved header field is not zero");
   Trace t;
+  if (!apply_config_flags(cfg_flags, &t.header.cfg, err)) return false;
   if (!get_header(r, &t.header, err)) return false;
   std::uint32_t n;
   r.pod(&t.initial_data_hash);
@@ -517,7 +534,8 @@ bool load_trace(const std::string& path, Trace* out, std::string* err) {
 
 // ---- episode log ----
 //
-// File: magic "LKEPLOG\0", u32 version 2, u32 0, the trace header fields, u64 checksum of
+// File: magic "LKEPLOG\0", u32 version 2, u32 config flags (as in a trace), the trace
+// header fields, u64 checksum of
 // those bytes; then records: u32 "EPE2", u32 index, u32 kind, u32 0, u64 step, u64 seed,
 // u64 final hash, u32 count, u16 actions[count] (type | target << 8), u64 XXH64 of the
 // record bytes before it.
@@ -532,7 +550,7 @@ std::vector<std::uint8_t> log_header_bytes(const TraceHeader& h) {
   Writer w{out};
   w.bytes(kLogMagic, sizeof kLogMagic);
   w.pod(kEpisodeLogVersion);
-  w.pod(std::uint32_t{0});
+  w.pod(config_flags(h.cfg));
   put_header(w, h);
   w.pod(engine::hash_bytes(out.data(), out.size()));
   return out;
@@ -561,12 +579,17 @@ std::uint32_t scan_log(const std::string& path, std::uint32_t index, TraceHeader
     return 0;
   }
   Reader r{head, head_size - 8, 8};
-  std::uint32_t version, reserved;
+  std::uint32_t version, cfg_flags;
   r.pod(&version);
-  r.pod(&reserved);
+  r.pod(&cfg_flags);
   if (version != kEpisodeLogVersion) {
     bad(err, path + ": episode log version " + std::to_string(version) + ", this build reads " +
                  std::to_string(kEpisodeLogVersion));
+    return 0;
+  }
+  std::string why;
+  if (!apply_config_flags(cfg_flags, &h->cfg, &why)) {
+    bad(err, path + ": " + why);
     return 0;
   }
   if (!get_header(r, h, err)) return 0;
@@ -657,9 +680,11 @@ void episode_log_open(EpisodeLog& log, const std::string& path, const TraceHeade
     if (ec) throw std::runtime_error(path + ": cannot truncate: " + ec.message());
     const std::vector<std::uint8_t> mine = head;
     std::vector<std::uint8_t> theirs = log_header_bytes(old);
-    // the fingerprint may differ between sessions of one run; the rest must match
-    const std::size_t skip = sizeof kLogMagic + 8;
-    if (std::memcmp(mine.data() + skip + 8, theirs.data() + skip + 8, mine.size() - skip - 16) != 0)
+    // the fingerprint may differ between sessions of one run; the rest (config flags
+    // included) must match
+    const std::size_t flags_at = sizeof kLogMagic + 4, skip = sizeof kLogMagic + 8;
+    if (std::memcmp(mine.data() + flags_at, theirs.data() + flags_at, 4) != 0 ||
+        std::memcmp(mine.data() + skip + 8, theirs.data() + skip + 8, mine.size() - skip - 16) != 0)
       throw std::runtime_error(path + ": existing log was written for another task/config");
     existing = kept;
   }

@@ -127,6 +127,91 @@ TEST(Step, PenaltyEveryStepAndTruncationAt500) {
   EXPECT_FLOAT_EQ(r.reward, 0.0f);
 }
 
+// Fills the cup of fill-cup (its task predicate) from spawn 40; returns the Fill step.
+StepResult fill_the_cup(const Model& m, Data& d, int* cup) {
+  reset_at_spawn(m, d, 1, 40);
+  *cup = find_type(m, d, T::Cup);
+  EXPECT_TRUE(act(m, d, ActionType::Pickup, *cup).action_ok);
+  EXPECT_TRUE(act(m, d, ActionType::Put, m.sink_basin).action_ok);
+  return act(m, d, ActionType::Fill, *cup);
+}
+
+// KitchenConfig::end_on_success = false: success is reported and rewarded once, the state
+// persists and can be acted on, and only the time limit ends the episode.
+TEST(Step, WithoutEndOnSuccessTheEpisodeRunsToTheTimeLimit) {
+  KitchenConfig cfg;
+  cfg.end_on_success = false;
+  cfg.max_steps = 120;
+  const Model m = build_model(TaskId::FillCup, cfg);
+  Data d;
+  int cup = -1;
+  const StepResult r = fill_the_cup(m, d, &cup);
+  ASSERT_TRUE(r.action_ok);
+  EXPECT_TRUE(r.success);
+  EXPECT_FALSE(r.done);
+  EXPECT_FALSE(r.truncated);
+  EXPECT_FLOAT_EQ(r.reward, 1.0f - 0.04f);
+  EXPECT_TRUE(d.success);
+  EXPECT_FALSE(d.done);
+  const int success_step = static_cast<int>(d.step_count);
+  ASSERT_LT(success_step, cfg.max_steps - 10);
+
+  // the next step is an ordinary step: no second success, no second reward
+  StepResult w = wait(m, d);
+  EXPECT_TRUE(w.action_ok);
+  EXPECT_EQ(w.failure, Failure::None);
+  EXPECT_FALSE(w.success);
+  EXPECT_FALSE(w.done);
+  EXPECT_FLOAT_EQ(w.reward, -0.04f);
+  EXPECT_TRUE(d.filled[cup]);
+  EXPECT_TRUE(d.success);  // the episode's verdict is kept
+
+  // the filled cup can be taken out of the sink and stays filled
+  const StepResult p = act(m, d, ActionType::Pickup, cup);
+  EXPECT_TRUE(p.action_ok);
+  EXPECT_FALSE(p.success);
+  EXPECT_TRUE(d.held[cup]);
+  EXPECT_TRUE(d.filled[cup]);
+
+  while (static_cast<int>(d.step_count) < cfg.max_steps - 1) {
+    w = wait(m, d);
+    ASSERT_FALSE(w.done) << d.step_count;
+    ASSERT_FALSE(w.success) << d.step_count;
+  }
+  w = wait(m, d);
+  EXPECT_TRUE(w.done);
+  EXPECT_TRUE(w.truncated);
+  EXPECT_FALSE(w.success);
+  EXPECT_TRUE(d.done);
+  EXPECT_TRUE(d.filled[cup]);
+  EXPECT_EQ(static_cast<int>(d.step_count), cfg.max_steps);
+  w = wait(m, d);
+  EXPECT_EQ(w.failure, Failure::EpisodeOver);
+  EXPECT_TRUE(w.success);  // after the end, steps report the episode's verdict
+}
+
+// The default (end_on_success = true, the paper) ends the episode on the success step, and
+// up to that step both settings give the same state apart from the done flag.
+TEST(Step, EndOnSuccessEndsTheEpisodeOnTheSuccessStep) {
+  const Model on = build_model(TaskId::FillCup, {});
+  KitchenConfig cfg;
+  cfg.end_on_success = false;
+  const Model off = build_model(TaskId::FillCup, cfg);
+  Data a, b;
+  int cup_a = -1, cup_b = -1;
+  const StepResult ra = fill_the_cup(on, a, &cup_a), rb = fill_the_cup(off, b, &cup_b);
+  EXPECT_TRUE(ra.success);
+  EXPECT_TRUE(ra.done);
+  EXPECT_FALSE(ra.truncated);
+  EXPECT_FLOAT_EQ(ra.reward, rb.reward);
+  EXPECT_EQ(a.step_count, b.step_count);
+  EXPECT_TRUE(a.done);
+  EXPECT_FALSE(b.done);
+  b.done = 1;
+  EXPECT_EQ(hash(a), hash(b));
+  EXPECT_EQ(wait(on, a).failure, Failure::EpisodeOver);
+}
+
 TEST(Step, ResetDrawsTheSpawnFromTheSeededRng) {
   const Model m = build_model(TaskId::SliceBread, {});
   Data a, b;

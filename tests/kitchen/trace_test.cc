@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "arena/alloc_counter.h"
@@ -180,7 +182,7 @@ TEST(Trace, DamagedBytesAreRefusedWithAReason) {
   EXPECT_FALSE(parse_trace(b.data(), b.size(), &u, &err));
   EXPECT_NE(err.find("version"), std::string::npos) << err;
 
-  // another build's layout hash (offset 24: magic, version, reserved, fingerprint)
+  // another build's layout hash (offset 24: magic, version, config flags, fingerprint)
   b = good;
   b[24] ^= 1;
   reseal(b);
@@ -204,6 +206,53 @@ TEST(Trace, DamagedBytesAreRefusedWithAReason) {
   EXPECT_NE(err.find("does not match"), std::string::npos) << err;
 
   EXPECT_FALSE(load_trace(temp_path("does-not-exist.trace"), &u, &err));
+}
+
+// KitchenConfig::end_on_success lives in the header word after the version (0 = the
+// default, so default traces keep their bytes and older traces read as before).
+TEST(Trace, EndOnSuccessIsRecordedInTheConfigFlags) {
+  const std::size_t flags_at = 12;  // magic 8, version 4
+  std::uint32_t flags = 0xFFFFFFFFu;
+  const Trace def = record_random(trace_header(TaskId::FillCup, {}, 3), 20);
+  std::vector<std::uint8_t> b = serialize_trace(def);
+  std::memcpy(&flags, b.data() + flags_at, 4);
+  EXPECT_EQ(flags, 0u);
+  Trace u;
+  std::string err;
+  ASSERT_TRUE(parse_trace(b.data(), b.size(), &u, &err)) << err;
+  EXPECT_TRUE(u.header.cfg.end_on_success);
+
+  KitchenConfig cfg;
+  cfg.end_on_success = false;
+  cfg.max_steps = 300;
+  SolveResult solved{};
+  const Trace t = record_scripted(trace_header(TaskId::FillCup, cfg, 1), 300, &solved);
+  EXPECT_TRUE(solved.success) << solved.failure;
+  b = serialize_trace(t);
+  std::memcpy(&flags, b.data() + flags_at, 4);
+  EXPECT_EQ(flags, 1u);
+  ASSERT_TRUE(parse_trace(b.data(), b.size(), &u, &err)) << err;
+  EXPECT_FALSE(u.header.cfg.end_on_success);
+  EXPECT_EQ(serialize_trace(u), b);
+  EXPECT_FALSE(replay_trace(u, {}).diverged);
+  Trace flipped = t;
+  flipped.header.cfg.end_on_success = true;
+  const TraceDiff dd = diff_traces(t, flipped);
+  EXPECT_TRUE(dd.header_differs);
+  EXPECT_NE(dd.header_report.find("kitchen config"), std::string::npos) << dd.header_report;
+
+  // episodes end at the time limit only: the random trace restarts none within it
+  const Trace r = record_random(trace_header(TaskId::FillCup, cfg, 3), 300);
+  int resets = 0;
+  for (const TraceStep& s : r.steps) resets += (s.flags & kStepReset) != 0;
+  EXPECT_EQ(resets, 0);
+  EXPECT_FALSE(replay_trace(r, {}).diverged);
+
+  flags = 2;  // an unknown setting
+  std::memcpy(b.data() + flags_at, &flags, 4);
+  reseal(b);
+  EXPECT_FALSE(parse_trace(b.data(), b.size(), &u, &err));
+  EXPECT_NE(err.find("config flags"), std::string::npos) << err;
 }
 
 TEST(Trace, DeltasRebuildEveryRecordedState) {
@@ -302,6 +351,34 @@ TEST(EpisodeLog, AppendReadBackReplayAndTornTail) {
 
 // An evaluation runs while a training episode is open: each kind keeps its own open
 // episode, records are indexed in the order they end, and each carries its kind and step.
+TEST(EpisodeLog, EndOnSuccessIsPartOfTheHeader) {
+  const std::string path = temp_path("episodes_cfg.bin");
+  std::filesystem::remove(path);
+  KitchenConfig cfg;
+  cfg.end_on_success = false;
+  const TraceHeader h = trace_header(TaskId::FillCup, cfg, 0);
+  {
+    auto log = std::make_unique<EpisodeLog>();
+    episode_log_open(*log, path, h);
+    episode_log_begin(*log, 5);
+    episode_log_action(*log, make_action(ActionType::LookDown));
+    episode_log_end(*log, 0);
+    episode_log_close(*log);
+  }
+  TraceHeader rh;
+  LoggedEpisode ep;
+  std::string err;
+  ASSERT_TRUE(read_logged_episode(path, 0, &rh, &ep, &err)) << err;
+  EXPECT_FALSE(rh.cfg.end_on_success);
+  // appending with the default config is appending to another kitchen: refused
+  auto log = std::make_unique<EpisodeLog>();
+  EXPECT_THROW(episode_log_open(*log, path, trace_header(TaskId::FillCup, {}, 0)),
+               std::runtime_error);
+  episode_log_open(*log, path, h);  // the same config appends
+  EXPECT_EQ(log->next_index, 1u);
+  episode_log_close(*log);
+}
+
 TEST(EpisodeLog, EvaluationInsideATrainingEpisodeKeepsBoth) {
   const std::string path = temp_path("episodes_kinds.bin");
   std::filesystem::remove(path);
