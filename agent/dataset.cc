@@ -267,6 +267,8 @@ Dataset build_dataset(const DatasetConfig& c) {
   if (c.episode_steps < 1) throw std::invalid_argument("dataset: episode steps must be >= 1");
   if (c.kitchens < 1 || c.kitchens > kitchen::kNumTasks)
     throw std::invalid_argument("dataset: kitchens must be 1..8");
+  if (c.first_kitchen < 0 || c.first_kitchen + c.kitchens > kitchen::kNumTasks)
+    throw std::invalid_argument("dataset: first kitchen + kitchens must be within the 8 tasks");
   Dataset ds;
   ds.seed = c.seed;
   ds.patch_size = c.patch_size;
@@ -274,11 +276,15 @@ Dataset build_dataset(const DatasetConfig& c) {
   auto d = std::make_unique<kitchen::Data>();
   std::vector<std::unique_ptr<kitchen::Model>> models;
   std::vector<std::unique_ptr<kitchen::Renderer>> renderers;
-  for (int t = 0; t < c.kitchens; ++t) {
+  for (int i = 0; i < c.kitchens; ++i) {
     kitchen::KitchenConfig kc;
     kc.max_steps = c.episode_steps;
+    // a completed task does not end the episode: in fill-cup and cook-potato the filled cup
+    // and the cooked potato *are* the task predicate, and they are only seen (and acted on)
+    // when the episode goes on (docs/probe.md)
+    kc.end_on_success = false;
     models.push_back(std::make_unique<kitchen::Model>(
-        kitchen::build_model(static_cast<kitchen::TaskId>(t), kc)));
+        kitchen::build_model(static_cast<kitchen::TaskId>(c.first_kitchen + i), kc)));
     renderers.push_back(std::make_unique<kitchen::Renderer>());
     kitchen::renderer_init(*renderers.back(), *models.back());
   }
@@ -287,9 +293,10 @@ Dataset build_dataset(const DatasetConfig& c) {
   std::vector<std::string> seq_names;
   if (c.scripted) {
     std::uint64_t n = 0;
-    for (int t = 0; t < c.kitchens; ++t) {
-      const kitchen::Model& m = *models[t];
-      Recorder rec{ds, m, *d, *renderers[t], *obs, t, Source::Scripted};
+    for (int i = 0; i < c.kitchens; ++i) {
+      const int t = c.first_kitchen + i;  // the kitchen's TaskId
+      const kitchen::Model& m = *models[i];
+      Recorder rec{ds, m, *d, *renderers[i], *obs, t, Source::Scripted};
       const std::vector<Manifestation> all = enumerate(m);
       for (std::size_t j = 0; j < all.size(); j += static_cast<std::size_t>(c.stride)) {
         const Manifestation& f = all[j];
@@ -320,9 +327,9 @@ Dataset build_dataset(const DatasetConfig& c) {
   kitchen::RandomPolicy pol = kitchen::RandomPolicy::from_seed(splitmix(c.seed ^ 0x52414E44ull));
   int samples = 0;
   for (std::uint64_t ep = 0; samples < c.random_samples; ++ep) {
-    const int t = static_cast<int>(ep % static_cast<std::uint64_t>(c.kitchens));
-    const kitchen::Model& m = *models[t];
-    Recorder rec{ds, m, *d, *renderers[t], *obs, t, Source::Random};
+    const int i = static_cast<int>(ep % static_cast<std::uint64_t>(c.kitchens));
+    const kitchen::Model& m = *models[i];
+    Recorder rec{ds, m, *d, *renderers[i], *obs, c.first_kitchen + i, Source::Random};
     kitchen::reset(m, *d, pol.next_episode_seed());
     while (!d->done && samples < c.random_samples) {
       const kitchen::Action a = pol.draw(*d);

@@ -14,6 +14,9 @@
 //    over the interactable objects of each of the 8 task kitchens, navigated with
 //    kitchen::teleport_to, executed with kitchen::step until the first failed action; both
 //    successful and unsuccessful sequences are kept;
+//  - the kitchens run with KitchenConfig::end_on_success = false, so a sequence or random
+//    episode that completes its kitchen's task goes on (the filled cup of fill-cup, the
+//    cooked potato of cook-potato stay in view for the steps that follow);
 //  - random play: kitchen::RandomPolicy in episodes of up to 500 steps, round-robin over the
 //    8 kitchens, until `random_samples` interaction steps (action type >= 8) were taken.
 // Every executed action is a Tuple (state frame, action, next-state frame). A Frame is one
@@ -90,7 +93,8 @@ struct DatasetConfig {
   bool scripted = true;       // include the scripted sequences
   int max_sequences = -1;     // cap on scripted sequences (tests); -1 = all
   int stride = 1;             // run every stride-th manifestation of each kitchen (tests)
-  int kitchens = 8;           // first N task kitchens (tests use fewer); 1..8
+  int kitchens = 8;           // N task kitchens (tests use fewer); 1..8
+  int first_kitchen = 0;      // ... from this TaskId on (tests); first + N <= 8
 };
 
 struct DatasetCounts {

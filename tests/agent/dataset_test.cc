@@ -7,6 +7,9 @@
 #include <string>
 
 #include "agent/serialize.h"
+#include "kitchen/action.h"
+#include "kitchen/model.h"
+#include "kitchen/rules.h"
 
 namespace agent {
 namespace {
@@ -158,6 +161,63 @@ TEST(Dataset, BadConfigThrows) {
   c = small_config();
   c.kitchens = 9;
   EXPECT_THROW(build_dataset(c), std::invalid_argument);
+  c = small_config();
+  c.first_kitchen = 7;  // kitchens 7 and 8: there is no 8
+  EXPECT_THROW(build_dataset(c), std::invalid_argument);
+}
+
+// cook-potato and fill-cup, where the cooked potato / the filled cup is the task predicate:
+// the kitchens do not end the episode on success, so a cook sequence runs all its waits and
+// the state after success is recorded in the frames that follow.
+TEST(Dataset, TaskPredicateStatesAreSeenInTheFramesAfterSuccess) {
+  DatasetConfig c;
+  c.seed = 1;
+  c.first_kitchen = static_cast<int>(kitchen::TaskId::CookPotato);
+  c.kitchens = 2;  // cook-potato, fill-cup
+  ASSERT_EQ(c.first_kitchen + 1, static_cast<int>(kitchen::TaskId::FillCup));
+  c.random_samples = 0;
+  const Dataset ds = build_dataset(c);
+  for (const Frame& f : ds.frames) {
+    EXPECT_GE(f.kitchen, c.first_kitchen);
+    EXPECT_LT(f.kitchen, c.first_kitchen + c.kitchens);
+  }
+  const auto has = [&](std::uint32_t frame, int object_id, unsigned prop_bit) {
+    const Frame& f = ds.frames[frame];
+    for (int k = 0; k < f.num_objects; ++k) {
+      const ObjectSample& o = ds.objects[f.first_object + k];
+      if ((object_id < 0 || o.object_id == object_id) && (o.props & prop_bit)) return true;
+    }
+    return false;
+  };
+  constexpr unsigned kCooked = 1u << 2, kFilled = 1u << 4;
+  int cooks = 0, fills = 0, cooked_then_waited = 0;
+  for (const Sequence& s : ds.sequences) {
+    if (!s.success) continue;
+    const Tuple& last = ds.tuples[s.first_tuple + s.num_tuples - 1];
+    if (s.kind == static_cast<std::uint8_t>(TaskKind::Cook)) {
+      ++cooks;
+      // every wait ran: cooking completes on the 4th (the toggle step heats too), which
+      // ended the episode before end_on_success = false
+      int waits = 0;
+      for (std::uint32_t i = s.first_tuple + s.num_tuples; i-- > s.first_tuple;) {
+        if (ds.tuples[i].action >= 8) break;
+        ++waits;
+      }
+      EXPECT_EQ(waits, kitchen::kCookSteps) << ds.task_names[s.task];
+      // and the last wait starts from a state with a cooked object in view, when in view
+      cooked_then_waited += has(last.before, -1, kCooked) ? 1 : 0;
+    }
+    if (s.kind == static_cast<std::uint8_t>(TaskKind::Fill) && s.kitchen == c.first_kitchen + 1) {
+      ++fills;
+      ASSERT_EQ(last.action, static_cast<std::uint8_t>(kitchen::ActionType::Fill));
+      const ObjectSample& x = ds.objects[ds.frames[last.before].first_object + last.target];
+      EXPECT_FALSE(x.props & kFilled);
+      EXPECT_TRUE(has(last.after, x.object_id, kFilled)) << ds.task_names[s.task];
+    }
+  }
+  EXPECT_GT(cooks, 0);
+  EXPECT_GT(fills, 0);
+  EXPECT_GT(cooked_then_waited, 0);
 }
 
 }  // namespace
