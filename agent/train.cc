@@ -493,7 +493,8 @@ void validate(const TrainConfig& c) {
     throw std::invalid_argument("unknown preset '" + c.preset + "' (expected paper|compact|tiny)");
   if (c.steps == 0 || c.eval_every == 0)
     throw std::invalid_argument("steps and eval-every must be > 0");
-  if (c.update_every < 1) throw std::invalid_argument("update-every must be >= 1");
+  // 0 = the preset's default_update_every (resolved when the run is built)
+  if (c.update_every < 0) throw std::invalid_argument("update-every must be >= 1");
   if (c.patch != 32 && c.patch != 64) throw std::invalid_argument("patch must be 32 or 64");
   if (c.replay_frames < 1024 || c.sil_frames < 1024)
     throw std::invalid_argument("replay and SIL buffers need at least 1024 frames");
@@ -519,7 +520,7 @@ TrainResult train(const TrainConfig& c) {
   build_run(run, c);
   if (!c.out.empty()) {
     make_dir(c.out);
-    write_file_atomic(join(c.out, "config.txt"), config_text(c));
+    write_file_atomic(join(c.out, "config.txt"), config_text(run.cfg));  // defaults resolved
     write_file_atomic(join(c.out, "metrics.csv"), metrics_header());
     open_episode_log(run, /*keep=*/0);
   }
@@ -623,6 +624,7 @@ TrainBench bench_train(const TrainConfig& cfg, std::uint64_t timed_steps) {
   for (std::uint64_t i = 0; i < timed_steps; ++i) one_step(true);
   const double dt = now_seconds() - t0;
   b.steps = timed_steps;
+  b.update_every = c.update_every;
   b.env_steps_per_sec = timed_steps / std::max(1e-9, dt);
   b.ms_per_update = b.updates > 0 ? 1000.0 * update_seconds / b.updates : 0.0;
   b.allocs_per_update = b.updates > 0 ? static_cast<double>(update_allocs) / b.updates : 0.0;

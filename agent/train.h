@@ -105,6 +105,7 @@ struct TrainBench {
   double aux_capped = 0;              // LOAD head: mean share of logits above the cap m
   double td_loss = 0, grad_norm = 0;  // means over the timed updates (norm before clipping)
   std::uint64_t steps = 0, updates = 0;
+  int update_every = 0;  // as run (the preset's default when the config said 0)
 };
 TrainBench bench_train(const TrainConfig& c, std::uint64_t timed_steps);
 

@@ -55,7 +55,7 @@ void add_bench_train_command(CLI::App& bench) {
           "\"ms_per_update\": %.3f, \"allocs_per_update\": %.3f, \"allocs_per_step\": %.3f, "
           "\"peak_rss_mb\": %.1f, \"aux_loss\": %.4f, \"aux_capped_fraction\": %.4f, \"td_loss\": "
           "%.5f, \"grad_norm\": %.4f}\n",
-          o->c.agent.c_str(), o->c.preset.c_str(), o->c.task.c_str(), o->c.update_every,
+          o->c.agent.c_str(), o->c.preset.c_str(), o->c.task.c_str(), b.update_every,
           static_cast<unsigned long long>(b.steps), static_cast<unsigned long long>(b.updates),
           b.env_steps_per_sec, b.ms_per_update, b.allocs_per_update, b.allocs_per_step, rss_mb,
           b.aux_loss, b.aux_capped, b.td_loss, b.grad_norm);
@@ -64,7 +64,7 @@ void add_bench_train_command(CLI::App& bench) {
           "%s/%s on %s: %.1f env steps/s with an update every %d steps, %.2f ms/update, "
           "%.2f allocs/update, %.2f allocs/step, peak RSS %.0f MB\n",
           o->c.agent.c_str(), o->c.preset.c_str(), o->c.task.c_str(), b.env_steps_per_sec,
-          o->c.update_every, b.ms_per_update, b.allocs_per_update, b.allocs_per_step, rss_mb);
+          b.update_every, b.ms_per_update, b.allocs_per_update, b.allocs_per_step, rss_mb);
     }
   });
 }

@@ -2,7 +2,7 @@
 # The main job: set up, build, train LOAD (compact preset) on the default task with a
 # progress bar, then write the report (tables + plot) and say where it is.
 #
-#   scripts/demo.sh              # default task slice-bread, 60,000 frames (docs/agent.md)
+#   scripts/demo.sh              # default task toast-bread, 120,000 frames (docs/agent.md)
 #   DEMO_TASK=fill-cup DEMO_STEPS=100000 scripts/demo.sh
 #
 # A demo that was interrupted (Ctrl-C, kill) continues from its last checkpoint when run
@@ -13,8 +13,8 @@ scripts/setup.sh
 scripts/build.sh build
 ./build/loadkit version
 
-task="${DEMO_TASK:-slice-bread}"
-steps="${DEMO_STEPS:-60000}"
+task="${DEMO_TASK:-toast-bread}"
+steps="${DEMO_STEPS:-120000}"
 out="runs/demo-load-${task}"
 mkdir -p runs
 if [ -f "$out/checkpoint.bin" ] && [ ! -f "$out/summary.txt" ]; then

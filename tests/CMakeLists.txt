@@ -50,6 +50,12 @@ add_test(NAME cli.record_scripted_every_task_replays
          WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
 set_tests_properties(cli.record_scripted_every_task_replays PROPERTIES
   PASS_REGULAR_EXPRESSION "scripted-every-task-ok" LABELS cli)
+# Without --update-every the preset's default applies (compact 8, tiny 4) and is recorded.
+add_test(NAME cli.train_default_update_every_is_the_presets
+         COMMAND sh -c "set -e; rm -rf cli_default_ue; '${PROJECT_BINARY_DIR}/loadkit' train --task fill-cup --agent oracle --preset tiny --seed 2 --steps 60 --eval-every 60 --eval-frames 10 --learn-start 20 --replay 1024 --sil 1024 --out cli_default_ue --quiet > /dev/null; grep -q '^update_every 4$' cli_default_ue/config.txt; '${PROJECT_BINARY_DIR}/loadkit' bench train --json --agent oracle --preset compact --steps 16 --learn-start 8 --replay 1024 --sil 1024"
+         WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+set_tests_properties(cli.train_default_update_every_is_the_presets PROPERTIES
+  PASS_REGULAR_EXPRESSION "\"update_every\": 8," LABELS cli)
 # A trained checkpoint's agent records a trace that replays with no divergence.
 add_test(NAME cli.record_checkpoint_policy_replays
          COMMAND sh -c "set -e; rm -rf cli_ckpt_run; '${PROJECT_BINARY_DIR}/loadkit' train --task fill-cup --agent oracle --preset tiny --seed 2 --steps 120 --eval-every 60 --eval-frames 30 --learn-start 20 --update-every 2 --replay 1024 --sil 1024 --out cli_ckpt_run --quiet > /dev/null; '${PROJECT_BINARY_DIR}/loadkit' record --policy cli_ckpt_run/checkpoint.bin --seed 4 --steps 300 --out cli_ckpt.trace | grep -q 'by oracle (tiny, epsilon 0.1)'; '${PROJECT_BINARY_DIR}/loadkit' replay cli_ckpt.trace"
