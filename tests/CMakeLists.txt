@@ -50,6 +50,15 @@ add_test(NAME cli.record_scripted_every_task_replays
          WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
 set_tests_properties(cli.record_scripted_every_task_replays PROPERTIES
   PASS_REGULAR_EXPRESSION "scripted-every-task-ok" LABELS cli)
+# bench explore: the epsilon = 1 policy of the learner, counted; an unknown task is refused.
+add_test(NAME cli.bench_explore_counts_episodes
+         COMMAND ${PROJECT_BINARY_DIR}/loadkit bench explore --task toast-bread --episodes 3 --json)
+set_tests_properties(cli.bench_explore_counts_episodes PROPERTIES
+  PASS_REGULAR_EXPRESSION "\"episodes\": 3, \"successes\": [0-3], \"success_rate\"" LABELS cli)
+add_test(NAME cli.bench_explore_unknown_task
+         COMMAND sh -c "out=$('${PROJECT_BINARY_DIR}/loadkit' bench explore --task nope --episodes 1 2>&1); rc=$?; echo \"$out\" | grep -q \"unknown task 'nope'\" && test $rc -ne 0 && echo explore-refused-ok")
+set_tests_properties(cli.bench_explore_unknown_task PROPERTIES
+  PASS_REGULAR_EXPRESSION "explore-refused-ok" LABELS cli)
 # Without --update-every the preset's default applies (compact 8, tiny 4) and is recorded.
 add_test(NAME cli.train_default_update_every_is_the_presets
          COMMAND sh -c "set -e; rm -rf cli_default_ue; '${PROJECT_BINARY_DIR}/loadkit' train --task fill-cup --agent oracle --preset tiny --seed 2 --steps 60 --eval-every 60 --eval-frames 10 --learn-start 20 --replay 1024 --sil 1024 --out cli_default_ue --quiet > /dev/null; grep -q '^update_every 4$' cli_default_ue/config.txt; '${PROJECT_BINARY_DIR}/loadkit' bench train --json --agent oracle --preset compact --steps 16 --learn-start 8 --replay 1024 --sil 1024"
