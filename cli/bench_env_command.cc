@@ -58,11 +58,7 @@ void run(const BenchEnvOptions& o) {
   if (o.task == "all") {
     for (int t = 0; t < kitchen::kNumTasks; ++t) tasks.push_back(static_cast<kitchen::TaskId>(t));
   } else {
-    kitchen::TaskId t;
-    if (!kitchen::parse_task(o.task, &t))
-      throw Error("unknown task '" + o.task + "' (expected all or one of: " + kitchen::task_list() +
-                  ")");
-    tasks.push_back(t);
+    tasks.push_back(parse_task_or_throw(o.task, true));
   }
   double seconds = 0;
   std::uint64_t allocs = 0, steps = 0, episodes = 0, successes = 0;

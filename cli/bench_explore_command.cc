@@ -30,9 +30,7 @@ struct BenchExploreOptions {
 
 void run(const BenchExploreOptions& o) {
   if (o.episodes <= 0) throw Error("--episodes must be positive");
-  kitchen::TaskId t;
-  if (!kitchen::parse_task(o.task, &t))
-    throw Error("unknown task '" + o.task + "' (expected one of: " + kitchen::task_list() + ")");
+  const kitchen::TaskId t = parse_task_or_throw(o.task);
   engine::warm_up_collision();
   agent::Env env;
   agent::env_init(env, t, kitchen::kPatchSmall);

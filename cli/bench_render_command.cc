@@ -38,9 +38,7 @@ struct Options {
 };
 
 void run(const Options& o) {
-  kitchen::TaskId task;
-  if (!kitchen::parse_task(o.task, &task))
-    throw Error("unknown task '" + o.task + "' (one of: " + kitchen::task_list() + ")");
+  const kitchen::TaskId task = parse_task_or_throw(o.task);
   if (o.obs <= 0) throw Error("--obs must be positive");
   if (o.patch != 32 && o.patch != 64) throw Error("--patch must be 32 or 64");
   kitchen::KitchenConfig cfg;

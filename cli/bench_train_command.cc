@@ -27,16 +27,9 @@ void add_bench_train_command(CLI::App& bench) {
   auto o = std::make_shared<Opts>();
   o->c.learn_start = 200;
   cmd->add_flag("--json", o->json, "Print one JSON object");
-  cmd->add_option("--agent", o->c.agent, "Agent slug");
-  cmd->add_option("--preset", o->c.preset, "Network preset: compact|paper|tiny");
-  cmd->add_option("--task", o->c.task, "Task slug");
+  add_train_config_options(cmd, o->c);
   cmd->add_option("--steps", o->steps, "Timed environment steps");
-  cmd->add_option("--update-every", o->c.update_every,
-                  "Env steps per gradient step (default: 8 for compact, 4 for paper/tiny)");
   cmd->add_option("--learn-start", o->c.learn_start, "Warm-up steps before timing");
-  cmd->add_option("--replay", o->c.replay_frames, "Replay buffer frames (paper: 150000)");
-  cmd->add_option("--sil", o->c.sil_frames, "SIL buffer frames (paper: 50000)");
-  cmd->add_option("--seed", o->c.seed, "Seed");
   cmd->callback([o] {
     if (o->steps < 1 || o->steps > 10000000) throw Error("--steps must be in 1..10000000");
     try {

@@ -7,6 +7,13 @@
 
 #include <CLI/CLI.hpp>
 #include <stdexcept>
+#include <string>
+
+#include "kitchen/model.h"
+
+namespace agent {
+struct TrainConfig;
+}
 
 namespace cli {
 
@@ -14,6 +21,16 @@ class Error : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+// The task named by a --task value; throws Error "unknown task 'X' (expected one of: ...)"
+// otherwise. Commands that also take "all" test for it first and pass allow_all so the
+// message lists it.
+kitchen::TaskId parse_task_or_throw(const std::string& name, bool allow_all = false);
+
+// Registers the options that describe a training run (task, agent, seed, preset, update
+// ratio, epsilon schedule, buffers, patch) on `cmd`, writing into `c`; `loadkit train` and
+// `loadkit bench train` share them so the two commands cannot drift apart.
+void add_train_config_options(CLI::App* cmd, agent::TrainConfig& c);
 
 void add_version_command(CLI::App& app);
 void add_solve_command(CLI::App& app);            // `loadkit solve`

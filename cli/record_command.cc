@@ -36,10 +36,8 @@ struct RecordOptions {
 };
 
 kitchen::Trace record_kitchen_policy(const RecordOptions& o, kitchen::SolveResult* solved) {
-  kitchen::TaskId task;
   if (o.task.empty()) throw Error("--task is required for the random and scripted policies");
-  if (!kitchen::parse_task(o.task, &task))
-    throw Error("unknown task '" + o.task + "' (expected one of: " + kitchen::task_list() + ")");
+  const kitchen::TaskId task = parse_task_or_throw(o.task);
   kitchen::KitchenConfig cfg;
   if (o.visibility == "rendered")
     cfg.visibility = kitchen::Visibility::Rendered;

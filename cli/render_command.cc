@@ -74,9 +74,7 @@ void rect(std::vector<std::uint8_t>& img, int w, int h, int x0, int y0, int x1, 
 
 void run(const std::string& task_name, std::uint64_t seed, int spawn, const std::string& actions,
          const std::string& out_dir, int patch) {
-  kitchen::TaskId task;
-  if (!kitchen::parse_task(task_name, &task))
-    throw Error("unknown task '" + task_name + "' (one of: " + kitchen::task_list() + ")");
+  const kitchen::TaskId task = parse_task_or_throw(task_name);
   if (patch != 32 && patch != 64) throw Error("--patch must be 32 or 64");
   const std::vector<kitchen::Action> acts = parse_actions(actions);
   kitchen::KitchenConfig cfg;

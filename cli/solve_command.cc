@@ -29,11 +29,7 @@ void run_solve(const SolveOptions& o) {
   if (o.task == "all") {
     for (int t = 0; t < kitchen::kNumTasks; ++t) tasks.push_back(static_cast<kitchen::TaskId>(t));
   } else {
-    kitchen::TaskId t;
-    if (!kitchen::parse_task(o.task, &t))
-      throw Error("unknown task '" + o.task + "' (expected all or one of: " + kitchen::task_list() +
-                  ")");
-    tasks.push_back(t);
+    tasks.push_back(parse_task_or_throw(o.task, true));
   }
   int first = 0, last = kitchen::kNumSpawns - 1;
   if (o.spawns != "all") {

@@ -26,23 +26,12 @@ void add_train_command(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   o->c.out = "";
-  cmd->add_option("--task", o->c.task, "Task slug (e.g. fill-cup, toast-bread)");
-  cmd->add_option("--agent", o->c.agent,
-                  "aodqn|load|ocn|cobra|oracle|dqn|dqn-avg|load-noattn|oracle-category");
-  cmd->add_option("--seed", o->c.seed, "Run seed");
+  add_train_config_options(cmd, o->c);
   cmd->add_option("--steps", o->c.steps, "Environment steps (paper: 500000)");
-  cmd->add_option("--preset", o->c.preset, "Network preset: compact|paper|tiny");
   cmd->add_option("--out", o->c.out, "Run directory (default runs/TASK-AGENT-SEED)");
   cmd->add_option("--eval-every", o->c.eval_every, "Evaluate every N steps (paper: 25000)");
   cmd->add_option("--eval-frames", o->c.eval_frames, "Frames per evaluation (paper: 5000)");
-  cmd->add_option("--update-every", o->c.update_every,
-                  "Env steps per gradient step (default: 8 for compact, 4 for paper/tiny)");
   cmd->add_option("--learn-start", o->c.learn_start, "Env steps before the first update");
-  cmd->add_option("--epsilon-fraction", o->c.epsilon.fraction,
-                  "Fraction of the steps over which epsilon goes 1 -> 0.1");
-  cmd->add_option("--replay", o->c.replay_frames, "Replay buffer frames (paper: 150000)");
-  cmd->add_option("--sil", o->c.sil_frames, "SIL buffer frames (paper: 50000)");
-  cmd->add_option("--patch", o->c.patch, "Object patch side: 32 or 64");
   cmd->add_option("--resume", o->resume, "Continue the run in this directory");
   cmd->add_flag("--quiet", o->quiet, "No progress output");
   cmd->callback([o, cmd] {

@@ -10,6 +10,7 @@
 #include "agent/env.h"
 #include "agent/serialize.h"
 #include "kitchen/replay.h"
+#include "tests/agent/tiny_config.h"
 
 namespace {
 
@@ -17,21 +18,7 @@ namespace {
 std::string train_tiny_checkpoint(const std::string& name) {
   const std::string dir = ::testing::TempDir() + "loadkit_policy_" + name;
   std::system(("rm -rf '" + dir + "'").c_str());
-  agent::TrainConfig c;
-  c.task = "fill-cup";
-  c.agent = "load";
-  c.preset = "tiny";
-  c.seed = 3;
-  c.steps = 120;
-  c.eval_every = 60;
-  c.eval_frames = 30;
-  c.learn_start = 20;
-  c.update_every = 2;
-  c.replay_frames = 1024;
-  c.sil_frames = 1024;
-  c.out = dir;
-  c.progress = false;
-  agent::train(c);
+  agent::train(agent_test::tiny_train_config("load", dir));
   return dir + "/checkpoint.bin";
 }
 

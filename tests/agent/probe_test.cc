@@ -10,6 +10,7 @@
 #include "agent/train.h"
 #include "arena/alloc_counter.h"
 #include "engine/rng.h"
+#include "tests/agent/tiny_config.h"
 
 namespace agent {
 namespace {
@@ -189,20 +190,9 @@ TEST(Probe, EndToEndTinyTrainedCheckpoint) {
   // a tiny LOAD run (120 steps, as tests/agent/train_test.cc) -> its checkpoint -> the probe
   const std::string dir = ::testing::TempDir() + "loadkit_probe_ckpt";
   std::system(("rm -rf '" + dir + "'").c_str());
-  TrainConfig t;
-  t.task = "fill-cup";
-  t.agent = "load";
-  t.preset = "tiny";
-  t.seed = 3;
-  t.steps = 120;
+  TrainConfig t = agent_test::tiny_train_config("load", dir);
   t.eval_every = 120;
   t.eval_frames = 20;
-  t.learn_start = 20;
-  t.update_every = 2;
-  t.replay_frames = 1024;
-  t.sil_frames = 1024;
-  t.out = dir;
-  t.progress = false;
   train(t);
   LoadedEncoder enc = load_checkpoint_encoder(dir + "/checkpoint.bin");
   EXPECT_EQ(enc.agent, "load");

@@ -2,9 +2,11 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "agent/replay.h"
+#include "agent/train.h"
 #include "nets/models.h"
 
 namespace agent_test {
@@ -24,6 +26,27 @@ inline nets::ModelConfig tiny_net() {
   c.oracle_hidden = 8;
   c.q_hidden = 16;
   c.d_k = 4;
+  return c;
+}
+
+// A training run small enough for a unit test with every phase of a run: random steps,
+// updates, SIL insertion attempts, two evaluations and checkpoints. Tests override only
+// the fields their case is about.
+inline agent::TrainConfig tiny_train_config(const std::string& agent_slug, const std::string& out) {
+  agent::TrainConfig c;
+  c.task = "fill-cup";
+  c.agent = agent_slug;
+  c.preset = "tiny";
+  c.seed = 3;
+  c.steps = 120;
+  c.eval_every = 60;
+  c.eval_frames = 30;
+  c.learn_start = 20;
+  c.update_every = 2;
+  c.replay_frames = 1024;
+  c.sil_frames = 1024;
+  c.out = out;
+  c.progress = false;
   return c;
 }
 

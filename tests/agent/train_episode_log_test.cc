@@ -16,26 +16,20 @@
 #include "agent/train.h"
 #include "kitchen/replay.h"
 #include "kitchen/trace.h"
+#include "tests/agent/tiny_config.h"
 
 namespace {
 
 TEST(TrainEpisodeLog, TrainingEpisodesReplayByIndex) {
   const std::string out = ::testing::TempDir() + "loadkit_episode_log_run";
   std::filesystem::remove_all(out);
-  agent::TrainConfig c;
-  c.task = "fill-cup";
-  c.agent = "aodqn";
-  c.preset = "tiny";
+  agent::TrainConfig c = agent_test::tiny_train_config("aodqn", out);
   c.seed = 5;
   c.steps = 1010;  // two 500-step episodes (unless one succeeds earlier) and a partial one
   c.eval_every = 100000;
   c.eval_frames = 10;
   c.learn_start = 990;
   c.update_every = 10;
-  c.replay_frames = 1024;
-  c.sil_frames = 1024;
-  c.out = out;
-  c.progress = false;
   const agent::TrainResult r = agent::train(c);
   ASSERT_GE(r.episodes, 2u);
   const std::string log = out + "/episodes.bin";
@@ -80,20 +74,13 @@ TEST(TrainEpisodeLog, EvaluationEpisodesAndResumeToALongerBudget) {
   const std::string out = ::testing::TempDir() + "loadkit_episode_log_resume";
   std::filesystem::remove_all(out);
   constexpr std::uint64_t kHalf = 700;
-  agent::TrainConfig c;
-  c.task = "fill-cup";
-  c.agent = "aodqn";
-  c.preset = "tiny";
+  agent::TrainConfig c = agent_test::tiny_train_config("aodqn", out);
   c.seed = 6;
   c.steps = kHalf;
   c.eval_every = 350;
   c.eval_frames = 520;  // at least one finished 500-step evaluation episode
   c.learn_start = 600;
   c.update_every = 20;
-  c.replay_frames = 1024;
-  c.sil_frames = 1024;
-  c.out = out;
-  c.progress = false;
   const agent::TrainResult first = agent::train(c);
   const agent::TrainResult second = agent::resume(out, {}, 2 * kHalf);
   EXPECT_EQ(second.steps, 2 * kHalf);
@@ -142,20 +129,13 @@ std::string file_bytes(const std::string& path) {
 // run's (same binary, so the same header fingerprint).
 TEST(TrainEpisodeLog, KilledRunLogEqualsTheWholeRun) {
   auto config = [](const std::string& out) {
-    agent::TrainConfig c;
-    c.task = "fill-cup";
-    c.agent = "aodqn";
-    c.preset = "tiny";
+    agent::TrainConfig c = agent_test::tiny_train_config("aodqn", out);
     c.seed = 8;
     c.steps = 1100;
     c.eval_every = 550;
     c.eval_frames = 520;
     c.learn_start = 1000;
     c.update_every = 20;
-    c.replay_frames = 1024;
-    c.sil_frames = 1024;
-    c.out = out;
-    c.progress = false;
     return c;
   };
   const std::string whole = ::testing::TempDir() + "loadkit_episode_log_whole";

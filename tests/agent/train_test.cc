@@ -11,26 +11,14 @@
 #include <string>
 
 #include "arena/alloc_counter.h"
+#include "tests/agent/tiny_config.h"
 
 namespace {
 
 // A budget small enough for a unit test, with every phase of a run: random steps,
 // updates, SIL insertion attempts, two evaluations and checkpoints.
 agent::TrainConfig tiny_run(const std::string& agent_slug, const std::string& out) {
-  agent::TrainConfig c;
-  c.task = "fill-cup";
-  c.agent = agent_slug;
-  c.preset = "tiny";
-  c.seed = 3;
-  c.steps = 120;
-  c.eval_every = 60;
-  c.eval_frames = 30;
-  c.learn_start = 20;
-  c.update_every = 2;
-  c.replay_frames = 1024;
-  c.sil_frames = 1024;
-  c.out = out;
-  c.progress = false;
+  agent::TrainConfig c = agent_test::tiny_train_config(agent_slug, out);
   // COBRA decodes every patch twice per update (~0.6 s at batch 50 even in tiny): fewer
   if (agent_slug == "cobra") c.update_every = 25;
   return c;

@@ -1,0 +1,23 @@
+// cli/commands.h: the training-run options shared by `loadkit train` and `loadkit bench
+// train` (both configure one agent::TrainConfig).
+#include "agent/train.h"
+#include "cli/commands.h"
+
+namespace cli {
+
+void add_train_config_options(CLI::App* cmd, agent::TrainConfig& c) {
+  cmd->add_option("--task", c.task, "Task slug (e.g. fill-cup, toast-bread)");
+  cmd->add_option("--agent", c.agent,
+                  "aodqn|load|ocn|cobra|oracle|dqn|dqn-avg|load-noattn|oracle-category");
+  cmd->add_option("--seed", c.seed, "Run seed");
+  cmd->add_option("--preset", c.preset, "Network preset: compact|paper|tiny");
+  cmd->add_option("--update-every", c.update_every,
+                  "Env steps per gradient step (default: 8 for compact, 4 for paper/tiny)");
+  cmd->add_option("--epsilon-fraction", c.epsilon.fraction,
+                  "Fraction of the steps over which epsilon goes 1 -> 0.1");
+  cmd->add_option("--replay", c.replay_frames, "Replay buffer frames (paper: 150000)");
+  cmd->add_option("--sil", c.sil_frames, "SIL buffer frames (paper: 50000)");
+  cmd->add_option("--patch", c.patch, "Object patch side: 32 or 64");
+}
+
+}  // namespace cli
