@@ -109,6 +109,7 @@ struct Op {
   OpKind kind;
   ActionType action;
   int id;
+  bool optional = false;  // inspection after the goal: a failure ends the script, not its success
 };
 using Ops = std::vector<Op>;
 
@@ -195,6 +196,8 @@ Ops script(const kitchen::Model& m, const Manifestation& f) {
     case TaskKind::Fill:
       tp(f.x), act(ActionType::Pickup, f.x), tp(f.y), open_if(f.y), act(ActionType::Put, f.y);
       act(ActionType::Fill, f.x);
+      // look at the filled object where it stands (a held object is not in the observation)
+      o.push_back({OpKind::Wait, ActionType::LookDown, kInspectSteps, true});
       break;
     case TaskKind::Place:
       tp(f.x), act(ActionType::Pickup, f.x), tp(f.y), open_if(f.y), act(ActionType::Put, f.y);
@@ -213,6 +216,13 @@ Ops script(const kitchen::Model& m, const Manifestation& f) {
               : f.z;
       tp(sw), act(ActionType::ToggleOn, sw);
       o.push_back({OpKind::Wait, ActionType::LookDown, kitchen::kCookSteps});
+      // go and look at the cooked object (opening the heat source it was closed into)
+      if (flags_of(m, f.z) & kitchen::kOpenable) {
+        o.push_back({OpKind::Teleport, ActionType::MoveAhead, f.z, true});
+        o.push_back({OpKind::Act, ActionType::Open, f.z, true});
+      }
+      o.push_back({OpKind::Teleport, ActionType::MoveAhead, f.x, true});
+      o.push_back({OpKind::Wait, ActionType::LookDown, kInspectSteps, true});
       break;
     }
   }
@@ -223,19 +233,26 @@ Ops script(const kitchen::Model& m, const Manifestation& f) {
 bool run_script(Recorder& rec, const Manifestation& f, const Ops& ops, std::uint32_t seq) {
   const kitchen::Model& m = rec.m;
   kitchen::Data& d = rec.d;
+  // the goal is judged before the optional inspection steps (they cannot undo it)
+  const auto goal = [&] {
+    if (f.kind == TaskKind::Cook) return d.cooked[f.x] != 0;
+    if (f.kind == TaskKind::Fill) return d.filled[f.x] != 0;
+    return true;
+  };
   for (const Op& op : ops) {
-    if (d.done) return false;
+    if (op.optional && !goal()) return false;  // inspect only a reached goal
+    if (d.done) return op.optional;
     if (op.kind == OpKind::Teleport) {
-      if (!kitchen::teleport_to(m, d, op.id)) return false;
+      if (!kitchen::teleport_to(m, d, op.id)) return op.optional;
       rec.current = -1;
     } else if (op.kind == OpKind::Act) {
       int slot = kitchen::visible_slot(d, op.id);
       if (slot < 0 || kitchen::eye_distance(m, d, op.id) > kitchen::kMaxInteractDist) {
-        if (!kitchen::teleport_to(m, d, op.id)) return false;  // e.g. X moved into Y
+        if (!kitchen::teleport_to(m, d, op.id)) return op.optional;  // e.g. X moved into Y
         rec.current = -1;
         slot = kitchen::visible_slot(d, op.id);
       }
-      if (!rec.act(kitchen::make_action(op.action, slot), seq).action_ok) return false;
+      if (!rec.act(kitchen::make_action(op.action, slot), seq).action_ok) return op.optional;
     } else {
       // wait with the head: LookDown/LookUp alternately, never against the pitch limit
       for (int k = 0; k < op.id && !d.done; ++k) {
@@ -245,9 +262,7 @@ bool run_script(Recorder& rec, const Manifestation& f, const Ops& ops, std::uint
       }
     }
   }
-  if (f.kind == TaskKind::Cook) return d.cooked[f.x] != 0;
-  if (f.kind == TaskKind::Fill) return d.filled[f.x] != 0;
-  return true;
+  return goal();
 }
 
 }  // namespace

@@ -47,6 +47,10 @@ inline constexpr const char* kPropertyNames[kNumProperties] = {"open",   "toggle
 inline constexpr const char* kContainmentNames[kNumContainment] = {"inside", "contains"};
 // File format version (docs/probe.md "File format"); bump on any layout change.
 inline constexpr std::uint32_t kDatasetVersion = 1;
+// Head-wait steps a successful fill or cook sequence spends looking at its result: the
+// state change happens in one step, so without them the filled/cooked object is in about
+// one frame per sequence (docs/probe.md "Scripted sequences").
+inline constexpr int kInspectSteps = 8;
 
 // The seven abstract task kinds, in the paper's order.
 enum class TaskKind : std::uint8_t { Pickup, ToggleOn, Open, Fill, Place, Slice, Cook };

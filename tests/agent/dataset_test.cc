@@ -168,7 +168,8 @@ TEST(Dataset, BadConfigThrows) {
 
 // cook-potato and fill-cup, where the cooked potato / the filled cup is the task predicate:
 // the kitchens do not end the episode on success, so a cook sequence runs all its waits and
-// the state after success is recorded in the frames that follow.
+// the state after success is recorded in the frames that follow; then the sequence looks
+// at its result (agent::kInspectSteps head waits; a closed heat source is opened first).
 TEST(Dataset, TaskPredicateStatesAreSeenInTheFramesAfterSuccess) {
   DatasetConfig c;
   c.seed = 1;
@@ -197,27 +198,36 @@ TEST(Dataset, TaskPredicateStatesAreSeenInTheFramesAfterSuccess) {
     if (s.kind == static_cast<std::uint8_t>(TaskKind::Cook)) {
       ++cooks;
       // every wait ran: cooking completes on the 4th (the toggle step heats too), which
-      // ended the episode before end_on_success = false
+      // ended the episode before end_on_success = false; then the inspection waits
+      // (after the ToggleOn; an Open of a closed heat source may come between them)
       int waits = 0;
       for (std::uint32_t i = s.first_tuple + s.num_tuples; i-- > s.first_tuple;) {
-        if (ds.tuples[i].action >= 8) break;
-        ++waits;
+        if (ds.tuples[i].action == static_cast<std::uint8_t>(kitchen::ActionType::ToggleOn)) break;
+        waits += ds.tuples[i].action < kitchen::kNumNavActions ? 1 : 0;
       }
-      EXPECT_EQ(waits, kitchen::kCookSteps) << ds.task_names[s.task];
-      // and the last wait starts from a state with a cooked object in view, when in view
+      EXPECT_EQ(waits, kitchen::kCookSteps + kInspectSteps) << ds.task_names[s.task];
+      // the inspection stands next to the cooked object: it is in view
       cooked_then_waited += has(last.before, -1, kCooked) ? 1 : 0;
     }
     if (s.kind == static_cast<std::uint8_t>(TaskKind::Fill) && s.kitchen == c.first_kitchen + 1) {
       ++fills;
-      ASSERT_EQ(last.action, static_cast<std::uint8_t>(kitchen::ActionType::Fill));
-      const ObjectSample& x = ds.objects[ds.frames[last.before].first_object + last.target];
+      std::uint32_t fill = s.first_tuple + s.num_tuples;
+      for (std::uint32_t i = s.first_tuple; i < s.first_tuple + s.num_tuples; ++i)
+        if (ds.tuples[i].action == static_cast<std::uint8_t>(kitchen::ActionType::Fill)) fill = i;
+      ASSERT_LT(fill, s.first_tuple + s.num_tuples) << ds.task_names[s.task];
+      const Tuple& t = ds.tuples[fill];
+      const ObjectSample& x = ds.objects[ds.frames[t.before].first_object + t.target];
       EXPECT_FALSE(x.props & kFilled);
-      EXPECT_TRUE(has(last.after, x.object_id, kFilled)) << ds.task_names[s.task];
+      // the fill and the inspection waits: the filled object is in every frame after
+      EXPECT_EQ(s.first_tuple + s.num_tuples - fill, 1u + kInspectSteps);
+      for (std::uint32_t i = fill; i < s.first_tuple + s.num_tuples; ++i)
+        EXPECT_TRUE(has(ds.tuples[i].after, x.object_id, kFilled))
+            << ds.task_names[s.task] << " tuple " << i - fill;
     }
   }
   EXPECT_GT(cooks, 0);
   EXPECT_GT(fills, 0);
-  EXPECT_GT(cooked_then_waited, 0);
+  EXPECT_EQ(cooked_then_waited, cooks);
 }
 
 }  // namespace
