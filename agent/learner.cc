@@ -166,6 +166,14 @@ int greedy_action(Learner& L, const FrameView& f) {
   return argmax_row(q, 0, L.online.cfg.max_objects, L.s.count[0], nullptr);
 }
 
+int q_values(Learner& L, const FrameView& f, float* q) {
+  stage_frame(L, f, L.s, 0);
+  const nets::QOut out = nets::forward(L.online, as_batch(L, L.s, 1));
+  const int n = L.s.count[0];
+  for (int a = 0; a < num_actions(n); ++a) q[a] = q_at(out, 0, L.online.cfg.max_objects, a);
+  return n;
+}
+
 int act(Learner& L, const FrameView& f, float epsilon, engine::Rng& rng) {
   const int n = f.count < L.online.cfg.max_objects ? f.count : L.online.cfg.max_objects;
   if (rng.uniform01f() < epsilon) return static_cast<int>(rng.below(num_actions(n)));

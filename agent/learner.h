@@ -102,6 +102,9 @@ int encode_action(kitchen::Action a);
 void stage_frame(const Learner& L, const FrameView& f, StagedBatch& out, int b);
 // Greedy action of the online network on one frame (masked argmax; ties -> lowest index).
 int greedy_action(Learner& L, const FrameView& f);
+// The online network's Q values on one frame, in action-index order (8 navigation, then
+// 8 interactions per present object): writes num_actions(count) floats to q, returns count.
+int q_values(Learner& L, const FrameView& f, float* q);
 // Epsilon-greedy: a uniform valid action with probability epsilon, else greedy.
 int act(Learner& L, const FrameView& f, float epsilon, engine::Rng& rng);
 // One gradient step on a batch drawn from main and sil (needs main.valid + sil.valid > 0).

@@ -67,4 +67,50 @@ kitchen::Trace record_checkpoint(CheckpointAgent& p, std::uint64_t seed, int ste
   return std::move(rec.trace());
 }
 
+std::vector<ExplainedStep> explain_episode(CheckpointAgent& p, std::uint64_t seed, int max_steps,
+                                           float epsilon) {
+  if (max_steps < 1 || max_steps > 1000000)
+    throw std::invalid_argument("steps must be in [1, 1000000]");
+  if (!(epsilon >= 0.0f && epsilon <= 1.0f))
+    throw std::invalid_argument("epsilon must lie in [0, 1]");
+  Env env;
+  env_init(env, p.task, p.cfg.patch);
+  env_reset(env, seed);
+  engine::Rng rng = engine::Rng::from_seed(seed, 0x6578706c61696eull /* "explain" */);
+  Learner& L = *p.learner;
+  std::vector<float> q(static_cast<std::size_t>(num_actions(L.online.cfg.max_objects)));
+  std::vector<ExplainedStep> out;
+  for (int t = 0; t < max_steps; ++t) {
+    const FrameView f = env_frame(env);
+    ExplainedStep e;
+    e.visible = q_values(L, f, q.data());
+    const int n = num_actions(e.visible);
+    int greedy = 0;  // the masked argmax, ties to the lowest index (as greedy_action)
+    for (int a = 1; a < n; ++a)
+      if (q[a] > q[greedy]) greedy = a;
+    for (int a = 0; a < kitchen::kNumNavActions; ++a)
+      if (a == 0 || q[a] > e.q_best_nav) e.best_nav = a, e.q_best_nav = q[a];
+    for (int a = kitchen::kNumNavActions; a < n; ++a)
+      if (e.best_interaction < 0 || q[a] > e.q_best_interaction)
+        e.best_interaction = a, e.q_best_interaction = q[a];
+    int a = greedy;
+    if (rng.uniform01f() < epsilon) {  // the draw order of agent::act
+      a = static_cast<int>(rng.below(static_cast<std::uint64_t>(n)));
+      e.greedy = false;
+    }
+    e.action = decode_action(a);
+    e.q_action = q[a];
+    e.target_id = a < kitchen::kNumNavActions ? -1 : env.obs->ids[e.action.target];
+    if (e.target_id >= 0) e.target_type = env.model->objects[e.target_id].type;
+    const kitchen::StepResult r = env_step(env, e.action);
+    e.ok = r.action_ok;
+    e.failure = r.failure;
+    e.reward = r.reward;
+    e.success = r.success;
+    out.push_back(e);
+    if (r.done) break;
+  }
+  return out;
+}
+
 }  // namespace agent

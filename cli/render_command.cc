@@ -20,11 +20,6 @@
 namespace cli {
 namespace {
 
-const char* const kActionNames[kitchen::kNumActionTypes] = {
-    "MoveAhead",   "MoveBack",   "MoveRight", "MoveLeft", "LookUp", "LookDown",
-    "RotateRight", "RotateLeft", "Pickup",    "Put",      "Open",   "Close",
-    "ToggleOn",    "ToggleOff",  "Slice",     "Fill"};
-
 // "Name" or "Name:target"; separators: commas, whitespace. A readable file is read instead.
 std::vector<kitchen::Action> parse_actions(const std::string& arg) {
   std::string text = arg;
@@ -45,7 +40,7 @@ std::vector<kitchen::Action> parse_actions(const std::string& arg) {
     if (colon != std::string::npos) name = tok.substr(0, colon), target = tok.substr(colon + 1);
     int type = -1;
     for (int i = 0; i < kitchen::kNumActionTypes; ++i)
-      if (name == kActionNames[i]) type = i;
+      if (name == kitchen::action_type_name(static_cast<std::uint8_t>(i))) type = i;
     if (type < 0) throw Error("unknown action '" + name + "' (e.g. MoveAhead, Pickup:0)");
     if (target.empty() || target.size() > 2 ||
         !std::all_of(target.begin(), target.end(), [](char c) { return std::isdigit(c); }))
@@ -95,7 +90,7 @@ void run(const std::string& task_name, std::uint64_t seed, int spawn, const std:
   kitchen::observe(*m, *d, *r, *obs, opt);
   for (const kitchen::Action& a : acts) {
     const kitchen::StepResult res = kitchen::step(*m, *d, a);
-    std::printf("%-12s target %d: %s\n", kActionNames[a.type], a.target,
+    std::printf("%-12s target %d: %s\n", kitchen::action_type_name(a.type), a.target,
                 res.action_ok ? "ok" : kitchen::failure_name(res.failure));
     kitchen::observe(*m, *d, *r, *obs, opt);
   }

@@ -64,6 +64,8 @@ enum class Failure : std::uint8_t {
 #undef LK_X
 };
 const char* failure_name(Failure f);
+// "MoveAhead" ... "Fill" (the ActionType enumerator names); "?" past kNumActionTypes.
+const char* action_type_name(std::uint8_t type);
 
 struct StepResult {
   float reward;     // -0.04 every step, +1 more on the step the task is completed

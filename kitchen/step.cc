@@ -168,6 +168,14 @@ void reset_impl(const Model& m, Data& d, engine::Rng rng, int spawn) {
 
 }  // namespace
 
+const char* action_type_name(std::uint8_t type) {
+  static const char* const kNames[kNumActionTypes] = {
+      "MoveAhead",   "MoveBack",   "MoveRight", "MoveLeft", "LookUp", "LookDown",
+      "RotateRight", "RotateLeft", "Pickup",    "Put",      "Open",   "Close",
+      "ToggleOn",    "ToggleOff",  "Slice",     "Fill"};
+  return type < kNumActionTypes ? kNames[type] : "?";
+}
+
 const char* failure_name(Failure f) {
   static const char* const kNames[] = {
 #define LK_X(name) #name,

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <string>
 
@@ -93,3 +94,50 @@ TEST(CheckpointPolicy, BadCheckpointIsRefusedInOneLine) {
 }
 
 }  // namespace
+
+namespace agent {
+namespace {
+
+// explain_episode plays the same greedy policy as record_checkpoint (same actions from the
+// same seed at epsilon 0), reports the Q value it maximised, and is a function of its seed.
+TEST(ExplainEpisode, IsTheGreedyPolicyWithItsValues) {
+  const std::string ckpt = train_tiny_checkpoint("explain");
+  auto p = load_checkpoint_agent(ckpt);
+  const std::vector<ExplainedStep> e = explain_episode(*p, 11, 200, 0.0f);
+  ASSERT_EQ(e.size(), 200u);  // fill-cup is not completed by a 120-step agent in 200 steps
+  const kitchen::Trace t = record_checkpoint(*p, 11, 200, 0.0f);
+  for (std::size_t k = 0; k < e.size(); ++k) {
+    ASSERT_EQ(e[k].action.type, t.steps[k].action.type) << "step " << k;
+    ASSERT_EQ(e[k].action.target, t.steps[k].action.target) << "step " << k;
+    EXPECT_TRUE(e[k].greedy);
+    const float best = std::max(
+        e[k].q_best_nav, e[k].best_interaction < 0 ? e[k].q_best_nav : e[k].q_best_interaction);
+    EXPECT_EQ(e[k].q_action, best) << "step " << k;
+    EXPECT_FLOAT_EQ(e[k].reward, -0.04f);
+    if (e[k].action.type >= kitchen::kNumNavActions) {
+      ASSERT_LT(e[k].action.target, e[k].visible);
+      EXPECT_GE(e[k].target_id, 0);
+    } else {
+      EXPECT_EQ(e[k].target_id, -1);
+    }
+  }
+  const std::vector<ExplainedStep> again = explain_episode(*p, 11, 200, 0.0f);
+  ASSERT_EQ(again.size(), e.size());
+  for (std::size_t k = 0; k < e.size(); ++k) {
+    EXPECT_EQ(again[k].q_action, e[k].q_action);
+    EXPECT_EQ(again[k].ok, e[k].ok);
+  }
+  // epsilon 1: every action is a draw, valid for its frame
+  const std::vector<ExplainedStep> r = explain_episode(*p, 11, 100, 1.0f);
+  for (const ExplainedStep& s : r) {
+    EXPECT_FALSE(s.greedy);
+    if (s.action.type >= kitchen::kNumNavActions) {
+      EXPECT_LT(s.action.target, s.visible);
+    }
+  }
+  EXPECT_THROW(explain_episode(*p, 11, 0, 0.0f), std::invalid_argument);
+  EXPECT_THROW(explain_episode(*p, 11, 10, 1.5f), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace agent
