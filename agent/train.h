@@ -37,6 +37,8 @@ struct TrainConfig {
   int update_every = 0;                  // env steps per gradient step; 0: the preset's
                                          // default_update_every (docs/agent.md)
   EpsilonSchedule epsilon;               // 1 -> 0.1 (docs/agent.md)
+  float lr = 1.8e-5f;                    // Adam learning rate (paper appendix table)
+  float target_tau = 0.00067f;           // Polyak target smoothing per gradient step (paper)
   std::uint32_t replay_frames = 150000;  // paper: regular replay buffer
   std::uint32_t sil_frames = 50000;      // paper: SIL buffer
   int patch = 32;                        // object patch side (32; 64 for slice/salad)

@@ -15,6 +15,9 @@ void add_train_config_options(CLI::App* cmd, agent::TrainConfig& c) {
                   "Env steps per gradient step (default: 8 for compact, 4 for paper/tiny)");
   cmd->add_option("--epsilon-fraction", c.epsilon.fraction,
                   "Fraction of the steps over which epsilon goes 1 -> 0.1");
+  cmd->add_option("--lr", c.lr, "Adam learning rate (paper: 1.8e-5)");
+  cmd->add_option("--target-tau", c.target_tau,
+                  "Polyak target smoothing per gradient step (paper: 0.00067)");
   cmd->add_option("--replay", c.replay_frames, "Replay buffer frames (paper: 150000)");
   cmd->add_option("--sil", c.sil_frames, "SIL buffer frames (paper: 50000)");
   cmd->add_option("--patch", c.patch, "Object patch side: 32 or 64");

@@ -7,6 +7,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 
@@ -61,14 +62,24 @@ INSTANTIATE_TEST_SUITE_P(Agents, TrainPerAgent,
                          ::testing::Values("aodqn", "load", "ocn", "cobra", "oracle", "dqn",
                                            "dqn-avg", "load-noattn", "oracle-category"));
 
+// The run uses a learning rate and target smoothing other than the defaults: the resumed
+// learner must take them from the checkpoint to end with the same weights.
+agent::TrainConfig tuned_run(const std::string& out) {
+  agent::TrainConfig c = tiny_run("load", out);
+  c.lr = 5e-5f;
+  c.target_tau = 0.003f;
+  return c;
+}
+
 TEST(Train, ResumeAfterSigkillIsBitIdentical) {
   const std::string whole = fresh_dir("whole"), killed = fresh_dir("killed");
-  const agent::TrainResult r = agent::train(tiny_run("load", whole));
+  const agent::TrainResult r = agent::train(tuned_run(whole));
+  EXPECT_NE(r.weights_hash, agent::train(tiny_run("load", "")).weights_hash);
 
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
-    agent::TrainConfig c = tiny_run("load", killed);
+    agent::TrainConfig c = tuned_run(killed);
     c.on_step = [](std::uint64_t step) {
       if (step == 90) raise(SIGKILL);  // after the checkpoint at 60, before the one at 120
     };
@@ -109,6 +120,31 @@ TEST(Train, BadConfigurationIsRefusedInOneLine) {
   c = tiny_run("load", "");
   c.preset = "huge";
   EXPECT_THROW(agent::validate(c), std::invalid_argument);
+  c = tiny_run("load", "");
+  c.lr = 0.0f;
+  EXPECT_THROW(agent::validate(c), std::invalid_argument);
+  c = tiny_run("load", "");
+  c.target_tau = 1.5f;
+  EXPECT_THROW(agent::validate(c), std::invalid_argument);
+}
+
+// --lr and --target-tau reach the learner (the weights differ from the paper values') and
+// are listed in config.txt; the SIGKILL test below shows the checkpoint keeps them.
+TEST(Train, LearningRateAndTargetSmoothingAreTheRunsOwn) {
+  const agent::TrainResult paper = agent::train(tiny_run("aodqn", ""));
+  agent::TrainConfig c = tiny_run("aodqn", "");
+  c.lr = 1e-4f;
+  EXPECT_NE(agent::train(c).weights_hash, paper.weights_hash);
+  c = tiny_run("aodqn", "");
+  c.target_tau = 0.005f;
+  EXPECT_NE(agent::train(c).weights_hash, paper.weights_hash);
+  const std::string dir = fresh_dir("tau_config");
+  c.out = dir;
+  agent::train(c);
+  std::ifstream cfg(dir + "/config.txt");
+  const std::string text((std::istreambuf_iterator<char>(cfg)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\ntarget_tau 0.005\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("\nlr 1.8e-05\n"), std::string::npos) << text;
 }
 
 TEST(Train, MalformedCheckpointIsRefused) {
