@@ -160,24 +160,40 @@ void stage_frame(const Learner& L, const FrameView& f, StagedBatch& out, int b) 
   }
 }
 
-int greedy_action(Learner& L, const FrameView& f) {
+namespace {
+
+// Forward pass on one frame: the masked argmax, and the Q values in action order when q.
+int forward_frame(Learner& L, const FrameView& f, float* q) {
   stage_frame(L, f, L.s, 0);
-  const nets::QOut q = nets::forward(L.online, as_batch(L, L.s, 1));
-  return argmax_row(q, 0, L.online.cfg.max_objects, L.s.count[0], nullptr);
+  const nets::QOut out = nets::forward(L.online, as_batch(L, L.s, 1));
+  const int N = L.online.cfg.max_objects, n = L.s.count[0];
+  if (q != nullptr)
+    for (int a = 0; a < num_actions(n); ++a) q[a] = q_at(out, 0, N, a);
+  return argmax_row(out, 0, N, n, nullptr);
+}
+
+}  // namespace
+
+int greedy_action(Learner& L, const FrameView& f) {
+  return forward_frame(L, f, nullptr);
 }
 
 int q_values(Learner& L, const FrameView& f, float* q) {
-  stage_frame(L, f, L.s, 0);
-  const nets::QOut out = nets::forward(L.online, as_batch(L, L.s, 1));
-  const int n = L.s.count[0];
-  for (int a = 0; a < num_actions(n); ++a) q[a] = q_at(out, 0, L.online.cfg.max_objects, a);
-  return n;
+  forward_frame(L, f, q);
+  return L.s.count[0];
 }
 
-int act(Learner& L, const FrameView& f, float epsilon, engine::Rng& rng) {
-  const int n = f.count < L.online.cfg.max_objects ? f.count : L.online.cfg.max_objects;
-  if (rng.uniform01f() < epsilon) return static_cast<int>(rng.below(num_actions(n)));
-  return greedy_action(L, f);
+Choice choose(Learner& L, const FrameView& f, float epsilon, engine::Rng& rng, float* q) {
+  Choice c;
+  c.visible = f.count < L.online.cfg.max_objects ? f.count : L.online.cfg.max_objects;
+  const int greedy = q != nullptr ? forward_frame(L, f, q) : -1;
+  if (rng.uniform01f() < epsilon) {
+    c.action = static_cast<int>(rng.below(static_cast<std::uint64_t>(num_actions(c.visible))));
+    c.random = true;
+  } else {
+    c.action = greedy >= 0 ? greedy : forward_frame(L, f, nullptr);
+  }
+  return c;
 }
 
 UpdateStats update(Learner& L, const Replay& main, const Replay& sil) {

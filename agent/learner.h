@@ -105,8 +105,21 @@ int greedy_action(Learner& L, const FrameView& f);
 // The online network's Q values on one frame, in action-index order (8 navigation, then
 // 8 interactions per present object): writes num_actions(count) floats to q, returns count.
 int q_values(Learner& L, const FrameView& f, float* q);
+
+// One epsilon-greedy choice: the action, whether it came from the random branch, and
+// (when q is given) the frame's Q values as q_values writes them. With q == nullptr the
+// forward pass runs only for a greedy choice; either way the rng draws are the same, so
+// a caller that asks for the values plays exactly the actions of one that does not.
+struct Choice {
+  int action = 0;
+  bool random = false;
+  int visible = 0;  // objects of the frame that actions can target
+};
+Choice choose(Learner& L, const FrameView& f, float epsilon, engine::Rng& rng, float* q);
 // Epsilon-greedy: a uniform valid action with probability epsilon, else greedy.
-int act(Learner& L, const FrameView& f, float epsilon, engine::Rng& rng);
+inline int act(Learner& L, const FrameView& f, float epsilon, engine::Rng& rng) {
+  return choose(L, f, epsilon, rng, nullptr).action;
+}
 // One gradient step on a batch drawn from main and sil (needs main.valid + sil.valid > 0).
 UpdateStats update(Learner& L, const Replay& main, const Replay& sil);
 

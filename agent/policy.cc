@@ -83,21 +83,15 @@ std::vector<ExplainedStep> explain_episode(CheckpointAgent& p, std::uint64_t see
   for (int t = 0; t < max_steps; ++t) {
     const FrameView f = env_frame(env);
     ExplainedStep e;
-    e.visible = q_values(L, f, q.data());
-    const int n = num_actions(e.visible);
-    int greedy = 0;  // the masked argmax, ties to the lowest index (as greedy_action)
-    for (int a = 1; a < n; ++a)
-      if (q[a] > q[greedy]) greedy = a;
-    for (int a = 0; a < kitchen::kNumNavActions; ++a)
-      if (a == 0 || q[a] > e.q_best_nav) e.best_nav = a, e.q_best_nav = q[a];
-    for (int a = kitchen::kNumNavActions; a < n; ++a)
-      if (e.best_interaction < 0 || q[a] > e.q_best_interaction)
-        e.best_interaction = a, e.q_best_interaction = q[a];
-    int a = greedy;
-    if (rng.uniform01f() < epsilon) {  // the draw order of agent::act
-      a = static_cast<int>(rng.below(static_cast<std::uint64_t>(n)));
-      e.greedy = false;
-    }
+    const Choice c = choose(L, f, epsilon, rng, q.data());
+    e.visible = c.visible;
+    e.greedy = !c.random;
+    const int n = num_actions(e.visible), a = c.action;
+    for (int k = 0; k < kitchen::kNumNavActions; ++k)
+      if (k == 0 || q[k] > e.q_best_nav) e.best_nav = k, e.q_best_nav = q[k];
+    for (int k = kitchen::kNumNavActions; k < n; ++k)
+      if (e.best_interaction < 0 || q[k] > e.q_best_interaction)
+        e.best_interaction = k, e.q_best_interaction = q[k];
     e.action = decode_action(a);
     e.q_action = q[a];
     e.target_id = a < kitchen::kNumNavActions ? -1 : env.obs->ids[e.action.target];

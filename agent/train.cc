@@ -577,6 +577,10 @@ TrainResult resume(const std::string& run_dir, const std::function<void(std::uin
 
 EvalResult evaluate_checkpoint(const std::string& checkpoint, std::uint64_t episodes,
                                std::uint64_t seed, float epsilon) {
+  if (episodes < 1 || episodes > 1000000)
+    throw std::invalid_argument("episodes must be in [1, 1000000]");
+  if (!(epsilon >= 0.0f && epsilon <= 1.0f))
+    throw std::invalid_argument("epsilon must lie in [0, 1]");
   const std::unique_ptr<CheckpointAgent> p = load_checkpoint_agent(checkpoint);
   Env env;
   env_init(env, p->task, p->cfg.patch);

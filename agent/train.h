@@ -6,7 +6,7 @@
 //   agent::TrainResult r = agent::train(c);            // runs to c.steps, writes runs/x/*
 //   agent::TrainResult r2 = agent::resume("runs/x");   // continues from checkpoint.bin
 //   agent::resume("runs/x", {}, /*steps=*/1000000);    // ... to a longer budget
-//   agent::EvalResult e = agent::evaluate_checkpoint("runs/x/checkpoint.bin", 20, seed);
+//   agent::EvalResult e = agent::evaluate_checkpoint("runs/x/checkpoint.bin", 20, seed, 0.1f);
 //
 // Run directory: config.txt (the options), metrics.csv (one row per evaluation),
 // checkpoint.bin (everything needed to continue: weights, Adam, RNGs, kitchen Data,

@@ -22,13 +22,14 @@ void add_eval_command(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--checkpoint", o->checkpoint, "A run's checkpoint.bin")->required();
-  cmd->add_option("--episodes", o->episodes, "Episodes to run");
+  // the ranges are evaluate_checkpoint's own; checked here too so a bad flag fails before
+  // the checkpoint is read (NaN passes CLI::Range and is refused by evaluate_checkpoint)
+  cmd->add_option("--episodes", o->episodes, "Episodes to run")->check(CLI::Range(1, 1000000));
   cmd->add_option("--seed", o->seed, "Evaluation seed");
-  cmd->add_option("--epsilon", o->epsilon, "Exploration during evaluation (paper: 0.1)");
+  cmd->add_option("--epsilon", o->epsilon, "Exploration during evaluation (paper: 0.1)")
+      ->check(CLI::Range(0.0f, 1.0f));
   cmd->add_flag("--json", o->json, "Print one JSON object");
   cmd->callback([o] {
-    if (o->episodes < 1 || o->episodes > 1000000) throw Error("--episodes must be in 1..1000000");
-    if (!(o->epsilon >= 0.0f && o->epsilon <= 1.0f)) throw Error("--epsilon must be in [0, 1]");
     const agent::EvalResult r =
         agent::evaluate_checkpoint(o->checkpoint, o->episodes, o->seed, o->epsilon);
     if (o->json)

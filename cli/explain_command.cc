@@ -16,7 +16,6 @@
 #include "agent/serialize.h"
 #include "cli/commands.h"
 #include "kitchen/catalog.h"
-#include "kitchen/step.h"
 
 namespace cli {
 void add_explain_command(CLI::App& app) {
@@ -31,13 +30,15 @@ void add_explain_command(CLI::App& app) {
   auto o = std::make_shared<Opts>();
   cmd->add_option("--checkpoint", o->checkpoint, "A run's checkpoint.bin")->required();
   cmd->add_option("--seed", o->seed, "Episode seed (kitchen reset and epsilon draws)");
-  cmd->add_option("--steps", o->steps, "Step limit (the episode's own limit is 500)");
-  cmd->add_option("--epsilon", o->epsilon, "Exploration (0: greedy)");
+  // the ranges are explain_episode's own; checked here too so a bad flag fails before the
+  // checkpoint is read (NaN passes CLI::Range and is refused by explain_episode)
+  cmd->add_option("--steps", o->steps, "Step limit (the episode's own limit is 500)")
+      ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--epsilon", o->epsilon, "Exploration (0: greedy)")
+      ->check(CLI::Range(0.0f, 1.0f));
   cmd->add_option("--csv", o->csv, "Also write the steps as CSV");
   cmd->add_flag("--quiet", o->quiet, "Only the summary");
   cmd->callback([o] {
-    if (o->steps < 1 || o->steps > 1000000) throw Error("--steps must be in 1..1000000");
-    if (!(o->epsilon >= 0.0f && o->epsilon <= 1.0f)) throw Error("--epsilon must be in [0, 1]");
     std::unique_ptr<agent::CheckpointAgent> p = agent::load_checkpoint_agent(o->checkpoint);
     const std::vector<agent::ExplainedStep> steps =
         agent::explain_episode(*p, o->seed, o->steps, o->epsilon);

@@ -72,9 +72,10 @@ add_test(NAME cli.record_checkpoint_policy_replays
 set_tests_properties(cli.record_checkpoint_policy_replays PROPERTIES
   PASS_REGULAR_EXPRESSION "replayed 300 steps, 0 divergences" LABELS cli)
 # loadkit explain: one greedy episode of a trained checkpoint, a CSV row per step (tmp +
-# rename) and the summary; a file that is not a checkpoint is refused with one line.
+# rename) and the summary; a file that is not a checkpoint, and out-of-range flags of explain
+# and eval (NaN included), are refused with one line.
 add_test(NAME cli.explain_checkpoint_episode
-         COMMAND sh -c "set -e; rm -rf cli_explain_run cli_explain.csv; L='${PROJECT_BINARY_DIR}/loadkit'; $L train --task fill-cup --agent load --preset tiny --seed 2 --steps 120 --eval-every 60 --eval-frames 30 --learn-start 20 --update-every 2 --replay 1024 --sil 1024 --out cli_explain_run --quiet > /dev/null; $L explain --checkpoint cli_explain_run/checkpoint.bin --seed 3 --steps 40 --quiet --csv cli_explain.csv > cli_explain.out; test $(wc -l < cli_explain.csv) -eq 41; test ! -e cli_explain.csv.tmp; head -c 100 /dev/urandom > cli_explain_bad.bin; if $L explain --checkpoint cli_explain_bad.bin 2> cli_explain.err; then exit 1; fi; test $(wc -l < cli_explain.err) -eq 1; grep -q 'loadkit: error:' cli_explain.err; cat cli_explain.out"
+         COMMAND sh -c "set -e; rm -rf cli_explain_run cli_explain.csv; L='${PROJECT_BINARY_DIR}/loadkit'; $L train --task fill-cup --agent load --preset tiny --seed 2 --steps 120 --eval-every 60 --eval-frames 30 --learn-start 20 --update-every 2 --replay 1024 --sil 1024 --out cli_explain_run --quiet > /dev/null; $L explain --checkpoint cli_explain_run/checkpoint.bin --seed 3 --steps 40 --quiet --csv cli_explain.csv > cli_explain.out; test $(wc -l < cli_explain.csv) -eq 41; test ! -e cli_explain.csv.tmp; head -c 100 /dev/urandom > cli_explain_bad.bin; if $L explain --checkpoint cli_explain_bad.bin 2> cli_explain.err; then exit 1; fi; test $(wc -l < cli_explain.err) -eq 1; grep -q 'loadkit: error:' cli_explain.err; for bad in 'explain --epsilon nan' 'explain --epsilon 2' 'explain --steps 0' 'eval --epsilon nan' 'eval --episodes 0'; do if $L $bad --checkpoint cli_explain_run/checkpoint.bin 2> cli_explain.err; then exit 1; fi; test $(wc -l < cli_explain.err) -eq 1; done; cat cli_explain.out"
          WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
 set_tests_properties(cli.explain_checkpoint_episode PROPERTIES
   PASS_REGULAR_EXPRESSION "^40 steps, task not completed, return -1.60; 40 greedy; [0-9]+ failed actions" LABELS cli)

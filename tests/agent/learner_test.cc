@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "arena/alloc_counter.h"
 #include "tests/agent/tiny_config.h"
@@ -60,6 +61,34 @@ TEST(Learner, RandomActionsNeverTargetAbsentObjects) {
     const int a = agent::act(L, f.view(l), i % 2 == 0 ? 1.0f : 0.0f, rng);
     ASSERT_LT(a, agent::num_actions(1));
   }
+}
+
+// explain's chooser must play exactly what training and evaluation play at any epsilon:
+// the same draws, the greedy action the argmax of the values it reports.
+TEST(Learner, ChoosingWithValuesPlaysTheActionsOfAct) {
+  agent::Learner L(tiny_net(), spec("aodqn"), fast_config(), 3);
+  const agent::ReplayLayout l = tiny_layout();
+  engine::Rng a_rng = engine::Rng::from_seed(9), c_rng = a_rng;
+  std::vector<float> q(static_cast<std::size_t>(agent::num_actions(2))), q2 = q;
+  int random = 0, greedy = 0;
+  for (int i = 0; i < 400; ++i) {
+    FrameBuf f = bandit_frame(l, i % 2);
+    const int a = agent::act(L, f.view(l), 0.5f, a_rng);
+    const agent::Choice c = agent::choose(L, f.view(l), 0.5f, c_rng, q.data());
+    ASSERT_EQ(c.action, a) << "step " << i;
+    ASSERT_EQ(c.visible, 2);
+    ASSERT_EQ(agent::q_values(L, f.view(l), q2.data()), 2);
+    ASSERT_EQ(q, q2);
+    if (c.random) {
+      ++random;
+      continue;
+    }
+    ++greedy;
+    for (float v : q) ASSERT_LE(v, q[static_cast<std::size_t>(c.action)]);
+    ASSERT_EQ(c.action, agent::greedy_action(L, f.view(l)));
+  }
+  EXPECT_GT(random, 150);  // both branches were exercised
+  EXPECT_GT(greedy, 150);
 }
 
 TEST(Learner, DoubleDqnLearnsTheRewardingInteraction) {
