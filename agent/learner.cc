@@ -87,6 +87,10 @@ Learner::Learner(const nets::ModelConfig& net, const AgentSpec& sp, const Learne
       cfg(c),
       online(configured(net, sp, c.batch), seed),
       target(configured(net, sp, c.batch), seed) {
+  for (const nets::Linear* out : {&online.q_int_fc[2], &online.q_nav_fc[2]}) {
+    float* b = nets::value(online.params, out->b);
+    for (int i = 0; i < out->out; ++i) b[i] += cfg.q_init;
+  }
   nets::copy_values(target.params, online.params);
   rng = engine::Rng::from_seed(seed, 0x6c6561726eull /* "learn" */);
   const int B = cfg.batch, N = online.cfg.max_objects, d_o = online.d_o;

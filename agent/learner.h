@@ -27,11 +27,15 @@
 namespace agent {
 
 struct LearnerConfig {
-  float gamma = 0.99f;            // paper appendix table
-  float tau = 0.00067f;           // target smoothing coefficient
-  float clip = 0.076f;            // max gradient norm (over all trained parameters)
-  int batch = 50;                 // batch size
-  float sil_fraction = 0.125f;    // regular:SIL = 7:1, drawn per sample
+  float gamma = 0.99f;          // paper appendix table
+  float tau = 0.00067f;         // target smoothing coefficient
+  float clip = 0.076f;          // max gradient norm (over all trained parameters)
+  int batch = 50;               // batch size
+  float sil_fraction = 0.125f;  // regular:SIL = 7:1, drawn per sample
+  // Added to the output biases of both Q heads at initialization (paper silent; 0 = the
+  // standard init). -step_penalty / (1 - gamma) = -4 starts every action at the value of
+  // never finishing, docs/agent.md "Initial Q values".
+  float q_init = 0.0f;
   nets::AdamConfig adam;          // lr 1.8e-5
   nets::ObjectModelConfig model;  // LOAD head: d_a, hidden, K = 20, tau 8.75e-5, m = 85
   float model_beta = 1e-3f;       // beta^model

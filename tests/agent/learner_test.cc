@@ -63,6 +63,23 @@ TEST(Learner, RandomActionsNeverTargetAbsentObjects) {
   }
 }
 
+// q_init moves every action's initial value by the same amount (docs/agent.md "Initial Q
+// values"), in the online and the target network alike; 0 is the standard init.
+TEST(Learner, InitialValueOffsetShiftsEveryActionOfBothNetworks) {
+  agent::LearnerConfig c = fast_config();
+  agent::Learner plain(tiny_net(), spec("oracle"), c, 4);
+  c.q_init = -4.0f;
+  agent::Learner low(tiny_net(), spec("oracle"), c, 4);
+  const agent::ReplayLayout l = tiny_layout(/*oracle=*/true);
+  FrameBuf f = bandit_frame(l, 1);
+  for (std::size_t i = 0; i < f.oracle.size(); ++i) f.oracle[i] = 0.1f * static_cast<float>(i % 7);
+  std::vector<float> q0(static_cast<std::size_t>(agent::num_actions(2))), q1 = q0;
+  agent::q_values(plain, f.view(l), q0.data());
+  agent::q_values(low, f.view(l), q1.data());
+  for (std::size_t a = 0; a < q0.size(); ++a) EXPECT_NEAR(q1[a], q0[a] - 4.0f, 1e-5f) << a;
+  EXPECT_EQ(nets::hash_values(low.target.params), nets::hash_values(low.online.params));
+}
+
 // explain's chooser must play exactly what training and evaluation play at any epsilon:
 // the same draws, the greedy action the argmax of the values it reports.
 TEST(Learner, ChoosingWithValuesPlaysTheActionsOfAct) {

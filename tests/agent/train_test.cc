@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
@@ -130,14 +131,18 @@ TEST(Train, BadConfigurationIsRefusedInOneLine) {
 
 // --lr and --target-tau reach the learner (the weights differ from the paper values') and
 // are listed in config.txt; the SIGKILL test below shows the checkpoint keeps them.
-TEST(Train, LearningRateAndTargetSmoothingAreTheRunsOwn) {
+TEST(Train, LearningRateTargetSmoothingAndInitialValuesAreTheRunsOwn) {
   const agent::TrainResult paper = agent::train(tiny_run("aodqn", ""));
   agent::TrainConfig c = tiny_run("aodqn", "");
   c.lr = 1e-4f;
   EXPECT_NE(agent::train(c).weights_hash, paper.weights_hash);
   c = tiny_run("aodqn", "");
+  c.q_init = -4.0f;
+  EXPECT_NE(agent::train(c).weights_hash, paper.weights_hash);
+  c = tiny_run("aodqn", "");
   c.target_tau = 0.005f;
   EXPECT_NE(agent::train(c).weights_hash, paper.weights_hash);
+  c.q_init = -2.5f;
   const std::string dir = fresh_dir("tau_config");
   c.out = dir;
   agent::train(c);
@@ -145,6 +150,9 @@ TEST(Train, LearningRateAndTargetSmoothingAreTheRunsOwn) {
   const std::string text((std::istreambuf_iterator<char>(cfg)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("\ntarget_tau 0.005\n"), std::string::npos) << text;
   EXPECT_NE(text.find("\nlr 1.8e-05\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("\nq_init -2.5\n"), std::string::npos) << text;
+  c.q_init = std::nanf("");
+  EXPECT_THROW(agent::train(c), std::invalid_argument);
 }
 
 TEST(Train, MalformedCheckpointIsRefused) {
