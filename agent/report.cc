@@ -10,6 +10,7 @@
 #include <map>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "agent/agents.h"
 
@@ -44,14 +45,21 @@ RunRecord read_run(const std::string& dir) {
   std::getline(m, line);
   if (line.rfind("step,eval_success,eval_return", 0) != 0)
     throw std::runtime_error("report: " + dir + "/metrics.csv has an unknown header");
+  double episodes_before = 0, successes_before = 0;
   while (std::getline(m, line)) {
     if (line.empty()) continue;
-    double s = 0, succ = 0, ret = 0;
-    if (std::sscanf(line.c_str(), "%lf,%lf,%lf", &s, &succ, &ret) != 3)
+    double s = 0, succ = 0, ret = 0, eval_episodes = 0, episodes = 0, successes = 0;
+    if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf", &s, &succ, &ret, &eval_episodes,
+                    &episodes, &successes) != 6 ||
+        episodes < episodes_before || successes < successes_before)
       throw std::runtime_error("report: malformed row in " + dir + "/metrics.csv");
     r.step.push_back(s);
     r.success.push_back(succ);
     r.ret.push_back(ret);
+    const double ended = episodes - episodes_before;
+    r.train_success.push_back(ended > 0 ? (successes - successes_before) / ended : 0.0);
+    episodes_before = episodes;
+    successes_before = successes;
   }
   return r;
 }
@@ -66,6 +74,17 @@ double trapezoid(const std::vector<double>& x, const std::vector<double>& y, dou
   for (std::size_t i = 0; i + 1 < x.size() && x[i + 1] <= x_end; ++i)
     a += 0.5 * (y[i] + y[i + 1]) * (x[i + 1] - x[i]);
   return a;
+}
+
+// Mean and standard error (sd / sqrt(n), 0 for one value) of the seeds' values.
+std::pair<double, double> mean_se(const std::vector<double>& v) {
+  double mean = 0;
+  for (double x : v) mean += x;
+  mean /= v.size();
+  double var = 0;
+  for (double x : v) var += (x - mean) * (x - mean);
+  const double se = v.size() > 1 ? std::sqrt(var / (v.size() - 1)) / std::sqrt(v.size()) : 0.0;
+  return {mean, se};
 }
 
 std::string label_of(const std::string& slug) {
@@ -113,21 +132,21 @@ Report aggregate(const std::vector<RunRecord>& runs) {
     // the steps every seed has reached
     for (std::size_t i = 0; i < rs[0]->step.size(); ++i) {
       const double s = rs[0]->step[i];
-      std::vector<double> v;
+      std::vector<double> v, t;
       for (const RunRecord* r : rs) {
         const auto it = std::find(r->step.begin(), r->step.end(), s);
-        if (it != r->step.end()) v.push_back(r->success[it - r->step.begin()]);
+        if (it == r->step.end()) continue;
+        v.push_back(r->success[it - r->step.begin()]);
+        t.push_back(r->train_success[it - r->step.begin()]);
       }
       if (v.size() != rs.size()) continue;
-      double mean = 0;
-      for (double x : v) mean += x;
-      mean /= v.size();
-      double var = 0;
-      for (double x : v) var += (x - mean) * (x - mean);
-      const double se = v.size() > 1 ? std::sqrt(var / (v.size() - 1)) / std::sqrt(v.size()) : 0.0;
+      const auto [mean, se] = mean_se(v);
+      const auto [train_mean, train_se] = mean_se(t);
       c.step.push_back(s);
       c.mean.push_back(mean);
       c.se.push_back(se);
+      c.train_mean.push_back(train_mean);
+      c.train_se.push_back(train_se);
       if (mean > c.max_mean || c.step.size() == 1) c.max_mean = mean, c.max_se = se;
     }
     rep.curves.push_back(c);
@@ -206,20 +225,22 @@ std::string report_markdown(const Report& r) {
 
 std::string curves_csv(const Report& r) {
   std::ostringstream o;
-  o << "task,agent,seeds,step,mean_success,se_success\n";
-  char b[256];
+  o << "task,agent,seeds,step,mean_success,se_success,mean_train_success,se_train_success\n";
+  char b[320];
   for (const Curve& c : r.curves)
     for (std::size_t i = 0; i < c.step.size(); ++i) {
-      std::snprintf(b, sizeof b, "%s,%s,%d,%.0f,%.6f,%.6f\n", c.task.c_str(), c.agent.c_str(),
-                    c.seeds, c.step[i], c.mean[i], c.se[i]);
+      std::snprintf(b, sizeof b, "%s,%s,%d,%.0f,%.6f,%.6f,%.6f,%.6f\n", c.task.c_str(),
+                    c.agent.c_str(), c.seeds, c.step[i], c.mean[i], c.se[i], c.train_mean[i],
+                    c.train_se[i]);
       o << b;
     }
   return o.str();
 }
 
-Plot task_plot(const Report& r, const std::string& task) {
+Plot task_plot(const Report& r, const std::string& task, bool training) {
   Plot p;
-  p.title = task + " - eval success rate (mean, s.e. band)";
+  p.title = task + (training ? " - training-episode success per interval (mean, s.e. band)"
+                             : " - eval success rate (mean, s.e. band)");
   p.x_label = "environment frames";
   p.y_label = "success";
   for (const Curve& c : r.curves) {
@@ -232,11 +253,13 @@ Plot task_plot(const Report& r, const std::string& task) {
     const int id = agent_order(c.agent);
     s.color = id < kNumAgents ? kByAgent[id] : -1;
     s.x = c.step;
-    s.y = c.mean;
-    s.se = c.se;
-    s.x.insert(s.x.begin(), 0.0);
-    s.y.insert(s.y.begin(), 0.0);
-    s.se.insert(s.se.begin(), 0.0);
+    s.y = training ? c.train_mean : c.mean;
+    s.se = training ? c.train_se : c.se;
+    if (!training) {  // the paper's curves start at (0, 0); a training rate has no such point
+      s.x.insert(s.x.begin(), 0.0);
+      s.y.insert(s.y.begin(), 0.0);
+      s.se.insert(s.se.begin(), 0.0);
+    }
     p.series.push_back(s);
   }
   return p;

@@ -6,6 +6,7 @@
 //   agent::Report r = agent::aggregate(runs);
 //   std::string md = agent::report_markdown(r);        // tables + how they were computed
 //   agent::Plot p = agent::task_plot(r, "fill-cup");   // one line per agent (agent/plot.h)
+//   agent::Plot t = agent::task_plot(r, "fill-cup", /*training=*/true);
 #pragma once
 
 #include <cstdint>
@@ -20,15 +21,19 @@ struct RunRecord {
   std::string dir, task, agent;
   std::uint64_t seed = 0;
   std::vector<double> step, success, ret;
+  // success rate of the training episodes that ended in each evaluation interval (from the
+  // cumulative train_episodes / train_successes columns; 0 when none ended)
+  std::vector<double> train_success;
 };
 
 struct Curve {
   std::string task, agent;
   int seeds = 0;
-  std::vector<double> step, mean, se;  // over seeds, at the steps all seeds reached
-  double auc = 0;                      // trapezoid of the mean over step / last step
-  double max_mean = 0, max_se = 0;     // best evaluation of the seed mean (and its s.e.)
-  double oracle_auc_pct = -1;          // 100 * auc / oracle's auc on the same steps; -1 n/a
+  std::vector<double> step, mean, se;        // over seeds, at the steps all seeds reached
+  std::vector<double> train_mean, train_se;  // the same for RunRecord::train_success
+  double auc = 0;                            // trapezoid of the mean over step / last step
+  double max_mean = 0, max_se = 0;           // best evaluation of the seed mean (and its s.e.)
+  double oracle_auc_pct = -1;                // 100 * auc / oracle's auc on the same steps; -1 n/a
 };
 
 struct Report {
@@ -42,6 +47,8 @@ std::vector<RunRecord> load_runs(const std::vector<std::string>& paths);
 Report aggregate(const std::vector<RunRecord>& runs);
 std::string report_markdown(const Report& r);
 std::string curves_csv(const Report& r);
-Plot task_plot(const Report& r, const std::string& task);
+// One line per agent of the task: the evaluation curves (the paper's Figure 3), or with
+// `training` the training episodes' success per interval (epsilon-greedy while learning).
+Plot task_plot(const Report& r, const std::string& task, bool training = false);
 
 }  // namespace agent

@@ -3,7 +3,8 @@
 //   loadkit report runs/ [--out runs/report]
 //
 // Each argument is a run directory or a directory of runs. Writes report.md, curves.csv,
-// plot_TASK.png and plot_TASK.svg into --out (default: <first argument>/report).
+// plot_TASK.{png,svg} (evaluation, the paper's Figure 3) and plot_TASK_training.{png,svg}
+// (training episodes' success per evaluation interval) into --out (default: FIRST/report).
 #include <sys/stat.h>
 
 #include <cstdio>
@@ -34,13 +35,15 @@ void add_report_command(CLI::App& app) {
     mkdir(out.c_str(), 0755);
     agent::write_file_atomic(out + "/report.md", agent::report_markdown(r));
     agent::write_file_atomic(out + "/curves.csv", agent::curves_csv(r));
-    for (const std::string& t : r.tasks) {
-      const agent::Plot p = agent::task_plot(r, t);
-      const int w = 900, h = 520;
-      const std::vector<std::uint8_t> rgb = agent::render_plot(p, w, h);
-      write_png(out + "/plot_" + t + ".png", rgb.data(), w, h, 3);
-      agent::write_file_atomic(out + "/plot_" + t + ".svg", agent::plot_svg(p, w, h));
-    }
+    for (const std::string& t : r.tasks)
+      for (const bool training : {false, true}) {
+        const agent::Plot p = agent::task_plot(r, t, training);
+        const std::string name = out + "/plot_" + t + (training ? "_training" : "");
+        const int w = 900, h = 520;
+        const std::vector<std::uint8_t> rgb = agent::render_plot(p, w, h);
+        write_png(name + ".png", rgb.data(), w, h, 3);
+        agent::write_file_atomic(name + ".svg", agent::plot_svg(p, w, h));
+      }
     std::printf(
         "%zu runs, %zu (task, agent) groups -> %s/report.md, %s/curves.csv, %s/plot_*.png\n",
         runs.size(), r.curves.size(), out.c_str(), out.c_str(), out.c_str());

@@ -12,7 +12,8 @@
 namespace {
 
 void fake_run(const std::string& dir, const std::string& agent, int seed,
-              const std::vector<double>& success) {
+              const std::vector<double>& success, const std::vector<int>& episodes = {},
+              const std::vector<int>& successes = {}) {
   std::system(("mkdir -p '" + dir + "'").c_str());
   std::ofstream(dir + "/config.txt")
       << "task fill-cup\nagent " << agent << "\nseed " << seed << "\n";
@@ -22,6 +23,7 @@ void fake_run(const std::string& dir, const std::string& agent, int seed,
     agent::MetricsRow r;
     r.step = 25000 * (i + 1);
     r.eval_success = success[i];
+    if (i < episodes.size()) r.train_episodes = episodes[i], r.train_successes = successes[i];
     m << agent::format_row(r);
   }
 }
@@ -53,6 +55,33 @@ TEST(Report, MeanStandardErrorAucAndTable) {
   EXPECT_GT(red, 50);
   EXPECT_NE(agent::plot_svg(agent::task_plot(r, "fill-cup"), 400, 300).find("polyline"),
             std::string::npos);
+}
+
+// metrics.csv counts training episodes cumulatively; the report's training curve is the
+// success rate of the episodes that ended in each interval, averaged over seeds.
+TEST(Report, TrainingSuccessIsPerIntervalAndPlotted) {
+  const std::string root = ::testing::TempDir() + "loadkit_report_train";
+  std::system(("rm -rf '" + root + "'").c_str());
+  fake_run(root + "/a", "load", 1, {0, 0, 0}, {20, 45, 45}, {2, 12, 12});
+  fake_run(root + "/b", "load", 2, {0, 0, 0}, {10, 30, 50}, {0, 10, 20});
+  const agent::Report r = agent::aggregate(agent::load_runs({root}));
+  ASSERT_EQ(r.curves.size(), 1u);
+  const agent::Curve& c = r.curves[0];
+  ASSERT_EQ(c.train_mean.size(), 3u);
+  EXPECT_NEAR(c.train_mean[0], (0.1 + 0.0) / 2, 1e-12);
+  EXPECT_NEAR(c.train_mean[1], (0.4 + 0.5) / 2, 1e-12);
+  EXPECT_NEAR(c.train_mean[2], (0.0 + 0.5) / 2, 1e-12);  // no episode ended in a's interval
+  EXPECT_NEAR(c.train_se[1], std::sqrt(0.005) / std::sqrt(2.0), 1e-12);
+  const agent::Plot p = agent::task_plot(r, "fill-cup", /*training=*/true);
+  ASSERT_EQ(p.series.size(), 1u);
+  EXPECT_NE(p.title.find("training"), std::string::npos);
+  ASSERT_EQ(p.series[0].y.size(), 3u);  // no (0, 0) start point, unlike the evaluation plot
+  EXPECT_NEAR(p.series[0].y[1], 0.45, 1e-12);
+  EXPECT_NE(agent::curves_csv(r).find(",0.450000,0.050000\n"), std::string::npos)
+      << agent::curves_csv(r);
+  // counts that fall are not cumulative: refused
+  fake_run(root + "/c", "oracle", 1, {0, 0}, {20, 10}, {2, 1});
+  EXPECT_THROW(agent::load_runs({root + "/c"}), std::runtime_error);
 }
 
 TEST(Report, MissingOrMalformedRunsAreErrors) {
