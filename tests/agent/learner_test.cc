@@ -220,6 +220,33 @@ TEST_P(LearnerPerAgent, UpdatesDeterministicallyWithoutAllocating) {
   EXPECT_EQ(hashes[0], hashes[1]);
 }
 
+// Acting between updates (training) must see the network that acting alone (evaluation)
+// sees: with lr 0 an update leaves the weights as they are, so the Q values of a frame with
+// fewer objects than the batch rows had must not change (no state of the batch-50 forward
+// may leak into the batch-1 one).
+TEST_P(LearnerPerAgent, ActingAfterAnUpdateSeesTheSameNetwork) {
+  const agent::AgentSpec s = spec(GetParam());
+  const agent::ReplayLayout l = tiny_layout(!agent::uses_pixels(s));
+  agent::Replay main, sil;
+  agent::replay_init(main, l, 256, 768, "main");
+  agent::replay_init(sil, l, 64, 192, "sil");
+  agent::replay_begin(main, agent_test::make_frame(l, 3, 0).view(l));
+  for (int t = 1; t < 60; ++t)
+    agent::replay_step(main, 8, static_cast<std::uint8_t>(t % 3), -0.04f, false,
+                       agent_test::make_frame(l, 3, t).view(l));
+  agent::LearnerConfig c = fast_config();
+  c.adam.lr = 0.0f;
+  agent::Learner L(tiny_net(), s, c, 5);
+  const FrameBuf f = agent_test::make_frame(l, 1, 77);
+  std::vector<float> before(static_cast<std::size_t>(agent::num_actions(1))), after = before;
+  agent::q_values(L, f.view(l), before.data());
+  const std::uint64_t weights = nets::hash_values(L.online.params);
+  for (int u = 0; u < 3; ++u) agent::update(L, main, sil);
+  ASSERT_EQ(nets::hash_values(L.online.params), weights) << "lr 0 changed the weights";
+  agent::q_values(L, f.view(l), after.data());
+  EXPECT_EQ(after, before) << GetParam();
+}
+
 INSTANTIATE_TEST_SUITE_P(Agents, LearnerPerAgent,
                          ::testing::Values("aodqn", "load", "ocn", "cobra", "oracle", "dqn",
                                            "dqn-avg", "load-noattn", "oracle-category"));
