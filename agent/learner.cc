@@ -6,8 +6,12 @@
 
 #include "agent/serialize.h"
 #include "engine/hash.h"
+#include "kitchen/catalog.h"
 
 namespace agent {
+
+static_assert(kitchen::kNumObjectTypes <= nets::kOracleCategories,
+              "the oracle encoder's one-hot category table must hold every object type");
 
 namespace {
 

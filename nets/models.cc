@@ -89,7 +89,7 @@ std::size_t scratch_floats(const Model& m) {
                               static_cast<std::int64_t>(kConvColumnFloats),
                               static_cast<std::int64_t>(c.hout) * c.wout * c.k * c.k * c.cin)));
   }
-  enc += BN * (m.cfg.oracle_hidden + kOracleFeatures + m.d_o);
+  enc += BN * (m.cfg.oracle_hidden + kOracleEncoded + m.d_o);
   enc += BN * (m.obj_in_floats + m.d_o + 1);  // gathered inputs, scattered Z, row index
   t += enc + B * (m.cfg.ego.fc_out + 2 * m.cfg.loc_hidden + m.d_ctx);
   t += BN * (3 * m.cfg.d_k + N + m.d_o) + B * (m.cfg.d_k + N + m.d_o);
@@ -177,14 +177,20 @@ float* encode_objects_into(Model& m, const float* objects, int rows, float** act
   if (m.cfg.objects == ObjectInput::kPixels)
     return encode_pixels(m.params, m.obj_conv, m.n_obj_conv, m.obj_fc, objects, rows, acts,
                          m.scratch);
-  const float* x = objects;
-  if (m.cfg.objects == ObjectInput::kOracleCategory) {  // keep feature 0 (category) only
-    float* c = alloc(m.scratch, static_cast<std::size_t>(rows) * kOracleFeatures);
-    std::memset(c, 0, sizeof(float) * rows * kOracleFeatures);
-    for (int r = 0; r < rows; ++r) c[r * kOracleFeatures] = objects[r * kOracleFeatures];
-    x = c;
+  // The category is an index, so it goes in one-hot: as a raw number "toaster" would be a
+  // magnitude the MLP has to carve into categories. An index outside the table (or NaN)
+  // encodes as no category. kOracleCategory keeps the one-hot only.
+  float* x = alloc(m.scratch, static_cast<std::size_t>(rows) * kOracleEncoded);
+  std::memset(x, 0, sizeof(float) * rows * kOracleEncoded);
+  const bool all = m.cfg.objects == ObjectInput::kOracle;
+  for (int r = 0; r < rows; ++r) {
+    const float* in = objects + static_cast<std::size_t>(r) * kOracleFeatures;
+    float* out = x + static_cast<std::size_t>(r) * kOracleEncoded;
+    if (in[0] >= 0.0f && in[0] < static_cast<float>(kOracleCategories))
+      out[static_cast<int>(in[0])] = 1.0f;
+    if (all) std::memcpy(out + kOracleCategories, in + 1, sizeof(float) * (kOracleFeatures - 1));
   }
-  if (obj_in_out != nullptr) *obj_in_out = const_cast<float*>(x);
+  if (obj_in_out != nullptr) *obj_in_out = x;
   float* h = alloc(m.scratch, static_cast<std::size_t>(rows) * m.oracle_fc[0].out);
   forward(m.params, m.oracle_fc[0], x, rows, h);
   leaky_relu(h, static_cast<std::int64_t>(rows) * m.oracle_fc[0].out);
@@ -220,7 +226,7 @@ Model::Model(const ModelConfig& c, std::uint64_t seed) : cfg(c) {
     build_encoder(p, cfg.obj, cfg.patch, obj_conv, &n_obj_conv, &obj_fc, "obj");
     obj_in_floats = cfg.patch * cfg.patch;
   } else {
-    oracle_fc[0] = make_linear(p, kOracleFeatures, cfg.oracle_hidden, "oracle.0");
+    oracle_fc[0] = make_linear(p, kOracleEncoded, cfg.oracle_hidden, "oracle.0");
     oracle_fc[1] = make_linear(p, cfg.oracle_hidden, cfg.obj.fc_out, "oracle.1");
     obj_in_floats = kOracleFeatures;
   }

@@ -40,6 +40,11 @@ inline constexpr int kMaxBatchDefault = 50;
 inline constexpr std::size_t kMaxConvs = 4;
 // Oracle features per object (paper appendix: 14 ground-truth features).
 inline constexpr int kOracleFeatures = 14;
+// Feature 0 is a category index; the oracle encoder sees it one-hot over this many
+// categories (room for the kitchen's 31 object types, static_assert in agent/learner.cc)
+// followed by the other 13 features: its input width.
+inline constexpr int kOracleCategories = 32;
+inline constexpr int kOracleEncoded = kOracleCategories + kOracleFeatures - 1;
 
 enum class Variant { kAttention, kNoAttention, kMeanPool };
 enum class ObjectInput { kPixels, kOracle, kOracleCategory };

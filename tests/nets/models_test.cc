@@ -173,6 +173,48 @@ TEST(Model, AbsentObjectsAreNotEncodedAndHaveZeroCode) {
   nets::backward(m, in.r_int.data(), in.r_nav.data());
 }
 
+// The oracle's category feature is an index: one-hot, so swapping two categories' weight
+// columns of the first layer swaps their encodings exactly, and an index outside the table
+// (or NaN) encodes as no category at all. The category-only variant ignores the rest.
+TEST(Model, OracleCategoryIsOneHot) {
+  for (const nets::ObjectInput o :
+       {nets::ObjectInput::kOracle, nets::ObjectInput::kOracleCategory}) {
+    nets::Model m(tiny(nets::Variant::kAttention, o), 22);
+    ASSERT_EQ(m.oracle_fc[0].in, nets::kOracleEncoded);
+    const int B = 2, rows = B * m.cfg.max_objects, F = nets::kOracleFeatures;
+    ASSERT_EQ(rows, 8);
+    std::vector<float> objects(rows * F);
+    engine::Rng rng = engine::Rng::from_seed(23);
+    fill_uniform(objects.data(), objects.size(), rng, 0, 1);
+    for (int r = 1; r < rows; ++r)  // rows share features 1..13: only the category differs
+      std::copy(objects.begin() + 1, objects.begin() + F, objects.begin() + r * F + 1);
+    const float cats[8] = {3, 5, 40, -1, std::nanf(""), 3, 3, 3};
+    for (int r = 0; r < rows; ++r) objects[r * F] = cats[r];
+    auto encode = [&] {
+      std::vector<float> z(rows * m.d_o);
+      nets::encode_objects(m, objects.data(), B, z.data());
+      return z;
+    };
+    const std::vector<float> z = encode();
+    auto row = [&](const std::vector<float>& v, int r) {
+      return std::vector<float>(v.begin() + r * m.d_o, v.begin() + (r + 1) * m.d_o);
+    };
+    EXPECT_NE(row(z, 0), row(z, 1));
+    EXPECT_EQ(row(z, 2), row(z, 3));  // out of the table: no category
+    EXPECT_EQ(row(z, 2), row(z, 4));  // NaN: no category, and no NaN downstream
+    for (float v : z) EXPECT_TRUE(std::isfinite(v));
+    float* w = nets::value(m.params, m.oracle_fc[0].w);  // [out, in]
+    for (int i = 0; i < m.oracle_fc[0].out; ++i)
+      std::swap(w[i * nets::kOracleEncoded + 3], w[i * nets::kOracleEncoded + 5]);
+    const std::vector<float> swapped = encode();
+    EXPECT_EQ(row(swapped, 0), row(z, 1));
+    EXPECT_EQ(row(swapped, 1), row(z, 0));
+    // the other features matter to the full oracle only
+    objects[0 * F + 4] += 1.0f;
+    EXPECT_EQ(row(encode(), 0) == row(swapped, 0), o == nets::ObjectInput::kOracleCategory);
+  }
+}
+
 TEST(Model, BatchOutsideCapacityIsRefused) {
   nets::Model m(tiny(nets::Variant::kAttention), 1);
   Inputs in = make_inputs(m.cfg, 3, 1);
