@@ -179,7 +179,10 @@ std::string report_markdown(const Report& r) {
   char b[128];
   o << "# loadkit report\n\nEvaluation success rate (epsilon 0.1) per (task, agent): mean over "
        "seeds, standard error = sd / sqrt(seeds). AUC runs from step 0 (success 0) to the last "
-       "evaluation every seed reached; \"% of oracle AUC\" compares on the steps both reached.\n\n";
+       "evaluation every seed reached; \"% of oracle AUC\" compares on the steps both reached. "
+       "plot_TASK is the evaluation curve (the network frozen); plot_TASK_training is the "
+       "success rate of the training episodes that ended in each interval (epsilon-greedy, "
+       "the network updated as they run); curves.csv has both.\n\n";
   o << "## Max success rate (%), Table 3 layout\n\n| agent |";
   for (const std::string& t : r.tasks) o << " " << t << " |";
   o << "\n| --- |";

@@ -32,5 +32,6 @@ fi
 echo
 echo "demo: metrics   $out/metrics.csv"
 echo "demo: report    $out/report/report.md"
-echo "demo: plot      $out/report/plot_${task}.png (and .svg)"
+echo "demo: plot      $out/report/plot_${task}.png (evaluation, epsilon 0.1, network frozen)"
+echo "demo: plot      $out/report/plot_${task}_training.png (training episodes, while learning)"
 echo "demo: evaluate  ./build/loadkit eval --checkpoint $out/checkpoint.bin --episodes 20"
