@@ -32,7 +32,8 @@ namespace {
 constexpr char kMagic[8] = {'L', 'K', 'R', 'U', 'N', 'C', 'K', 'P'};
 // 2: the learner section records whether a COBRA head follows (version 1 had no such byte)
 // 3: the episode log's record count and open training episode follow the kitchen Data
-constexpr std::uint32_t kRunVersion = 5;  // 4: lr and target_tau in the header; 5: q_init
+constexpr std::uint32_t kRunVersion =
+    5;  // 4: lr and target_tau in the header; 5: q_init, model_temperature
 
 // Everything of the loop that is not in the learner, the env or the replay: one list for
 // save, load and hash.
@@ -107,6 +108,7 @@ void build_run(Run& run, const TrainConfig& config) {
   lc.adam.lr = c.lr;
   lc.tau = c.target_tau;
   lc.q_init = c.q_init;
+  lc.model.temperature = c.model_temperature;
   run.learner = std::make_unique<Learner>(net, run.spec, lc, c.seed);
   env_init(run.env, run.task, c.patch);
   env_init(run.eval_env, run.task, c.patch);
@@ -188,6 +190,7 @@ void write_header(const Run& run, Writer& w) {
   w.pod(c.lr);
   w.pod(c.target_tau);
   w.pod(c.q_init);
+  w.pod(c.model_temperature);
   w.pod(c.replay_frames);
   w.pod(c.sil_frames);
   w.pod(c.patch);
@@ -224,6 +227,7 @@ TrainConfig read_header(Reader& r) {
   r.pod(&c.lr);
   r.pod(&c.target_tau);
   r.pod(&c.q_init);
+  r.pod(&c.model_temperature);
   r.pod(&c.replay_frames);
   r.pod(&c.sil_frames);
   r.pod(&c.patch);
@@ -291,8 +295,9 @@ std::string config_text(const TrainConfig& c) {
     << "\neval_epsilon " << c.eval_epsilon << "\nlearn_start " << c.learn_start << "\nupdate_every "
     << c.update_every << "\nepsilon " << c.epsilon.start << " -> " << c.epsilon.end << " over "
     << c.epsilon.fraction << " of the steps\nlr " << c.lr << "\ntarget_tau " << c.target_tau
-    << "\nq_init " << c.q_init << "\nreplay_frames " << c.replay_frames << "\nsil_frames "
-    << c.sil_frames << "\npatch " << c.patch << "\n";
+    << "\nq_init " << c.q_init << "\nmodel_temperature " << c.model_temperature
+    << "\nreplay_frames " << c.replay_frames << "\nsil_frames " << c.sil_frames << "\npatch "
+    << c.patch << "\n";
   return o.str();
 }
 
@@ -514,6 +519,8 @@ void validate(const TrainConfig& c) {
   if (!(c.lr > 0.0f && c.lr < 1.0f)) throw std::invalid_argument("lr must lie in (0, 1)");
   if (!(c.target_tau > 0.0f && c.target_tau <= 1.0f))
     throw std::invalid_argument("target-tau must lie in (0, 1]");
+  if (!(c.model_temperature > 0.0f && c.model_temperature <= 100.0f))
+    throw std::invalid_argument("model-temperature must lie in (0, 100]");
   if (!(c.q_init >= -1000.0f && c.q_init <= 1000.0f))
     throw std::invalid_argument("q-init must lie in [-1000, 1000]");
 }

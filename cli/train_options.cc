@@ -18,6 +18,8 @@ void add_train_config_options(CLI::App* cmd, agent::TrainConfig& c) {
   cmd->add_option("--lr", c.lr, "Adam learning rate (paper: 1.8e-5)");
   cmd->add_option("--target-tau", c.target_tau,
                   "Polyak target smoothing per gradient step (paper: 0.00067)");
+  cmd->add_option("--model-temperature", c.model_temperature,
+                  "Temperature of the LOAD object model's logits (paper: 8.75e-5)");
   cmd->add_option("--q-init", c.q_init,
                   "Added to the Q heads' output biases at init (0: standard; -4: the value of "
                   "never finishing)");

@@ -131,7 +131,7 @@ TEST(Train, BadConfigurationIsRefusedInOneLine) {
 
 // --lr and --target-tau reach the learner (the weights differ from the paper values') and
 // are listed in config.txt; the SIGKILL test below shows the checkpoint keeps them.
-TEST(Train, LearningRateTargetSmoothingAndInitialValuesAreTheRunsOwn) {
+TEST(Train, LearningSettingsAreTheRunsOwn) {
   const agent::TrainResult paper = agent::train(tiny_run("aodqn", ""));
   agent::TrainConfig c = tiny_run("aodqn", "");
   c.lr = 1e-4f;
@@ -152,6 +152,16 @@ TEST(Train, LearningRateTargetSmoothingAndInitialValuesAreTheRunsOwn) {
   EXPECT_NE(text.find("\nlr 1.8e-05\n"), std::string::npos) << text;
   EXPECT_NE(text.find("\nq_init -2.5\n"), std::string::npos) << text;
   c.q_init = std::nanf("");
+  EXPECT_THROW(agent::train(c), std::invalid_argument);
+  // the LOAD head's temperature reaches the head (and only an agent that has one)
+  const agent::TrainResult load = agent::train(tiny_run("load", ""));
+  c = tiny_run("load", "");
+  c.model_temperature = 0.05f;
+  EXPECT_NE(agent::train(c).weights_hash, load.weights_hash);
+  c = tiny_run("aodqn", "");
+  c.model_temperature = 0.05f;
+  EXPECT_EQ(agent::train(c).weights_hash, paper.weights_hash);
+  c.model_temperature = 0.0f;
   EXPECT_THROW(agent::train(c), std::invalid_argument);
 }
 
