@@ -32,8 +32,8 @@ namespace {
 constexpr char kMagic[8] = {'L', 'K', 'R', 'U', 'N', 'C', 'K', 'P'};
 // 2: the learner section records whether a COBRA head follows (version 1 had no such byte)
 // 3: the episode log's record count and open training episode follow the kitchen Data
-constexpr std::uint32_t kRunVersion =
-    5;  // 4: lr and target_tau in the header; 5: q_init, model_temperature
+// 4: lr and target_tau in the header; 5: q_init; 6: model_temperature
+constexpr std::uint32_t kRunVersion = 6;
 
 // Everything of the loop that is not in the learner, the env or the replay: one list for
 // save, load and hash.

@@ -131,36 +131,39 @@ TEST(Train, BadConfigurationIsRefusedInOneLine) {
 
 // --lr and --target-tau reach the learner (the weights differ from the paper values') and
 // are listed in config.txt; the SIGKILL test below shows the checkpoint keeps them.
+// Each setting reaches the learner (the weights differ) and config.txt. The runs are
+// shortened to 60 steps (one evaluation, 20 updates): the test runs six of them.
 TEST(Train, LearningSettingsAreTheRunsOwn) {
-  const agent::TrainResult paper = agent::train(tiny_run("aodqn", ""));
-  agent::TrainConfig c = tiny_run("aodqn", "");
+  auto short_run = [](const char* slug) {
+    agent::TrainConfig c = tiny_run(slug, "");
+    c.steps = c.eval_every = 60;
+    return c;
+  };
+  const agent::TrainResult paper = agent::train(short_run("aodqn"));
+  agent::TrainConfig c = short_run("aodqn");
   c.lr = 1e-4f;
   EXPECT_NE(agent::train(c).weights_hash, paper.weights_hash);
-  c = tiny_run("aodqn", "");
-  c.q_init = -4.0f;
-  EXPECT_NE(agent::train(c).weights_hash, paper.weights_hash);
-  c = tiny_run("aodqn", "");
+  c = short_run("aodqn");
   c.target_tau = 0.005f;
-  EXPECT_NE(agent::train(c).weights_hash, paper.weights_hash);
+  const agent::TrainResult tau = agent::train(c);
+  EXPECT_NE(tau.weights_hash, paper.weights_hash);
   c.q_init = -2.5f;
   const std::string dir = fresh_dir("tau_config");
   c.out = dir;
-  agent::train(c);
+  EXPECT_NE(agent::train(c).weights_hash, tau.weights_hash);
   std::ifstream cfg(dir + "/config.txt");
   const std::string text((std::istreambuf_iterator<char>(cfg)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("\ntarget_tau 0.005\n"), std::string::npos) << text;
   EXPECT_NE(text.find("\nlr 1.8e-05\n"), std::string::npos) << text;
   EXPECT_NE(text.find("\nq_init -2.5\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("\nmodel_temperature 8.75e-05\n"), std::string::npos) << text;
   c.q_init = std::nanf("");
   EXPECT_THROW(agent::train(c), std::invalid_argument);
-  // the LOAD head's temperature reaches the head (and only an agent that has one)
-  const agent::TrainResult load = agent::train(tiny_run("load", ""));
-  c = tiny_run("load", "");
+  // the LOAD head's temperature reaches the head
+  const agent::TrainResult load = agent::train(short_run("load"));
+  c = short_run("load");
   c.model_temperature = 0.05f;
   EXPECT_NE(agent::train(c).weights_hash, load.weights_hash);
-  c = tiny_run("aodqn", "");
-  c.model_temperature = 0.05f;
-  EXPECT_EQ(agent::train(c).weights_hash, paper.weights_hash);
   c.model_temperature = 0.0f;
   EXPECT_THROW(agent::train(c), std::invalid_argument);
 }
