@@ -11,7 +11,10 @@
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
-#include <fcl/narrowphase/collision.h>
+#include <fcl/narrowphase/collision_request.h>
+#include <fcl/narrowphase/collision_result.h>
+#include <fcl/narrowphase/detail/collision_func_matrix.h>
+#include <fcl/narrowphase/detail/gjk_solver_indep.h>
 
 #include "arena/arena.h"
 #include "arena/heap_redirect.h"
@@ -46,24 +49,35 @@ fcl::Transform3f to_fcl(const Primitive& p, const Pose& pose) {
   return tf;
 }
 
-// Calls f(const fcl::CollisionGeometryf*) with a stack-built FCL shape for p.
+// Calls f(shape) with a stack-built FCL shape of p's kind (fcl::Boxf, Cylinderf or Spheref).
 template <class F>
 auto with_fcl_shape(const Primitive& p, F&& f) {
   switch (p.kind) {
-    case ShapeKind::Box: {
-      fcl::Boxf s(2 * p.half.x, 2 * p.half.y, 2 * p.half.z);
-      return f(static_cast<const fcl::CollisionGeometryf*>(&s));
-    }
-    case ShapeKind::Cylinder: {
-      fcl::Cylinderf s(p.half.x, 2 * p.half.y);
-      return f(static_cast<const fcl::CollisionGeometryf*>(&s));
-    }
+    case ShapeKind::Box:
+      return f(fcl::Boxf(2 * p.half.x, 2 * p.half.y, 2 * p.half.z));
+    case ShapeKind::Cylinder:
+      return f(fcl::Cylinderf(p.half.x, 2 * p.half.y));
     case ShapeKind::Sphere:
-    default: {
-      fcl::Spheref s(p.half.x);
-      return f(static_cast<const fcl::CollisionGeometryf*>(&s));
-    }
+    default:
+      return f(fcl::Spheref(p.half.x));
   }
+}
+
+// What fcl::collide(geometry, tf, geometry, tf, request, result) does for two shapes with
+// GST_INDEP: a fresh GJKSolver_indep with the request's tolerance, then the function its
+// collision matrix holds for the pair, ShapeShapeCollide<A, B>. Called directly so that only
+// our 3 x 3 shape pairs are instantiated: fcl::collide<float> instantiates FCL's whole
+// matrix (every BVH, octree and shape pair, for both GJK solvers), which made this one file
+// most of the build (clang ASan+UBSan: 199 s of it in the backend, -ftime-trace).
+template <class A, class B>
+std::size_t collide_shapes(const A& a, const fcl::Transform3f& ta, const B& b,
+                           const fcl::Transform3f& tb, const fcl::CollisionRequestf& req,
+                           fcl::CollisionResultf& res) {
+  using Solver = fcl::detail::GJKSolver_indep<float>;
+  Solver solver;
+  solver.gjk_tolerance = req.gjk_tolerance;
+  solver.epa_tolerance = req.gjk_tolerance;
+  return fcl::detail::ShapeShapeCollide<A, B, Solver>(&a, ta, &b, tb, &solver, req, res);
 }
 
 // One FCL query between two primitives; contacts (if wanted) appended to out.
@@ -72,13 +86,11 @@ int query(const Primitive& a, const Pose& pa, const Primitive& b, const Pose& pb
           float* max_depth) {
   arena::HeapRedirect redirect(scratch(), "engine::collision query");
   fcl::CollisionRequestf req(want_contacts ? kMaxContacts : 1, want_contacts);
-  req.gjk_solver_type = fcl::GST_INDEP;
   fcl::CollisionResultf res;
   const fcl::Transform3f ta = to_fcl(a, pa), tb = to_fcl(b, pb);
-  const std::size_t n = with_fcl_shape(a, [&](const fcl::CollisionGeometryf* ga) {
-    return with_fcl_shape(b, [&](const fcl::CollisionGeometryf* gb) {
-      return fcl::collide(ga, ta, gb, tb, req, res);
-    });
+  const std::size_t n = with_fcl_shape(a, [&](const auto& sa) {
+    return with_fcl_shape(b,
+                          [&](const auto& sb) { return collide_shapes(sa, ta, sb, tb, req, res); });
   });
   if (!want_contacts) return n > 0 ? 1 : 0;
   int added = 0;
