@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # The whole test suite: set-up, optimized (GCC) build + ctest, then one clang-14 sanitizer
 # tree (build-san: ASan+UBSan on everything, libFuzzer coverage on the libraries) that
-# holds both the unit tests and the libFuzzer targets: its ctest without one slow case,
-# then short fuzz runs of its fuzz binaries. ctest runs serially: several cases share
-# scratch files in the build tree, and the machine has 2 cores anyway. Exit status is
-# non-zero if anything fails.
+# holds both the unit tests and the libFuzzer targets: its ctest without three cases that
+# the Release tree covers (below), then short fuzz runs of its fuzz binaries. ctest runs
+# serially: several cases share scratch files in the build tree, and the machine has 2
+# cores anyway. Exit status is non-zero if anything fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 start=$(date +%s)
@@ -22,11 +22,16 @@ stamp "build (clang ASan+UBSan: unit tests + fuzz targets)"
 CC=clang-14 CXX=clang++-14 scripts/build.sh build-san -DLOADKIT_SANITIZE=ON -DLOADKIT_FUZZ=ON \
   -DLOADKIT_BUILD_TESTS=ON -DLOADKIT_BUILD_BENCH=OFF
 stamp "ctest (ASan+UBSan, unit tests)"
-# GoldenParams.EveryAgentAfter200Updates (9 agents x 200 updates, 63 s under the
-# sanitizers) is left to the Release tree: its bits are checked there, and every agent's
-# updates already run under the sanitizers in Agents/TrainPerAgent.*.
+# Left to the Release tree, whose bits they check, because the sanitizers already run the
+# same code in a cheaper case: GoldenParams.EveryAgentAfter200Updates (9 agents x 200
+# updates, 63 s here; every agent's updates run in Agents/TrainPerAgent.*), and two of the
+# four resume cases, cli.replay_episodes_across_resume (30 s) and TrainEpisodeLog.
+# EvaluationEpisodesAndResumeToALongerBudget (26 s) - kill-and-resume stays here in
+# Train.ResumeAfterSigkillIsBitIdentical and TrainEpisodeLog.KilledRunLogEqualsTheWholeRun.
+san_release_only='GoldenParams\.EveryAgentAfter200Updates|cli\.replay_episodes_across_resume'
+san_release_only+='|TrainEpisodeLog\.EvaluationEpisodesAndResumeToALongerBudget'
 (cd build-san && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --output-on-failure --timeout 900 -LE slow -E 'GoldenParams\.EveryAgentAfter200Updates')
+  ctest --output-on-failure --timeout 900 -LE slow -E "$san_release_only")
 
 # Short deterministic fuzz runs (seed 1, a fixed execution count per target, at most
 # LOADKIT_FUZZ_SECONDS each) from build-san's binaries; long exploratory runs:
