@@ -49,10 +49,18 @@ RunRecord read_run(const std::string& dir) {
   while (std::getline(m, line)) {
     if (line.empty()) continue;
     double s = 0, succ = 0, ret = 0, eval_episodes = 0, episodes = 0, successes = 0;
-    if (std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf", &s, &succ, &ret, &eval_episodes,
-                    &episodes, &successes) != 6 ||
-        episodes < episodes_before || successes < successes_before)
-      throw std::runtime_error("report: malformed row in " + dir + "/metrics.csv");
+    // sscanf reads "nan" and "inf", and every comparison with NaN is false: finiteness
+    // and the ranges are checked explicitly, or a hand-edited row would plot as 0.
+    const bool parsed = std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf", &s, &succ, &ret,
+                                    &eval_episodes, &episodes, &successes) == 6;
+    const bool finite = std::isfinite(s) && std::isfinite(succ) && std::isfinite(ret) &&
+                        std::isfinite(eval_episodes) && std::isfinite(episodes) &&
+                        std::isfinite(successes);
+    const double last_step = r.step.empty() ? 0.0 : r.step.back();
+    if (!parsed || !finite || !(succ >= 0 && succ <= 1) || !(s > last_step) ||
+        !(eval_episodes >= 0) || !(episodes >= episodes_before) ||
+        !(successes >= successes_before) || !(successes <= episodes))
+      throw std::runtime_error("report: malformed row in " + dir + "/metrics.csv: " + line);
     r.step.push_back(s);
     r.success.push_back(succ);
     r.ret.push_back(ret);

@@ -93,4 +93,32 @@ TEST(Report, MissingOrMalformedRunsAreErrors) {
   EXPECT_THROW(agent::load_runs({root + "/x"}), std::runtime_error);
 }
 
+// A row that parses but cannot be a metrics row - NaN or infinite fields, success outside
+// [0, 1], counts going back, more successes than episodes, steps not increasing - is
+// refused with the row in the message; the same file with a good row loads.
+TEST(Report, RowsWithImpossibleValuesAreErrors) {
+  const std::string root = ::testing::TempDir() + "loadkit_report_values";
+  std::system(("rm -rf '" + root + "' && mkdir -p '" + root + "'").c_str());
+  std::ofstream(root + "/config.txt") << "task fill-cup\nagent load\nseed 1\n";
+  const std::string first = "25000,0.5,-3,10,100,20,0,0,0,0,0\n";
+  auto load_with = [&](const std::string& second) {
+    std::ofstream(root + "/metrics.csv") << agent::metrics_header() << first << second;
+    return agent::load_runs({root});
+  };
+  EXPECT_DOUBLE_EQ(load_with("50000,0.75,-2,10,150,40,0,0,0,0,0\n").at(0).train_success.at(1), 0.4);
+  for (const char* bad :
+       {"50000,nan,-2,10,150,40,0,0,0,0,0", "50000,0.75,-2,10,nan,40,0,0,0,0,0",
+        "50000,0.75,-2,10,150,nan,0,0,0,0,0", "50000,0.75,inf,10,150,40,0,0,0,0,0",
+        "50000,1.5,-2,10,150,40,0,0,0,0,0", "50000,-0.1,-2,10,150,40,0,0,0,0,0",
+        "50000,0.75,-2,10,90,10,0,0,0,0,0", "50000,0.75,-2,10,150,160,0,0,0,0,0",
+        "25000,0.75,-2,10,150,40,0,0,0,0,0", "nan,0.75,-2,10,150,40,0,0,0,0,0"}) {
+    try {
+      load_with(std::string(bad) + "\n");
+      ADD_FAILURE() << "accepted " << bad;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(bad), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
