@@ -1,12 +1,14 @@
 #!/usr/bin/env bash
 # The main job: set up, build, train LOAD (compact preset) on the default task with a
-# progress bar, then write the report (tables + plot) and say where it is.
+# progress bar and, on the second core, the ground-truth oracle as the reference line;
+# then write one report (tables + plots with both agents) and say where it is.
 #
-#   scripts/demo.sh              # default task toast-bread, 120,000 frames (docs/agent.md)
+#   scripts/demo.sh              # toast-bread: load 120,000 frames, oracle 60,000 (docs/agent.md)
 #   DEMO_TASK=fill-cup DEMO_STEPS=100000 scripts/demo.sh
+#   DEMO_ORACLE=0 scripts/demo.sh   # load alone
 #
-# A demo that was interrupted (Ctrl-C, kill) continues from its last checkpoint when run
-# again; a finished one is started afresh.
+# A demo that was interrupted (Ctrl-C, kill) continues each run from its last checkpoint
+# when run again; a finished run is started afresh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -15,23 +17,73 @@ scripts/build.sh build
 
 task="${DEMO_TASK:-toast-bread}"
 steps="${DEMO_STEPS:-120000}"
+oracle_steps="${DEMO_ORACLE_STEPS:-60000}"
+with_oracle="${DEMO_ORACLE:-1}"
 out="runs/demo-load-${task}"
+oracle_out="runs/demo-oracle-${task}"
+report="runs/demo-${task}-report"
 mkdir -p runs
-if [ -f "$out/checkpoint.bin" ] && [ ! -f "$out/summary.txt" ]; then
-  echo "demo: resuming $out"
-  ./build/loadkit train --resume "$out"
-else
-  rm -rf "$out"
-  # Budget (docs/agent.md "Demo budget"): an update every 8 frames, evaluation every
-  # 10,000 frames for 2,000 frames, buffers sized to the budget.
-  ./build/loadkit train --task "$task" --agent load --preset compact --seed 1 \
-    --steps "$steps" --update-every 8 --eval-every 10000 --eval-frames 2000 \
-    --replay "$steps" --sil $((steps / 3)) --out "$out"
+
+# train DIR OUTPUT ARGS...: resumes DIR when it holds an unfinished run, else starts it
+# afresh with ARGS; OUTPUT is "progress" or "quiet".
+train() {
+  local dir="$1" quiet=()
+  [ "$2" = quiet ] && quiet=(--quiet)
+  shift 2
+  if [ -f "$dir/checkpoint.bin" ] && [ ! -f "$dir/summary.txt" ]; then
+    echo "demo: resuming $dir"
+    ./build/loadkit train --resume "$dir" "${quiet[@]}"
+  else
+    rm -rf "$dir"
+    ./build/loadkit train "$@" "${quiet[@]}" --out "$dir"
+  fi
+}
+
+oracle_pid=""
+# The background job is a subshell running loadkit: stop loadkit, then the subshell.
+stop_oracle() {
+  if [ -n "$oracle_pid" ]; then
+    pkill -P "$oracle_pid" 2>/dev/null || true
+    kill "$oracle_pid" 2>/dev/null || true
+  fi
+}
+trap stop_oracle EXIT
+if [ "$with_oracle" != 0 ]; then
+  # The reference: the oracle sees each object's 14 ground-truth features instead of its
+  # patch. With one update per 4 frames, lr 1e-4 and tau 0.005 it learns this task inside
+  # the budget (docs/results.md "Tuning at the demo budget", run O1: every evaluation
+  # episode successful from 60K frames; epsilon over the same first 48K frames as there).
+  echo "demo: oracle reference in the background, log $oracle_out.log"
+  train "$oracle_out" quiet --task "$task" --agent oracle --preset compact --seed 1 \
+    --steps "$oracle_steps" --epsilon-fraction "$(awk -v s="$oracle_steps" 'BEGIN{f = 48000 / s; print (f < 1 ? f : 1)}')" \
+    --update-every 4 --lr 1e-4 --target-tau 0.005 --eval-every 10000 --eval-frames 2000 \
+    --replay 120000 --sil 40000 > "$oracle_out.log" 2>&1 &
+  oracle_pid=$!
 fi
-./build/loadkit report "$out" --out "$out/report"
+
+# Budget (docs/agent.md "Demo budget"): the paper's learning settings, an update every 8
+# frames, evaluation every 10,000 frames for 2,000 frames, buffers sized to the budget.
+train "$out" progress --task "$task" --agent load --preset compact --seed 1 \
+  --steps "$steps" --update-every 8 --eval-every 10000 --eval-frames 2000 \
+  --replay "$steps" --sil $((steps / 3))
+
+runs_to_report=("$out")
+if [ -n "$oracle_pid" ]; then
+  echo "demo: waiting for the oracle reference ($oracle_out.log)"
+  if ! wait "$oracle_pid"; then
+    oracle_pid=""
+    echo "demo: the oracle run failed: $(tail -n 1 "$oracle_out.log")" >&2
+    exit 1
+  fi
+  oracle_pid=""
+  tail -n 1 "$oracle_out.log"
+  runs_to_report+=("$oracle_out")
+fi
+./build/loadkit report "${runs_to_report[@]}" --out "$report"
 echo
 echo "demo: metrics   $out/metrics.csv"
-echo "demo: report    $out/report/report.md"
-echo "demo: plot      $out/report/plot_${task}.png (evaluation, epsilon 0.1, network frozen)"
-echo "demo: plot      $out/report/plot_${task}_training.png (training episodes, while learning)"
+if [ "$with_oracle" != 0 ]; then echo "demo: metrics   $oracle_out/metrics.csv (oracle reference)"; fi
+echo "demo: report    $report/report.md"
+echo "demo: plot      $report/plot_${task}.png (evaluation, epsilon 0.1, network frozen)"
+echo "demo: plot      $report/plot_${task}_training.png (training episodes, while learning)"
 echo "demo: evaluate  ./build/loadkit eval --checkpoint $out/checkpoint.bin --episodes 20"
