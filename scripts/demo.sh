@@ -24,29 +24,27 @@ oracle_out="runs/demo-oracle-${task}"
 report="runs/demo-${task}-report"
 mkdir -p runs
 
-# train DIR OUTPUT ARGS...: resumes DIR when it holds an unfinished run, else starts it
-# afresh with ARGS; OUTPUT is "progress" or "quiet".
+# train DIR MODE ARGS...: resumes DIR when it holds an unfinished run, else starts it
+# afresh with ARGS. MODE "progress": in the foreground with the progress bar; "background":
+# quiet, and loadkit replaces the background subshell (exec), so that $! is loadkit itself.
 train() {
-  local dir="$1" quiet=()
-  [ "$2" = quiet ] && quiet=(--quiet)
+  local dir="$1" mode="$2" quiet=() run=()
   shift 2
+  if [ "$mode" = background ]; then
+    quiet=(--quiet)
+    run=(exec)
+  fi
   if [ -f "$dir/checkpoint.bin" ] && [ ! -f "$dir/summary.txt" ]; then
     echo "demo: resuming $dir"
-    ./build/loadkit train --resume "$dir" "${quiet[@]}"
+    "${run[@]}" ./build/loadkit train --resume "$dir" "${quiet[@]}"
   else
     rm -rf "$dir"
-    ./build/loadkit train "$@" "${quiet[@]}" --out "$dir"
+    "${run[@]}" ./build/loadkit train "$@" "${quiet[@]}" --out "$dir"
   fi
 }
 
 oracle_pid=""
-# The background job is a subshell running loadkit: stop loadkit, then the subshell.
-stop_oracle() {
-  if [ -n "$oracle_pid" ]; then
-    pkill -P "$oracle_pid" 2>/dev/null || true
-    kill "$oracle_pid" 2>/dev/null || true
-  fi
-}
+stop_oracle() { if [ -n "$oracle_pid" ]; then kill "$oracle_pid" 2>/dev/null || true; fi; }
 trap stop_oracle EXIT
 if [ "$with_oracle" != 0 ]; then
   # The reference: the oracle sees each object's 14 ground-truth features instead of its
@@ -54,9 +52,10 @@ if [ "$with_oracle" != 0 ]; then
   # the budget (docs/results.md "Tuning at the demo budget", run O1: every evaluation
   # episode successful from 60K frames; epsilon over the same first 48K frames as there).
   echo "demo: oracle reference in the background, log $oracle_out.log"
-  train "$oracle_out" quiet --task "$task" --agent oracle --preset compact --seed 1 \
-    --steps "$oracle_steps" --epsilon-fraction "$(awk -v s="$oracle_steps" 'BEGIN{f = 48000 / s; print (f < 1 ? f : 1)}')" \
-    --update-every 4 --lr 1e-4 --target-tau 0.005 --eval-every 10000 --eval-frames 2000 \
+  eps_fraction="$(awk -v s="$oracle_steps" 'BEGIN { f = 48000 / s; print (f < 1 ? f : 1) }')"
+  train "$oracle_out" background --task "$task" --agent oracle --preset compact --seed 1 \
+    --steps "$oracle_steps" --epsilon-fraction "$eps_fraction" --update-every 4 \
+    --lr 1e-4 --target-tau 0.005 --eval-every 10000 --eval-frames 2000 \
     --replay 120000 --sil 40000 > "$oracle_out.log" 2>&1 &
   oracle_pid=$!
 fi
