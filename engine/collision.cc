@@ -68,7 +68,8 @@ auto with_fcl_shape(const Primitive& p, F&& f) {
 // collision matrix holds for the pair, ShapeShapeCollide<A, B>. Called directly so that only
 // our 3 x 3 shape pairs are instantiated: fcl::collide<float> instantiates FCL's whole
 // matrix (every BVH, octree and shape pair, for both GJK solvers), which made this one file
-// most of the build (clang ASan+UBSan: 199 s of it in the backend, -ftime-trace).
+// most of the build (clang ASan+UBSan: 199 s for the file, 175 s of it in the backend,
+// -ftime-trace; 21 s now).
 template <class A, class B>
 std::size_t collide_shapes(const A& a, const fcl::Transform3f& ta, const B& b,
                            const fcl::Transform3f& tb, const fcl::CollisionRequestf& req,
