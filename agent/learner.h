@@ -53,7 +53,7 @@ LearnerConfig learner_config_for(const nets::ModelConfig& net);
 struct UpdateStats {
   float td_loss = 0;     // mean (Q(s,a) - y)^2 over the batch
   float aux_loss = 0;    // unscaled auxiliary loss (0 without one)
-  float aux_capped = 0;  // LOAD head: share of its logits above the cap m (no gradient)
+  float aux_capped = 0;  // LOAD head: share of its logits on the cap's flat part (no gradient)
   float grad_norm = 0;   // total norm before clipping
   float q_mean = 0;      // mean Q(s,a)
   int from_sil = 0;      // samples drawn from the SIL buffer

@@ -106,7 +106,7 @@ struct TrainBench {
   double allocs_per_update = 0;       // malloc-level allocations per update (AllocGuard)
   double allocs_per_step = 0;         // ... per env step, updates included
   double aux_loss = 0;                // mean unscaled auxiliary loss over the timed updates
-  double aux_capped = 0;              // LOAD head: mean share of logits above the cap m
+  double aux_capped = 0;              // LOAD head: mean share of logits on the cap's flat part
   double td_loss = 0, grad_norm = 0;  // means over the timed updates (norm before clipping)
   std::uint64_t steps = 0, updates = 0;
   int update_every = 0;  // as run (the preset's default when the config said 0)

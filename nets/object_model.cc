@@ -60,7 +60,11 @@ double contrastive_loss(const float* pred, const float* cands, int R, int K1, in
     const float* c = cands + static_cast<std::size_t>(r) * K1 * d;
     for (int k = 0; k < K1; ++k) s[k] = static_cast<float>(dotf(p, c + k * d, d));
     if (capped != nullptr)
-      for (int k = 0; k < K1; ++k) *capped += static_cast<double>(s[k]) / tau > cap ? 1 : 0;
+      for (int k = 0; k < K1; ++k) {
+        // the hard cap flattens only the top; tanh flattens both sides
+        const double x = static_cast<double>(s[k]) / tau;
+        *capped += (mode == CapMode::kHard ? x : std::fabs(x)) > cap ? 1 : 0;
+      }
     total += softmax_xent(s, K1, 0, tau, cap, dpred ? ds : nullptr, scale / R, mode);
     if (dpred != nullptr) {
       float* dp = dpred + static_cast<std::size_t>(r) * d;

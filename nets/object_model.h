@@ -77,8 +77,9 @@ double object_model_loss(ObjectModel& om, const ObjectModelBatch& in, float scal
 // Softmax contrastive loss over candidate sets, candidate 0 the positive:
 //   loss = mean_r xent(cap_mode(pred_r . cand_{r,k} / tau, cap), target 0)
 // pred [R, d], cands [R, K1, d]. dpred (written, scaled) may be nullptr.
-// `capped`, when non-null, receives the number of raw logits s / tau above the cap (with
-// CapMode::kHard they pass no gradient): a diagnostic of how much of the loss the cap flattens.
+// `capped`, when non-null, receives the number of raw logits x = s / tau on the cap's flat
+// part: x > cap with CapMode::kHard (they pass no gradient), |x| > cap with kSoft (tanh
+// saturates on both sides): a diagnostic of how much of the loss the cap flattens.
 double contrastive_loss(const float* pred, const float* cands, int R, int K1, int d, float tau,
                         float cap, float scale, float* dpred, long* capped = nullptr,
                         CapMode mode = CapMode::kSoft);

@@ -36,6 +36,20 @@ TEST(ContrastiveLoss, GradientMatchesFiniteDifferences) {
   check_grad(pred.data(), dpred.data(), pred.size(), loss, "dpred", 1e-3f);
 }
 
+// The diagnostic counts the logits the cap leaves without gradient: only those above +m for
+// the hard cap, those beyond either side for tanh (a logit at -200 is as flat as one at +200).
+TEST(ContrastiveLoss, CappedCountsTheFlatPartOfEachMode) {
+  const float pred[1] = {1.0f};
+  const float cands[3] = {0.2f, -0.2f, 0.01f};  // logits 200, -200, 10 at tau 1e-3; cap 85
+  long hard = -1, soft = -1;
+  nets::contrastive_loss(pred, cands, 1, 3, 1, 1e-3f, 85.0f, 1.0f, nullptr, &hard,
+                         nets::CapMode::kHard);
+  nets::contrastive_loss(pred, cands, 1, 3, 1, 1e-3f, 85.0f, 1.0f, nullptr, &soft,
+                         nets::CapMode::kSoft);
+  EXPECT_EQ(hard, 1);
+  EXPECT_EQ(soft, 2);
+}
+
 struct HeadFixture {
   nets::Model dqn{small_dqn(), 1};
   std::vector<float> z, attn, mask, z_next, mask_next, dz, da;
