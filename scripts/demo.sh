@@ -52,7 +52,8 @@ if [ "$with_oracle" != 0 ]; then
   # the budget (docs/results.md "Tuning at the demo budget", run O1: every evaluation
   # episode successful from 60K frames; epsilon over the same first 48K frames as there).
   echo "demo: oracle reference in the background, log $oracle_out.log"
-  eps_fraction="$(awk -v s="$oracle_steps" 'BEGIN { f = 48000 / s; print (f < 1 ? f : 1) }')"
+  # 9 significant digits: the float the trainer keeps, exactly (awk's print gives 6)
+  eps_fraction="$(awk -v s="$oracle_steps" 'BEGIN { f = 48000 / s; printf "%.9g", (f < 1 ? f : 1) }')"
   train "$oracle_out" background --task "$task" --agent oracle --preset compact --seed 1 \
     --steps "$oracle_steps" --epsilon-fraction "$eps_fraction" --update-every 4 \
     --lr 1e-4 --target-tau 0.005 --eval-every 10000 --eval-frames 2000 \
