@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 
 #include "agent/serialize.h"
@@ -108,7 +109,7 @@ Learner::Learner(const nets::ModelConfig& net, const AgentSpec& sp, const Learne
   }
   const std::size_t BN = static_cast<std::size_t>(B) * N;
   const std::size_t floats = 2 * (B * (ego + kLocFloats + 1) + BN * (obj_floats + 1)) +
-                             BN * kitchen::kNumInteractions + B * kitchen::kNumNavActions + 2 * B +
+                             BN * kitchen::kNumInteractions + B * kitchen::kNumNavActions + 3 * B +
                              3 * BN * d_o;
   mem.init(floats * sizeof(float) + 20 * B + 64 * arena::kAlign, "learner");
   alloc_batch(mem, s, B, N, ego, obj_floats);
@@ -117,6 +118,7 @@ Learner::Learner(const nets::ModelConfig& net, const AgentSpec& sp, const Learne
   dq_nav = LK_ALLOC_ZEROED(mem, float, static_cast<std::size_t>(B) * kitchen::kNumNavActions);
   y = LK_ALLOC_ZEROED(mem, float, B);
   rew = LK_ALLOC_ZEROED(mem, float, B);
+  bound = LK_ALLOC_ZEROED(mem, float, B);
   term = LK_ALLOC_ZEROED(mem, std::uint8_t, B);
   z_next = LK_ALLOC_ZEROED(mem, float, BN* d_o);
   dz = LK_ALLOC_ZEROED(mem, float, BN* d_o);
@@ -224,6 +226,9 @@ UpdateStats update(Learner& L, const Replay& main, const Replay& sil) {
     L.tgt[b] = r.act_target[k];
     L.rew[b] = r.reward[k];
     L.term[b] = (r.flags[k] & kTerminal) ? 1 : 0;
+    L.bound[b] = -std::numeric_limits<float>::infinity();
+    if (use_sil && L.cfg.sil_return_bound)
+      replay_return_to_success(r, seq, L.cfg.gamma, &L.bound[b]);
   }
 
   // Double DQN target: a* = argmax_a Q(s', a; online), y = r + gamma Q(s', a*; target)
@@ -239,6 +244,10 @@ UpdateStats update(Learner& L, const Replay& main, const Replay& sil) {
     for (int b = 0; b < B; ++b) {
       // success is terminal (no bootstrap); time-limit truncation is not
       L.y[b] = L.term[b] ? L.rew[b] : L.rew[b] + L.cfg.gamma * q_at(qt, b, N, L.best_next[b]);
+      if (L.bound[b] > L.y[b]) {
+        L.y[b] = L.bound[b];
+        ++st.bound_lifts;
+      }
     }
   }
 

@@ -32,6 +32,11 @@ struct LearnerConfig {
   float clip = 0.076f;          // max gradient norm (over all trained parameters)
   int batch = 50;               // batch size
   float sil_fraction = 0.125f;  // regular:SIL = 7:1, drawn per sample
+  // Self-imitation as in the paper's reference (Oh et al. 2018): for a sample from the SIL
+  // buffer the TD target is max(y, G), G the discounted return to the episode's success - a
+  // return the agent achieved, so a lower bound of Q*(s, a). Off: the SIL buffer only feeds
+  // batches (the paper's text). docs/agent.md "Self-imitation".
+  bool sil_return_bound = false;
   // Added to the output biases of both Q heads at initialization (paper silent; 0 = the
   // standard init). -step_penalty / (1 - gamma) = -4 starts every action at the value of
   // never finishing, docs/agent.md "Initial Q values".
@@ -57,6 +62,7 @@ struct UpdateStats {
   float grad_norm = 0;   // total norm before clipping
   float q_mean = 0;      // mean Q(s,a)
   int from_sil = 0;      // samples drawn from the SIL buffer
+  int bound_lifts = 0;   // ... whose TD target the return bound raised (sil_return_bound)
 };
 
 // Float batch of frames in the network's input layout.
@@ -90,6 +96,7 @@ class Learner {
   arena::Arena mem;  // staging and gradient buffers, sized at construction
   StagedBatch s, s2;
   float *dq_int = nullptr, *dq_nav = nullptr, *y = nullptr, *rew = nullptr;
+  float* bound = nullptr;  // per sample: the SIL return bound, -inf when none
   float *z_next = nullptr, *dz = nullptr, *dattn = nullptr;
   std::uint8_t *type = nullptr, *tgt = nullptr, *term = nullptr;
   int *best_next = nullptr, *chosen = nullptr, *int_action = nullptr;

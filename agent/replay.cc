@@ -162,6 +162,22 @@ void replay_copy_episode(const Replay& src, std::uint64_t from, Replay& dst) {
   }
 }
 
+bool replay_return_to_success(const Replay& r, std::uint64_t seq, float gamma, float* ret) {
+  if (seq < r.tail) return false;
+  double g = 0.0, discount = 1.0;  // in double: up to 500 terms
+  for (std::uint64_t s = seq; s + 1 < r.head; ++s) {
+    const std::uint32_t k = slot(r, s);
+    if (!(r.flags[k] & kValid)) return false;
+    g += discount * r.reward[k];
+    if (r.flags[k] & kTerminal) {
+      *ret = static_cast<float>(g);
+      return true;
+    }
+    discount *= gamma;
+  }
+  return false;
+}
+
 namespace {
 
 // Calls f(ptr, bytes) for the live part of a per-slot array of `stride` bytes per slot.

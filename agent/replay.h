@@ -114,6 +114,12 @@ FrameView replay_frame(const Replay& r, std::uint64_t seq);
 // to dst as an episode; frames older than src.tail are skipped.
 void replay_copy_episode(const Replay& src, std::uint64_t from, Replay& dst);
 
+// The discounted return from transition `seq` to the success that ends its episode:
+// sum_m gamma^m reward[seq + m] up to and including the kTerminal transition. False (ret
+// untouched) when the episode's recorded transitions stop first (truncated, or still open),
+// so the return is only defined for episodes that succeeded - those of the SIL buffer.
+bool replay_return_to_success(const Replay& r, std::uint64_t seq, float gamma, float* ret);
+
 // Checkpointing of the live contents (counters + live slots + live records).
 class Writer;
 class Reader;

@@ -33,7 +33,9 @@ constexpr char kMagic[8] = {'L', 'K', 'R', 'U', 'N', 'C', 'K', 'P'};
 // 2: the learner section records whether a COBRA head follows (version 1 had no such byte)
 // 3: the episode log's record count and open training episode follow the kitchen Data
 // 4: lr and target_tau in the header; 5: q_init; 6: model_temperature
-constexpr std::uint32_t kRunVersion = 6;
+// 7: sil_return_bound (a version-6 checkpoint reads as false, the only setting it had)
+constexpr std::uint32_t kRunVersion = 7;
+constexpr std::uint32_t kOldestReadVersion = 6;
 
 // Everything of the loop that is not in the learner, the env or the replay: one list for
 // save, load and hash.
@@ -109,6 +111,7 @@ void build_run(Run& run, const TrainConfig& config) {
   lc.tau = c.target_tau;
   lc.q_init = c.q_init;
   lc.model.temperature = c.model_temperature;
+  lc.sil_return_bound = c.sil_return_bound;
   run.learner = std::make_unique<Learner>(net, run.spec, lc, c.seed);
   env_init(run.env, run.task, c.patch);
   env_init(run.eval_env, run.task, c.patch);
@@ -191,6 +194,7 @@ void write_header(const Run& run, Writer& w) {
   w.pod(c.target_tau);
   w.pod(c.q_init);
   w.pod(c.model_temperature);
+  w.pod(static_cast<std::uint8_t>(c.sil_return_bound ? 1 : 0));
   w.pod(c.replay_frames);
   w.pod(c.sil_frames);
   w.pod(c.patch);
@@ -204,9 +208,10 @@ TrainConfig read_header(Reader& r) {
     throw FormatError(r.path() + ": not a loadkit run checkpoint");
   std::uint32_t version = 0;
   r.pod(&version);
-  if (version != kRunVersion)
+  if (version < kOldestReadVersion || version > kRunVersion)
     throw FormatError(r.path() + ": checkpoint version " + std::to_string(version) +
-                      ", this binary reads " + std::to_string(kRunVersion));
+                      ", this binary reads " + std::to_string(kOldestReadVersion) + " to " +
+                      std::to_string(kRunVersion));
   std::uint64_t fp = 0;
   r.pod(&fp);
   if (fp != engine::build_fingerprint().hash)
@@ -228,6 +233,12 @@ TrainConfig read_header(Reader& r) {
   r.pod(&c.target_tau);
   r.pod(&c.q_init);
   r.pod(&c.model_temperature);
+  if (version >= 7) {
+    std::uint8_t bound = 0;
+    r.pod(&bound);
+    if (bound > 1) throw FormatError(r.path() + ": malformed configuration (sil_return_bound)");
+    c.sil_return_bound = bound != 0;
+  }
   r.pod(&c.replay_frames);
   r.pod(&c.sil_frames);
   r.pod(&c.patch);
@@ -296,8 +307,8 @@ std::string config_text(const TrainConfig& c) {
     << c.update_every << "\nepsilon " << c.epsilon.start << " -> " << c.epsilon.end << " over "
     << c.epsilon.fraction << " of the steps\nlr " << c.lr << "\ntarget_tau " << c.target_tau
     << "\nq_init " << c.q_init << "\nmodel_temperature " << c.model_temperature
-    << "\nreplay_frames " << c.replay_frames << "\nsil_frames " << c.sil_frames << "\npatch "
-    << c.patch << "\n";
+    << "\nsil_return_bound " << (c.sil_return_bound ? 1 : 0) << "\nreplay_frames "
+    << c.replay_frames << "\nsil_frames " << c.sil_frames << "\npatch " << c.patch << "\n";
   return o.str();
 }
 

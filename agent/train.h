@@ -41,6 +41,8 @@ struct TrainConfig {
   float target_tau = 0.00067f;           // Polyak target smoothing per gradient step (paper)
   float q_init = 0.0f;                   // added to the Q heads' output biases at init
   float model_temperature = 8.75e-5f;    // LOAD head's tau (paper's hyperparameter table)
+  bool sil_return_bound = false;         // SIL targets bounded below by the return
+                                         // (agent::LearnerConfig; off: the paper's text)
   std::uint32_t replay_frames = 150000;  // paper: regular replay buffer
   std::uint32_t sil_frames = 50000;      // paper: SIL buffer
   int patch = 32;                        // object patch side (32; 64 for slice/salad)

@@ -23,6 +23,9 @@ void add_train_config_options(CLI::App* cmd, agent::TrainConfig& c) {
   cmd->add_option("--q-init", c.q_init,
                   "Added to the Q heads' output biases at init (0: standard; -4: the value of "
                   "never finishing)");
+  cmd->add_flag("--sil-bound", c.sil_return_bound,
+                "SIL samples' TD targets bounded below by their return to success (Oh et al. "
+                "2018; off: the paper's text)");
   cmd->add_option("--replay", c.replay_frames, "Replay buffer frames (paper: 150000)");
   cmd->add_option("--sil", c.sil_frames, "SIL buffer frames (paper: 50000)");
   cmd->add_option("--patch", c.patch, "Object patch side: 32 or 64");

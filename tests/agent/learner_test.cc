@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -181,6 +182,54 @@ TEST(Learner, SamplesSilSevenToOne) {
   agent::Replay empty;
   agent::replay_init(empty, l, 8, 24, "empty");
   EXPECT_EQ(agent::update(L, main, empty).from_sil, 0);
+}
+
+// With the return bound, a SIL sample's TD target is max(y, G): at values far below every
+// return (q_init -50) each SIL target is the return of its transition; without it, the
+// bootstrapped y near -50. Regular samples are never bounded.
+TEST(Learner, SilReturnBoundLiftsTargetsToTheEpisodesReturn) {
+  const agent::ReplayLayout l = tiny_layout();
+  agent::LearnerConfig c = fast_config();
+  c.adam.lr = 0.0f;  // look at the targets only
+  c.q_init = -50.0f;
+  c.sil_fraction = 1.0f;
+  agent::Replay main, sil;
+  agent::replay_init(main, l, 64, 192, "main");
+  agent::replay_init(sil, l, 64, 192, "sil");
+  const FrameBuf f = bandit_frame(l, 0);
+  agent::replay_begin(sil, f.view(l));
+  for (int t = 0; t < 3; ++t) agent::replay_step(sil, 0, 0, -0.04f, false, f.view(l));
+  agent::replay_step(sil, 8, 0, 1.0f, true, f.view(l));
+  agent::replay_begin(main, f.view(l));
+  agent::replay_step(main, 0, 0, -0.04f, false, f.view(l));
+  std::vector<float> returns;
+  for (std::uint64_t seq = 0; seq < 4; ++seq) {
+    float g = 0;
+    ASSERT_TRUE(agent::replay_return_to_success(sil, seq, c.gamma, &g));
+    returns.push_back(g);
+  }
+  for (bool bound : {false, true}) {
+    c.sil_return_bound = bound;
+    agent::Learner L(tiny_net(), spec("aodqn"), c, 3);
+    const agent::UpdateStats st = agent::update(L, main, sil);
+    EXPECT_EQ(st.from_sil, c.batch);
+    int terminal = 0;  // a success transition's target is its reward, which no bound exceeds
+    for (int b = 0; b < c.batch; ++b) terminal += L.term[b];
+    EXPECT_EQ(st.bound_lifts, bound ? c.batch - terminal : 0);
+    for (int b = 0; b < c.batch; ++b) {
+      if (L.term[b]) {
+        EXPECT_FLOAT_EQ(L.y[b], 1.0f);
+      } else if (bound) {
+        EXPECT_NE(std::find(returns.begin(), returns.end(), L.y[b]), returns.end()) << L.y[b];
+      } else {
+        EXPECT_LT(L.y[b], -40.0f);
+      }
+    }
+  }
+  // regular samples: the bound never applies
+  c.sil_fraction = 0.0f;
+  agent::Learner R(tiny_net(), spec("aodqn"), c, 3);
+  EXPECT_EQ(agent::update(R, main, sil).bound_lifts, 0);
 }
 
 class LearnerPerAgent : public ::testing::TestWithParam<const char*> {};

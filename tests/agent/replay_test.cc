@@ -126,6 +126,31 @@ TEST(Replay, CopyEpisodeIntoSilBuffer) {
   EXPECT_TRUE(sil.flags[agent::slot(sil, 2)] & agent::kTerminal);
 }
 
+// The SIL return bound's input: the discounted return from a transition to its episode's
+// success, defined only where a success ends the recorded episode.
+TEST(Replay, ReturnToSuccessSumsTheEpisodesDiscountedRewards) {
+  const agent::ReplayLayout l = tiny_layout();
+  agent::Replay r;
+  agent::replay_init(r, l, 16, 64, "test replay");
+  auto f = make_frame(l, 1, 0);
+  agent::replay_begin(r, f.view(l));                      // seq 0
+  agent::replay_step(r, 0, 0, -0.04f, false, f.view(l));  // 0 -> 1
+  agent::replay_step(r, 0, 0, -0.04f, false, f.view(l));  // 1 -> 2
+  agent::replay_step(r, 8, 0, 1.0f, true, f.view(l));     // 2 -> 3, success
+  agent::replay_begin(r, f.view(l));                      // seq 4: an open episode
+  agent::replay_step(r, 0, 0, -0.04f, false, f.view(l));  // 4 -> 5
+  const float g = 0.9f;
+  float ret = 123.0f;
+  ASSERT_TRUE(agent::replay_return_to_success(r, 2, g, &ret));
+  EXPECT_FLOAT_EQ(ret, 1.0f);
+  ASSERT_TRUE(agent::replay_return_to_success(r, 0, g, &ret));
+  EXPECT_FLOAT_EQ(ret, static_cast<float>(-0.04 - 0.04 * 0.9 + 0.81));
+  ret = 123.0f;
+  EXPECT_FALSE(agent::replay_return_to_success(r, 3, g, &ret));  // the episode's last frame
+  EXPECT_FALSE(agent::replay_return_to_success(r, 4, g, &ret));  // no success recorded
+  EXPECT_EQ(ret, 123.0f);
+}
+
 TEST(Replay, InsertAndSampleDoNotAllocate) {
   const agent::ReplayLayout l = tiny_layout();
   agent::Replay r;

@@ -12,7 +12,9 @@
 #include <sstream>
 #include <string>
 
+#include "agent/serialize.h"
 #include "arena/alloc_counter.h"
+#include "engine/fingerprint.h"
 #include "tests/agent/tiny_config.h"
 
 namespace {
@@ -166,6 +168,59 @@ TEST(Train, LearningSettingsAreTheRunsOwn) {
   EXPECT_NE(agent::train(c).weights_hash, load.weights_hash);
   c.model_temperature = 0.0f;
   EXPECT_THROW(agent::train(c), std::invalid_argument);
+}
+
+// The SIL return bound is a run setting like the others (config.txt, checkpoint header),
+// and a version-6 checkpoint (written before the setting existed, so without its byte)
+// still reads, as a run without the bound.
+TEST(Train, SilBoundIsTheRunsOwnAndVersion6HeadersStillRead) {
+  const std::string dir = fresh_dir("sil_bound");
+  agent::TrainConfig c = tiny_run("aodqn", dir);
+  c.steps = c.eval_every = 60;
+  c.sil_return_bound = true;
+  agent::train(c);
+  std::ifstream cfg(dir + "/config.txt");
+  const std::string text((std::istreambuf_iterator<char>(cfg)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("\nsil_return_bound 1\n"), std::string::npos) << text;
+  {
+    agent::Reader r(dir + "/checkpoint.bin");
+    EXPECT_TRUE(agent::read_run_header(r).sil_return_bound);
+  }
+  // the version-6 header: the same fields without sil_return_bound
+  const std::string old = dir + "/v6.bin";
+  {
+    agent::Writer w;
+    w.open(old);
+    const char magic[8] = {'L', 'K', 'R', 'U', 'N', 'C', 'K', 'P'};
+    w.bytes(magic, sizeof magic);
+    w.pod(std::uint32_t{6});
+    w.pod(engine::build_fingerprint().hash);
+    w.str(c.task);
+    w.str(c.agent);
+    w.str(c.preset);
+    w.pod(c.seed);
+    w.pod(c.steps);
+    w.pod(c.eval_every);
+    w.pod(c.eval_frames);
+    w.pod(c.eval_epsilon);
+    w.pod(c.learn_start);
+    w.pod(c.update_every);
+    w.pod(c.epsilon);
+    w.pod(c.lr);
+    w.pod(c.target_tau);
+    w.pod(c.q_init);
+    w.pod(c.model_temperature);
+    w.pod(c.replay_frames);
+    w.pod(c.sil_frames);
+    w.pod(c.patch);
+    w.section_end();
+    w.commit();
+  }
+  agent::Reader r(old);
+  const agent::TrainConfig back = agent::read_run_header(r);
+  EXPECT_FALSE(back.sil_return_bound);
+  EXPECT_EQ(back.sil_frames, c.sil_frames);
+  EXPECT_EQ(back.patch, c.patch);
 }
 
 TEST(Train, MalformedCheckpointIsRefused) {
