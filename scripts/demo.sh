@@ -3,7 +3,7 @@
 # progress bar and, on the second core, the ground-truth oracle as the reference line;
 # then write one report (tables + plots with both agents) and say where it is.
 #
-#   scripts/demo.sh              # toast-bread: load 120,000 frames, oracle 60,000 (docs/agent.md)
+#   scripts/demo.sh              # toast-bread: load and oracle 60,000 frames each (docs/agent.md)
 #   DEMO_TASK=fill-cup DEMO_STEPS=100000 scripts/demo.sh
 #   DEMO_ORACLE=0 scripts/demo.sh   # load alone
 #
@@ -16,7 +16,7 @@ scripts/build.sh build
 ./build/loadkit version
 
 task="${DEMO_TASK:-toast-bread}"
-steps="${DEMO_STEPS:-120000}"
+steps="${DEMO_STEPS:-60000}"
 oracle_steps="${DEMO_ORACLE_STEPS:-60000}"
 with_oracle="${DEMO_ORACLE:-1}"
 out="runs/demo-load-${task}"
@@ -43,29 +43,34 @@ train() {
   fi
 }
 
+# Both runs: one update per 4 frames, lr 1e-4, tau 0.005 (the settings under which the
+# agents learn at this budget, docs/results.md), epsilon 1 -> 0.1 over the first 48,000
+# frames, evaluation every 10,000 frames for 2,000, replay 120,000 and SIL 40,000 frames.
+# eps_fraction S: 48,000 / S, with 9 significant digits (the float the trainer keeps,
+# exactly; awk's print gives 6).
+eps_fraction() { awk -v s="$1" 'BEGIN { f = 48000 / s; printf "%.9g", (f < 1 ? f : 1) }'; }
+common=(--preset compact --seed 1 --update-every 4 --lr 1e-4 --target-tau 0.005
+  --eval-every 10000 --eval-frames 2000 --replay 120000 --sil 40000)
+
 oracle_pid=""
 stop_oracle() { if [ -n "$oracle_pid" ]; then kill "$oracle_pid" 2>/dev/null || true; fi; }
 trap stop_oracle EXIT
 if [ "$with_oracle" != 0 ]; then
   # The reference: the oracle sees each object's 14 ground-truth features instead of its
-  # patch. With one update per 4 frames, lr 1e-4 and tau 0.005 it learns this task inside
-  # the budget (docs/results.md "Tuning at the demo budget", run O1: every evaluation
-  # episode successful from 60K frames; epsilon over the same first 48K frames as there).
+  # patch (docs/results.md "Tuning at the demo budget", run O1: every evaluation episode
+  # successful from 60K frames).
   echo "demo: oracle reference in the background, log $oracle_out.log"
-  # 9 significant digits: the float the trainer keeps, exactly (awk's print gives 6)
-  eps_fraction="$(awk -v s="$oracle_steps" 'BEGIN { f = 48000 / s; printf "%.9g", (f < 1 ? f : 1) }')"
-  train "$oracle_out" background --task "$task" --agent oracle --preset compact --seed 1 \
-    --steps "$oracle_steps" --epsilon-fraction "$eps_fraction" --update-every 4 \
-    --lr 1e-4 --target-tau 0.005 --eval-every 10000 --eval-frames 2000 \
-    --replay 120000 --sil 40000 > "$oracle_out.log" 2>&1 &
+  train "$oracle_out" background --task "$task" --agent oracle "${common[@]}" \
+    --steps "$oracle_steps" --epsilon-fraction "$(eps_fraction "$oracle_steps")" \
+    > "$oracle_out.log" 2>&1 &
   oracle_pid=$!
 fi
 
-# Budget (docs/agent.md "Demo budget"): the paper's learning settings, an update every 8
-# frames, evaluation every 10,000 frames for 2,000 frames, buffers sized to the budget.
-train "$out" progress --task "$task" --agent load --preset compact --seed 1 \
-  --steps "$steps" --update-every 8 --eval-every 10000 --eval-frames 2000 \
-  --replay "$steps" --sil $((steps / 3))
+# LOAD from pixels (docs/agent.md "Demo budget"): the object model's temperature 0.05 and
+# the SIL return bound, with which it learns toast-bread in this budget (docs/results.md
+# "Session 6", run S2: every evaluation episode successful at 60K).
+train "$out" progress --task "$task" --agent load "${common[@]}" --model-temperature 0.05 \
+  --sil-bound --steps "$steps" --epsilon-fraction "$(eps_fraction "$steps")"
 
 runs_to_report=("$out")
 if [ -n "$oracle_pid" ]; then
