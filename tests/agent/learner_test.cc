@@ -211,7 +211,10 @@ TEST(Learner, SilReturnBoundLiftsTargetsToTheEpisodesReturn) {
   for (bool bound : {false, true}) {
     c.sil_return_bound = bound;
     agent::Learner L(tiny_net(), spec("aodqn"), c, 3);
+    agent::update(L, main, sil);  // warm-up
+    arena::AllocGuard guard;      // the return walk is in the hot path: no heap
     const agent::UpdateStats st = agent::update(L, main, sil);
+    EXPECT_EQ(guard.allocations(), 0u);
     EXPECT_EQ(st.from_sil, c.batch);
     int terminal = 0;  // a success transition's target is its reward, which no bound exceeds
     for (int b = 0; b < c.batch; ++b) terminal += L.term[b];
