@@ -649,6 +649,8 @@ TrainBench bench_train(const TrainConfig& cfg, std::uint64_t timed_steps) {
         b.aux_capped += u.aux_capped;
         b.td_loss += u.td_loss;
         b.grad_norm += u.grad_norm;
+        b.from_sil += u.from_sil;
+        b.bound_lifts += u.bound_lifts;
         update_seconds += now_seconds() - t0;
         update_allocs += arena::counted_allocations() - a0;
         ++b.updates;
@@ -656,6 +658,7 @@ TrainBench bench_train(const TrainConfig& cfg, std::uint64_t timed_steps) {
     }
   };
   while (st.step < c.learn_start + static_cast<std::uint64_t>(c.update_every)) one_step(false);
+  b.sil_frames = live_frames(run.sil);
   arena::AllocGuard guard;
   const double t0 = now_seconds();
   for (std::uint64_t i = 0; i < timed_steps; ++i) one_step(true);
@@ -670,6 +673,8 @@ TrainBench bench_train(const TrainConfig& cfg, std::uint64_t timed_steps) {
     b.aux_capped /= static_cast<double>(b.updates);
     b.td_loss /= static_cast<double>(b.updates);
     b.grad_norm /= static_cast<double>(b.updates);
+    b.from_sil /= static_cast<double>(b.updates);
+    b.bound_lifts /= static_cast<double>(b.updates);
   }
   b.allocs_per_step =
       static_cast<double>(guard.allocations()) / std::max<std::uint64_t>(1, timed_steps);

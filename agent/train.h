@@ -110,6 +110,9 @@ struct TrainBench {
   double aux_loss = 0;                // mean unscaled auxiliary loss over the timed updates
   double aux_capped = 0;              // LOAD head: mean share of logits on the cap's flat part
   double td_loss = 0, grad_norm = 0;  // means over the timed updates (norm before clipping)
+  double from_sil = 0;                // mean samples per update drawn from the SIL buffer
+  double bound_lifts = 0;             // mean SIL targets per update the return bound raised
+  std::uint64_t sil_frames = 0;       // SIL buffer contents when timing starts
   std::uint64_t steps = 0, updates = 0;
   int update_every = 0;  // as run (the preset's default when the config said 0)
 };

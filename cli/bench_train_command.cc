@@ -5,7 +5,9 @@
 //
 // Prints env_steps_per_sec (updates included), ms_per_update, allocs_per_update,
 // allocs_per_step and peak_rss_mb (the process's high-water resident set, buffers sized
-// as in a real run unless --replay/--sil shrink them).
+// as in a real run unless --replay/--sil shrink them). sil_frames, from_sil_per_update and
+// bound_lifts_per_update say whether the SIL buffer (and --sil-bound) took part: the warm-up
+// is --learn-start steps of the epsilon = 1 policy, so a short one may see no success.
 #include <sys/resource.h>
 
 #include <cstdio>
@@ -47,11 +49,13 @@ void add_bench_train_command(CLI::App& bench) {
           "\"update_every\": %d, \"steps\": %llu, \"updates\": %llu, \"env_steps_per_sec\": %.2f, "
           "\"ms_per_update\": %.3f, \"allocs_per_update\": %.3f, \"allocs_per_step\": %.3f, "
           "\"peak_rss_mb\": %.1f, \"aux_loss\": %.4f, \"aux_capped_fraction\": %.4f, \"td_loss\": "
-          "%.5f, \"grad_norm\": %.4f}\n",
+          "%.5f, \"grad_norm\": %.4f, \"sil_frames\": %llu, \"from_sil_per_update\": %.3f, "
+          "\"bound_lifts_per_update\": %.3f}\n",
           o->c.agent.c_str(), o->c.preset.c_str(), o->c.task.c_str(), b.update_every,
           static_cast<unsigned long long>(b.steps), static_cast<unsigned long long>(b.updates),
           b.env_steps_per_sec, b.ms_per_update, b.allocs_per_update, b.allocs_per_step, rss_mb,
-          b.aux_loss, b.aux_capped, b.td_loss, b.grad_norm);
+          b.aux_loss, b.aux_capped, b.td_loss, b.grad_norm,
+          static_cast<unsigned long long>(b.sil_frames), b.from_sil, b.bound_lifts);
     } else {
       std::printf(
           "%s/%s on %s: %.1f env steps/s with an update every %d steps, %.2f ms/update, "

@@ -114,6 +114,30 @@ TEST(Train, TrainingStepsDoNotAllocateAfterWarmUp) {
   EXPECT_EQ(at_end - at_start, 0u);
 }
 
+// `loadkit bench train` says whether the SIL buffer and the return bound took part: the
+// warm-up is the epsilon-annealed policy, and seed 7's 3000 steps of toast-bread succeed.
+TEST(Train, BenchReportsItsSilDrawsAndBoundLifts) {
+  agent::TrainConfig c = tiny_run("load", "");
+  c.task = "toast-bread";
+  c.seed = 7;
+  c.epsilon.fraction = 1.0f;
+  c.learn_start = 3000;
+  c.update_every = 4;
+  c.replay_frames = 4096;
+  c.sil_frames = 2048;
+  const agent::TrainBench off = agent::bench_train(c, 40);
+  c.sil_return_bound = true;
+  const agent::TrainBench on = agent::bench_train(c, 40);
+  ASSERT_GT(off.sil_frames, 0u) << "seed 7's warm-up no longer succeeds: pick another seed";
+  EXPECT_EQ(on.sil_frames, off.sil_frames);  // the warm-up has no updates: same episodes
+  EXPECT_EQ(off.updates, 10u);
+  EXPECT_GT(off.from_sil, 0.0);
+  EXPECT_EQ(on.from_sil, off.from_sil);  // draws do not depend on the targets
+  EXPECT_EQ(off.bound_lifts, 0.0);
+  EXPECT_GT(on.bound_lifts, 0.0);
+  EXPECT_EQ(on.allocs_per_update, 0.0);
+}
+
 TEST(Train, BadConfigurationIsRefusedInOneLine) {
   agent::TrainConfig c = tiny_run("load", "");
   c.task = "boil-egg";
