@@ -20,10 +20,13 @@ inline void note(std::size_t n) {
 
 #if defined(LOADKIT_SANITIZE)
 // Declared here because GCC ships the sanitizer runtime but not this header.
-extern "C" int __sanitizer_install_malloc_and_free_hooks(
-    void (*malloc_hook)(const volatile void*, std::size_t), void (*free_hook)(const volatile void*));
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*,
+                                                                             std::size_t),
+                                                         void (*free_hook)(const volatile void*));
 namespace {
-void on_malloc(const volatile void*, std::size_t n) { note(n); }
+void on_malloc(const volatile void*, std::size_t n) {
+  note(n);
+}
 void on_free(const volatile void*) {}
 bool install_hooks() {
   __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free);
@@ -51,7 +54,9 @@ void* realloc(void* p, std::size_t n) {
   note(n);
   return __libc_realloc(p, n);
 }
-void free(void* p) { __libc_free(p); }
+void free(void* p) {
+  __libc_free(p);
+}
 void* memalign(std::size_t align, std::size_t n) {
   note(n);
   return __libc_memalign(align, n);
@@ -69,7 +74,9 @@ int posix_memalign(void** out, std::size_t align, std::size_t n) {
 }
 }
 namespace {
-bool install_hooks() { return true; }
+bool install_hooks() {
+  return true;
+}
 }  // namespace
 #endif
 
@@ -90,8 +97,14 @@ AllocGuard::~AllocGuard() {
   Eigen::internal::set_is_malloc_allowed(eigen_was_allowed_);
 }
 
-std::uint64_t AllocGuard::allocations() const { return t_count - start_count_; }
-std::uint64_t AllocGuard::bytes() const { return t_bytes - start_bytes_; }
-std::uint64_t counted_allocations() { return t_count; }
+std::uint64_t AllocGuard::allocations() const {
+  return t_count - start_count_;
+}
+std::uint64_t AllocGuard::bytes() const {
+  return t_bytes - start_bytes_;
+}
+std::uint64_t counted_allocations() {
+  return t_count;
+}
 
 }  // namespace arena

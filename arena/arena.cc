@@ -1,16 +1,18 @@
 #include "arena/arena.h"
 
-#include "arena/heap_redirect.h"
-
 #include <cstdlib>
 #include <cstring>
 #include <new>
 #include <utility>
 
+#include "arena/heap_redirect.h"
+
 namespace arena {
 
 namespace {
-std::size_t round_up(std::size_t n, std::size_t a) { return (n + a - 1) & ~(a - 1); }
+std::size_t round_up(std::size_t n, std::size_t a) {
+  return (n + a - 1) & ~(a - 1);
+}
 }  // namespace
 
 Arena::~Arena() {
@@ -55,8 +57,8 @@ void* Arena::alloc(std::size_t bytes, std::size_t align, AllocSite site) {
   if (base_ == nullptr || start > capacity_ || size > capacity_ - start) {
     throw ArenaOverflow("arena '" + std::string(name_) + "' overflow at " + site.file + ":" +
                         std::to_string(site.line) + " (" + site.what + "): requested " +
-                        std::to_string(bytes) + " bytes with " + std::to_string(used_) +
-                        " of " + std::to_string(capacity_) + " in use");
+                        std::to_string(bytes) + " bytes with " + std::to_string(used_) + " of " +
+                        std::to_string(capacity_) + " in use");
   }
   used_ = start + size;
   if (used_ > high_water_) high_water_ = used_;
@@ -72,7 +74,9 @@ void Arena::release(std::size_t mark) {
   used_ = mark;
 }
 
-void Arena::zero(void* p, std::size_t bytes) { std::memset(p, 0, bytes); }
+void Arena::zero(void* p, std::size_t bytes) {
+  std::memset(p, 0, bytes);
+}
 
 void throw_capacity(const char* what, std::size_t capacity) {
   throw CapacityError(std::string("capacity exceeded: ") + what + " holds at most " +

@@ -40,7 +40,9 @@ HeapRedirect::~HeapRedirect() {
   t_active = outer_;
 }
 
-std::size_t redirected_allocations() { return t_redirected; }
+std::size_t redirected_allocations() {
+  return t_redirected;
+}
 
 void forget_redirect_arena(const Arena* a) {
   int k = 0;
@@ -62,8 +64,9 @@ namespace {
 void* heap_new(std::size_t n, std::size_t align) {
   if (arena::t_active != nullptr) return arena::redirected_new(n, align);
   if (n == 0) n = 1;
-  void* p = align <= alignof(std::max_align_t) ? std::malloc(n)
-                                               : std::aligned_alloc(align, (n + align - 1) / align * align);
+  void* p = align <= alignof(std::max_align_t)
+                ? std::malloc(n)
+                : std::aligned_alloc(align, (n + align - 1) / align * align);
   if (p == nullptr) throw std::bad_alloc();
   return p;
 }
@@ -73,23 +76,59 @@ void heap_delete(void* p) {
 }
 }  // namespace
 
-void* operator new(std::size_t n) { return heap_new(n, alignof(std::max_align_t)); }
-void* operator new[](std::size_t n) { return heap_new(n, alignof(std::max_align_t)); }
-void* operator new(std::size_t n, std::align_val_t a) { return heap_new(n, static_cast<std::size_t>(a)); }
-void* operator new[](std::size_t n, std::align_val_t a) { return heap_new(n, static_cast<std::size_t>(a)); }
+void* operator new(std::size_t n) {
+  return heap_new(n, alignof(std::max_align_t));
+}
+void* operator new[](std::size_t n) {
+  return heap_new(n, alignof(std::max_align_t));
+}
+void* operator new(std::size_t n, std::align_val_t a) {
+  return heap_new(n, static_cast<std::size_t>(a));
+}
+void* operator new[](std::size_t n, std::align_val_t a) {
+  return heap_new(n, static_cast<std::size_t>(a));
+}
 void* operator new(std::size_t n, const std::nothrow_t&) noexcept {
-  try { return heap_new(n, alignof(std::max_align_t)); } catch (...) { return nullptr; }
+  try {
+    return heap_new(n, alignof(std::max_align_t));
+  } catch (...) {
+    return nullptr;
+  }
 }
 void* operator new[](std::size_t n, const std::nothrow_t&) noexcept {
-  try { return heap_new(n, alignof(std::max_align_t)); } catch (...) { return nullptr; }
+  try {
+    return heap_new(n, alignof(std::max_align_t));
+  } catch (...) {
+    return nullptr;
+  }
 }
-void operator delete(void* p) noexcept { heap_delete(p); }
-void operator delete[](void* p) noexcept { heap_delete(p); }
-void operator delete(void* p, std::size_t) noexcept { heap_delete(p); }
-void operator delete[](void* p, std::size_t) noexcept { heap_delete(p); }
-void operator delete(void* p, std::align_val_t) noexcept { heap_delete(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { heap_delete(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { heap_delete(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { heap_delete(p); }
-void operator delete(void* p, const std::nothrow_t&) noexcept { heap_delete(p); }
-void operator delete[](void* p, const std::nothrow_t&) noexcept { heap_delete(p); }
+void operator delete(void* p) noexcept {
+  heap_delete(p);
+}
+void operator delete[](void* p) noexcept {
+  heap_delete(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  heap_delete(p);
+}
+void operator delete[](void* p, std::size_t) noexcept {
+  heap_delete(p);
+}
+void operator delete(void* p, std::align_val_t) noexcept {
+  heap_delete(p);
+}
+void operator delete[](void* p, std::align_val_t) noexcept {
+  heap_delete(p);
+}
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept {
+  heap_delete(p);
+}
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept {
+  heap_delete(p);
+}
+void operator delete(void* p, const std::nothrow_t&) noexcept {
+  heap_delete(p);
+}
+void operator delete[](void* p, const std::nothrow_t&) noexcept {
+  heap_delete(p);
+}

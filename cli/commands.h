@@ -28,8 +28,8 @@ class Error : public std::runtime_error {
 kitchen::TaskId parse_task_or_throw(const std::string& name, bool allow_all = false);
 
 // Registers the options that describe a training run (task, agent, seed, preset, update
-// ratio, epsilon schedule, learning rate, target smoothing, buffers, patch) on `cmd`, writing into `c`; `loadkit train` and
-// `loadkit bench train` share them so the two commands cannot drift apart.
+// ratio, epsilon schedule, learning rate, target smoothing, buffers, patch) on `cmd`, writing into
+// `c`; `loadkit train` and `loadkit bench train` share them so the two commands cannot drift apart.
 void add_train_config_options(CLI::App* cmd, agent::TrainConfig& c);
 
 void add_version_command(CLI::App& app);

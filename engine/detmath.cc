@@ -127,10 +127,14 @@ double sin(double x) {
   if (std::isnan(x) || std::isinf(x)) return std::nan("");
   double r = 0.0;
   switch (reduce_half_pi(x, &r)) {
-    case 0: return sin_kernel(r);
-    case 1: return cos_kernel(r);
-    case 2: return -sin_kernel(r);
-    default: return -cos_kernel(r);
+    case 0:
+      return sin_kernel(r);
+    case 1:
+      return cos_kernel(r);
+    case 2:
+      return -sin_kernel(r);
+    default:
+      return -cos_kernel(r);
   }
 }
 
@@ -138,10 +142,14 @@ double cos(double x) {
   if (std::isnan(x) || std::isinf(x)) return std::nan("");
   double r = 0.0;
   switch (reduce_half_pi(x, &r)) {
-    case 0: return cos_kernel(r);
-    case 1: return -sin_kernel(r);
-    case 2: return -cos_kernel(r);
-    default: return sin_kernel(r);
+    case 0:
+      return cos_kernel(r);
+    case 1:
+      return -sin_kernel(r);
+    case 2:
+      return -cos_kernel(r);
+    default:
+      return sin_kernel(r);
   }
 }
 

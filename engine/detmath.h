@@ -33,14 +33,30 @@ double atan2(double y, double x);
 double tanh(double x);
 double sigmoid(double x);  // 1 / (1 + exp(-x)), stable for large |x|
 
-inline float expf(float x) { return static_cast<float>(exp(x)); }
-inline float logf(float x) { return static_cast<float>(log(x)); }
-inline float sinf(float x) { return static_cast<float>(sin(x)); }
-inline float cosf(float x) { return static_cast<float>(cos(x)); }
-inline float atan2f(float y, float x) { return static_cast<float>(atan2(y, x)); }
-inline float tanhf(float x) { return static_cast<float>(tanh(x)); }
-inline float sigmoidf(float x) { return static_cast<float>(sigmoid(x)); }
+inline float expf(float x) {
+  return static_cast<float>(exp(x));
+}
+inline float logf(float x) {
+  return static_cast<float>(log(x));
+}
+inline float sinf(float x) {
+  return static_cast<float>(sin(x));
+}
+inline float cosf(float x) {
+  return static_cast<float>(cos(x));
+}
+inline float atan2f(float y, float x) {
+  return static_cast<float>(atan2(y, x));
+}
+inline float tanhf(float x) {
+  return static_cast<float>(tanh(x));
+}
+inline float sigmoidf(float x) {
+  return static_cast<float>(sigmoid(x));
+}
 
-inline constexpr double deg2rad(double d) { return d * (kPi / 180.0); }
+inline constexpr double deg2rad(double d) {
+  return d * (kPi / 180.0);
+}
 
 }  // namespace engine::detmath

@@ -77,6 +77,8 @@ std::string describe(const BuildFingerprint& fp) {
   return s;
 }
 
-void pin_eigen_cache_sizes() { Eigen::setCpuCacheSizes(kEigenL1, kEigenL2, kEigenL3); }
+void pin_eigen_cache_sizes() {
+  Eigen::setCpuCacheSizes(kEigenL1, kEigenL2, kEigenL3);
+}
 
 }  // namespace engine

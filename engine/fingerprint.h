@@ -20,7 +20,10 @@ struct LayoutItem {
   std::uint32_t size;
   std::uint32_t align;
 };
-#define LK_LAYOUT(T) ::engine::LayoutItem{#T, sizeof(T), alignof(T)}
+#define LK_LAYOUT(T)          \
+  ::engine::LayoutItem {      \
+#T, sizeof(T), alignof(T) \
+  }
 
 std::uint64_t layout_hash(const LayoutItem* items, std::size_t n);
 

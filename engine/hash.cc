@@ -11,7 +11,9 @@ constexpr std::uint64_t kP3 = 0x165667B19E3779F9ull;
 constexpr std::uint64_t kP4 = 0x85EBCA77C2B2AE63ull;
 constexpr std::uint64_t kP5 = 0x27D4EB2F165667C5ull;
 
-inline std::uint64_t rotl(std::uint64_t x, int r) { return (x << r) | (x >> (64 - r)); }
+inline std::uint64_t rotl(std::uint64_t x, int r) {
+  return (x << r) | (x >> (64 - r));
+}
 inline std::uint64_t read64(const unsigned char* p) {
   std::uint64_t v;
   std::memcpy(&v, p, 8);

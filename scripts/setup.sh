@@ -12,6 +12,7 @@ packages=(
   libcli11-dev                       # cli: option parsing
   libpng-dev                         # PNG output (frames, plots)
   clang-14 libclang-rt-14-dev        # libFuzzer targets and sanitizers
+  clang-format-14                    # style.clang_format test (.clang-format)
   python3 python3-torch python3-sklearn python3-numpy  # cross-checks against peers
 )
 

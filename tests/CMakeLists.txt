@@ -95,3 +95,15 @@ add_test(NAME cli.replay_refuses_garbage
 set_tests_properties(cli.replay_refuses_garbage PROPERTIES
   PASS_REGULAR_EXPRESSION "loadkit: error: .*not a loadkit trace" FAIL_REGULAR_EXPRESSION "ACCEPTED"
   LABELS cli)
+
+# Style: every C++ file as the committed .clang-format lays it out (STYLE.md). Debian's
+# clang-format-14 (scripts/setup.sh); skipped, not failed, where it is not installed.
+find_program(LOADKIT_CLANG_FORMAT NAMES clang-format-14 clang-format)
+if(LOADKIT_CLANG_FORMAT)
+  add_test(NAME style.clang_format
+           COMMAND sh -c "find agent arena bench cli engine fuzz kitchen nets tests -name '*.cc' -o -name '*.h' | sort | xargs '${LOADKIT_CLANG_FORMAT}' --dry-run -Werror"
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(style.clang_format PROPERTIES LABELS style)
+else()
+  message(STATUS "clang-format not found: style.clang_format not registered")
+endif()

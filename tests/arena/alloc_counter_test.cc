@@ -59,8 +59,8 @@ TEST(HeapRedirect, ServesOperatorNewFromArena) {
     EXPECT_TRUE(scratch.contains(v.data()));
     EXPECT_GT(scratch.used(), 4000u);
   }
-  EXPECT_EQ(scratch.used(), 0u);          // released with the scope
-  EXPECT_EQ(guard.allocations(), 0u);     // and the real heap never saw it
+  EXPECT_EQ(scratch.used(), 0u);       // released with the scope
+  EXPECT_EQ(guard.allocations(), 0u);  // and the real heap never saw it
   EXPECT_GT(arena::redirected_allocations(), 0u);
 }
 

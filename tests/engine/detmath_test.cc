@@ -44,8 +44,12 @@ std::int64_t max_ulp(F ours, G libm, double lo, double hi, int n) {
 constexpr int kSamples = 200000;
 
 TEST(Detmath, ExpWithin2Ulp) {
-  EXPECT_LE(max_ulp(dm::exp, [](double x) { return std::exp(x); }, -700, 700, kSamples), 2);
-  EXPECT_LE(max_ulp(dm::exp, [](double x) { return std::exp(x); }, -1, 1, kSamples), 2);
+  EXPECT_LE(max_ulp(
+                dm::exp, [](double x) { return std::exp(x); }, -700, 700, kSamples),
+            2);
+  EXPECT_LE(max_ulp(
+                dm::exp, [](double x) { return std::exp(x); }, -1, 1, kSamples),
+            2);
   EXPECT_EQ(dm::exp(0.0), 1.0);
   EXPECT_EQ(dm::exp(1000.0), HUGE_VAL);
   EXPECT_EQ(dm::exp(-1000.0), 0.0);
@@ -53,18 +57,30 @@ TEST(Detmath, ExpWithin2Ulp) {
 }
 
 TEST(Detmath, LogWithin2Ulp) {
-  EXPECT_LE(max_ulp(dm::log, [](double x) { return std::log(x); }, 1e-300, 1e300, kSamples), 2);
-  EXPECT_LE(max_ulp(dm::log, [](double x) { return std::log(x); }, 0.5, 2.0, kSamples), 2);
+  EXPECT_LE(max_ulp(
+                dm::log, [](double x) { return std::log(x); }, 1e-300, 1e300, kSamples),
+            2);
+  EXPECT_LE(max_ulp(
+                dm::log, [](double x) { return std::log(x); }, 0.5, 2.0, kSamples),
+            2);
   EXPECT_EQ(dm::log(1.0), 0.0);
   EXPECT_EQ(dm::log(0.0), -HUGE_VAL);
   EXPECT_TRUE(std::isnan(dm::log(-1.0)));
 }
 
 TEST(Detmath, SinCosWithin2Ulp) {
-  EXPECT_LE(max_ulp(dm::sin, [](double x) { return std::sin(x); }, -10, 10, kSamples), 2);
-  EXPECT_LE(max_ulp(dm::cos, [](double x) { return std::cos(x); }, -10, 10, kSamples), 2);
-  EXPECT_LE(max_ulp(dm::sin, [](double x) { return std::sin(x); }, -1e4, 1e4, kSamples), 2);
-  EXPECT_LE(max_ulp(dm::cos, [](double x) { return std::cos(x); }, -1e4, 1e4, kSamples), 2);
+  EXPECT_LE(max_ulp(
+                dm::sin, [](double x) { return std::sin(x); }, -10, 10, kSamples),
+            2);
+  EXPECT_LE(max_ulp(
+                dm::cos, [](double x) { return std::cos(x); }, -10, 10, kSamples),
+            2);
+  EXPECT_LE(max_ulp(
+                dm::sin, [](double x) { return std::sin(x); }, -1e4, 1e4, kSamples),
+            2);
+  EXPECT_LE(max_ulp(
+                dm::cos, [](double x) { return std::cos(x); }, -1e4, 1e4, kSamples),
+            2);
   EXPECT_EQ(dm::sin(0.0), 0.0);
   EXPECT_EQ(dm::cos(0.0), 1.0);
 }
@@ -89,14 +105,20 @@ TEST(Detmath, Atan2Within2Ulp) {
 }
 
 TEST(Detmath, TanhWithin2Ulp) {
-  EXPECT_LE(max_ulp(dm::tanh, [](double x) { return std::tanh(x); }, -5, 5, kSamples), 3);
-  EXPECT_LE(max_ulp(dm::tanh, [](double x) { return std::tanh(x); }, -0.01, 0.01, kSamples), 3);
+  EXPECT_LE(max_ulp(
+                dm::tanh, [](double x) { return std::tanh(x); }, -5, 5, kSamples),
+            3);
+  EXPECT_LE(max_ulp(
+                dm::tanh, [](double x) { return std::tanh(x); }, -0.01, 0.01, kSamples),
+            3);
   EXPECT_EQ(dm::tanh(30.0), 1.0);
   EXPECT_EQ(dm::tanh(-30.0), -1.0);
 }
 
 TEST(Detmath, Expm1AndSigmoid) {
-  EXPECT_LE(max_ulp(dm::expm1, [](double x) { return std::expm1(x); }, -1, 1, kSamples), 2);
+  EXPECT_LE(max_ulp(
+                dm::expm1, [](double x) { return std::expm1(x); }, -1, 1, kSamples),
+            2);
   EXPECT_NEAR(dm::sigmoid(0.0), 0.5, 0);
   EXPECT_NEAR(dm::sigmoid(800.0), 1.0, 0);
   EXPECT_NEAR(dm::sigmoid(-800.0), 0.0, 0);

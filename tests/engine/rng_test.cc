@@ -17,7 +17,8 @@ std::uint64_t bits(double v) {
 // Golden sequence: a change to seeding or the generator breaks every recorded trace.
 TEST(Rng, GoldenSequence) {
   engine::Rng r = engine::Rng::from_seed(42);
-  const std::uint64_t expected[4] = {0x15780b2e0c2ec716ull, 0x6104d9866d113a7eull, 0xae17533239e499a1ull, 0xecb8ad4703b360a1ull};
+  const std::uint64_t expected[4] = {0x15780b2e0c2ec716ull, 0x6104d9866d113a7eull,
+                                     0xae17533239e499a1ull, 0xecb8ad4703b360a1ull};
   for (std::uint64_t e : expected) EXPECT_EQ(r.next_u64(), e);
 }
 

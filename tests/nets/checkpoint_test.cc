@@ -18,8 +18,8 @@ namespace {
 // One file per test case: ctest runs the cases of this binary in parallel processes.
 std::string tmp_path(const char* name) {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  return std::string(LOADKIT_BINARY_DIR) + "/nets_ckpt_" + (info ? info->name() : "") + "_" +
-         name + ".bin";
+  return std::string(LOADKIT_BINARY_DIR) + "/nets_ckpt_" + (info ? info->name() : "") + "_" + name +
+         ".bin";
 }
 
 std::vector<char> slurp(const std::string& p) {
