@@ -29,25 +29,9 @@ std::int64_t ulps(double a, double b) {
   return d < 0 ? -d : d;
 }
 
-// libm's answers: the reference each kernel is measured against.
-double libm_cos(double x) {
-  return std::cos(x);
-}
-double libm_exp(double x) {
-  return std::exp(x);
-}
-double libm_expm1(double x) {
-  return std::expm1(x);
-}
-double libm_log(double x) {
-  return std::log(x);
-}
-double libm_sin(double x) {
-  return std::sin(x);
-}
-double libm_tanh(double x) {
-  return std::tanh(x);
-}
+// libm's answer, the reference each kernel is measured against (std:: functions are not
+// addressable, so a lambda per call).
+#define LIBM(f) [](double x) { return std::f(x); }
 
 template <class F, class G>
 std::int64_t max_ulp(F ours, G libm, double lo, double hi, int n) {
@@ -64,8 +48,8 @@ std::int64_t max_ulp(F ours, G libm, double lo, double hi, int n) {
 constexpr int kSamples = 200000;
 
 TEST(Detmath, ExpWithin2Ulp) {
-  EXPECT_LE(max_ulp(dm::exp, libm_exp, -700, 700, kSamples), 2);
-  EXPECT_LE(max_ulp(dm::exp, libm_exp, -1, 1, kSamples), 2);
+  EXPECT_LE(max_ulp(dm::exp, LIBM(exp), -700, 700, kSamples), 2);
+  EXPECT_LE(max_ulp(dm::exp, LIBM(exp), -1, 1, kSamples), 2);
   EXPECT_EQ(dm::exp(0.0), 1.0);
   EXPECT_EQ(dm::exp(1000.0), HUGE_VAL);
   EXPECT_EQ(dm::exp(-1000.0), 0.0);
@@ -73,18 +57,18 @@ TEST(Detmath, ExpWithin2Ulp) {
 }
 
 TEST(Detmath, LogWithin2Ulp) {
-  EXPECT_LE(max_ulp(dm::log, libm_log, 1e-300, 1e300, kSamples), 2);
-  EXPECT_LE(max_ulp(dm::log, libm_log, 0.5, 2.0, kSamples), 2);
+  EXPECT_LE(max_ulp(dm::log, LIBM(log), 1e-300, 1e300, kSamples), 2);
+  EXPECT_LE(max_ulp(dm::log, LIBM(log), 0.5, 2.0, kSamples), 2);
   EXPECT_EQ(dm::log(1.0), 0.0);
   EXPECT_EQ(dm::log(0.0), -HUGE_VAL);
   EXPECT_TRUE(std::isnan(dm::log(-1.0)));
 }
 
 TEST(Detmath, SinCosWithin2Ulp) {
-  EXPECT_LE(max_ulp(dm::sin, libm_sin, -10, 10, kSamples), 2);
-  EXPECT_LE(max_ulp(dm::cos, libm_cos, -10, 10, kSamples), 2);
-  EXPECT_LE(max_ulp(dm::sin, libm_sin, -1e4, 1e4, kSamples), 2);
-  EXPECT_LE(max_ulp(dm::cos, libm_cos, -1e4, 1e4, kSamples), 2);
+  EXPECT_LE(max_ulp(dm::sin, LIBM(sin), -10, 10, kSamples), 2);
+  EXPECT_LE(max_ulp(dm::cos, LIBM(cos), -10, 10, kSamples), 2);
+  EXPECT_LE(max_ulp(dm::sin, LIBM(sin), -1e4, 1e4, kSamples), 2);
+  EXPECT_LE(max_ulp(dm::cos, LIBM(cos), -1e4, 1e4, kSamples), 2);
   EXPECT_EQ(dm::sin(0.0), 0.0);
   EXPECT_EQ(dm::cos(0.0), 1.0);
 }
@@ -109,14 +93,14 @@ TEST(Detmath, Atan2Within2Ulp) {
 }
 
 TEST(Detmath, TanhWithin2Ulp) {
-  EXPECT_LE(max_ulp(dm::tanh, libm_tanh, -5, 5, kSamples), 3);
-  EXPECT_LE(max_ulp(dm::tanh, libm_tanh, -0.01, 0.01, kSamples), 3);
+  EXPECT_LE(max_ulp(dm::tanh, LIBM(tanh), -5, 5, kSamples), 3);
+  EXPECT_LE(max_ulp(dm::tanh, LIBM(tanh), -0.01, 0.01, kSamples), 3);
   EXPECT_EQ(dm::tanh(30.0), 1.0);
   EXPECT_EQ(dm::tanh(-30.0), -1.0);
 }
 
 TEST(Detmath, Expm1AndSigmoid) {
-  EXPECT_LE(max_ulp(dm::expm1, libm_expm1, -1, 1, kSamples), 2);
+  EXPECT_LE(max_ulp(dm::expm1, LIBM(expm1), -1, 1, kSamples), 2);
   EXPECT_NEAR(dm::sigmoid(0.0), 0.5, 0);
   EXPECT_NEAR(dm::sigmoid(800.0), 1.0, 0);
   EXPECT_NEAR(dm::sigmoid(-800.0), 0.0, 0);
