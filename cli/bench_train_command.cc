@@ -7,7 +7,8 @@
 // allocs_per_step and peak_rss_mb (the process's high-water resident set, buffers sized
 // as in a real run unless --replay/--sil shrink them). sil_frames, from_sil_per_update and
 // bound_lifts_per_update say whether the SIL buffer (and --sil-bound) took part: the warm-up
-// is --learn-start steps of the epsilon = 1 policy, so a short one may see no success.
+// is --learn-start steps of the run's epsilon schedule, annealed over the bench's own
+// learn-start + steps + 1, so its epsilon stays near 1 and a short one may see no success.
 #include <sys/resource.h>
 
 #include <cstdio>

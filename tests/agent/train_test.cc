@@ -132,7 +132,8 @@ TEST(Train, BenchReportsItsSilDrawsAndBoundLifts) {
   EXPECT_EQ(on.sil_frames, off.sil_frames);  // the warm-up has no updates: same episodes
   EXPECT_EQ(off.updates, 10u);
   EXPECT_GT(off.from_sil, 0.0);
-  EXPECT_EQ(on.from_sil, off.from_sil);  // draws do not depend on the targets
+  // The same SIL draws: no timed episode succeeds, so both runs sample one SIL buffer.
+  EXPECT_EQ(on.from_sil, off.from_sil);
   EXPECT_EQ(off.bound_lifts, 0.0);
   EXPECT_GT(on.bound_lifts, 0.0);
   EXPECT_EQ(on.allocs_per_update, 0.0);
