@@ -33,9 +33,14 @@ RunRecord read_run(const std::string& dir) {
     std::getline(cfg, value);
     const std::size_t b = value.find_first_not_of(' ');
     value = b == std::string::npos ? "" : value.substr(b);
-    if (key == "task") r.task = value;
-    if (key == "agent") r.agent = value;
-    if (key == "seed") r.seed = std::strtoull(value.c_str(), nullptr, 10);
+    if (key == "task")
+      r.task = value;
+    else if (key == "agent")
+      r.agent = value;
+    else if (key == "seed")
+      r.seed = std::strtoull(value.c_str(), nullptr, 10);
+    else
+      r.settings.emplace_back(key, value);
   }
   if (r.task.empty() || r.agent.empty())
     throw std::runtime_error("report: " + dir + "/config.txt lacks task or agent");
@@ -95,6 +100,39 @@ std::pair<double, double> mean_se(const std::vector<double>& v) {
   return {mean, se};
 }
 
+// The first setting in which b differs from a ("" when none), as "KEY (A vs B)".
+std::string first_difference(const RunRecord& a, const RunRecord& b) {
+  auto value_in = [](const RunRecord& r, const std::string& key) {
+    for (const auto& [k, v] : r.settings)
+      if (k == key) return v;
+    return std::string("absent");
+  };
+  for (const RunRecord* r : {&a, &b})
+    for (const auto& kv : r->settings) {
+      const std::string va = value_in(a, kv.first), vb = value_in(b, kv.first);
+      if (va != vb) return kv.first + " (" + va + " vs " + vb + ")";
+    }
+  return "";
+}
+
+// One protocol per (task, agent): equal settings, distinct seeds.
+void check_pooled(const std::vector<const RunRecord*>& rs) {
+  for (std::size_t i = 1; i < rs.size(); ++i) {
+    const RunRecord& a = *rs[0];
+    const RunRecord& b = *rs[i];
+    const std::string d = first_difference(a, b);
+    if (!d.empty())
+      throw std::runtime_error("report: " + a.dir + " and " + b.dir + " (" + a.task + ", " +
+                               a.agent + ") differ in " + d +
+                               ": report each protocol's runs on their own");
+    for (std::size_t j = 0; j < i; ++j)
+      if (rs[j]->seed == b.seed)
+        throw std::runtime_error("report: " + rs[j]->dir + " and " + b.dir + " are both " + a.task +
+                                 ", " + a.agent + ", seed " + std::to_string(b.seed) +
+                                 ": one run per seed");
+  }
+}
+
 std::string label_of(const std::string& slug) {
   AgentSpec s;
   return parse_agent(slug, &s) ? s.label : slug;
@@ -133,6 +171,7 @@ Report aggregate(const std::vector<RunRecord>& runs) {
   }
   Report rep;
   for (const auto& [key, rs] : groups) {
+    check_pooled(rs);
     Curve c;
     c.task = key.first;
     c.agent = slugs[key];

@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "agent/plot.h"
@@ -20,6 +21,9 @@ namespace agent {
 struct RunRecord {
   std::string dir, task, agent;
   std::uint64_t seed = 0;
+  // config.txt's other "key value" lines in file order: the run's protocol. aggregate()
+  // pools only runs whose settings are equal, so seeds of different protocols never mix.
+  std::vector<std::pair<std::string, std::string>> settings;
   std::vector<double> step, success, ret;
   // success rate of the training episodes that ended in each evaluation interval (from the
   // cumulative train_episodes / train_successes columns; 0 when none ended)
@@ -44,6 +48,8 @@ struct Report {
 // Each path is a run directory (has metrics.csv + config.txt) or a directory whose
 // subdirectories are runs (read in sorted name order). Throws on unreadable runs.
 std::vector<RunRecord> load_runs(const std::vector<std::string>& paths);
+// Throws when two runs of one (task, agent) differ in a setting other than the seed, or
+// share a seed: a mean over seeds is only a mean over one protocol's independent runs.
 Report aggregate(const std::vector<RunRecord>& runs);
 std::string report_markdown(const Report& r);
 std::string curves_csv(const Report& r);

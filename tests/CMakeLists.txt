@@ -95,6 +95,14 @@ add_test(NAME cli.replay_refuses_garbage
 set_tests_properties(cli.replay_refuses_garbage PROPERTIES
   PASS_REGULAR_EXPRESSION "loadkit: error: .*not a loadkit trace" FAIL_REGULAR_EXPRESSION "ACCEPTED"
   LABELS cli)
+# The committed runs: docs/results/runs is one protocol and reports; pooled with an
+# earlier protocol's runs of the same (task, agent) it is refused in one line, non-zero.
+add_test(NAME cli.report_committed_runs
+         COMMAND sh -c "'${PROJECT_BINARY_DIR}/loadkit' report '${PROJECT_SOURCE_DIR}/docs/results/runs' --out cli_report > /dev/null && test -s cli_report/report.md && if '${PROJECT_BINARY_DIR}/loadkit' report '${PROJECT_SOURCE_DIR}/docs/results/runs' '${PROJECT_SOURCE_DIR}/docs/results/earlier/o1-settings' --out cli_report_mixed; then echo ACCEPTED; fi"
+         WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+set_tests_properties(cli.report_committed_runs PROPERTIES
+  PASS_REGULAR_EXPRESSION "loadkit: error: report: .* \\(toast-bread, load\\) differ in .*: report each protocol's runs on their own"
+  FAIL_REGULAR_EXPRESSION "ACCEPTED" LABELS cli)
 
 # Style: every C++ file as the committed .clang-format lays it out (STYLE.md). Debian's
 # clang-format-14 (scripts/setup.sh); skipped, not failed, where it is not installed.

@@ -13,10 +13,11 @@ namespace {
 
 void fake_run(const std::string& dir, const std::string& agent, int seed,
               const std::vector<double>& success, const std::vector<int>& episodes = {},
-              const std::vector<int>& successes = {}) {
+              const std::vector<int>& successes = {}, const std::string& settings = "") {
   std::system(("mkdir -p '" + dir + "'").c_str());
   std::ofstream(dir + "/config.txt")
-      << "task fill-cup\nagent " << agent << "\nseed " << seed << "\n";
+      << "task fill-cup\nagent " << agent << "\nseed " << seed << "\n"
+      << settings;
   std::ofstream m(dir + "/metrics.csv");
   m << agent::metrics_header();
   for (std::size_t i = 0; i < success.size(); ++i) {
@@ -91,6 +92,37 @@ TEST(Report, MissingOrMalformedRunsAreErrors) {
   std::ofstream(root + "/x/metrics.csv") << "nonsense\n";
   std::ofstream(root + "/x/config.txt") << "task fill-cup\nagent load\n";
   EXPECT_THROW(agent::load_runs({root + "/x"}), std::runtime_error);
+}
+
+// A mean over seeds is over one protocol: runs of one (task, agent) whose config.txt
+// differs in anything but the seed, or that share a seed, are refused with the setting
+// named; different agents may differ (the demo reports its oracle beside its load run).
+TEST(Report, PoolsOnlyOneProtocolsRunsWithDistinctSeeds) {
+  const std::string root = ::testing::TempDir() + "loadkit_report_protocols";
+  auto report_of = [&](const std::string& settings_b, int seed_b) {
+    std::system(("rm -rf '" + root + "'").c_str());
+    fake_run(root + "/a", "load", 1, {0.2, 0.6}, {}, {}, "steps 50000\nlr 0.0001\n");
+    fake_run(root + "/b", "load", seed_b, {0.4, 0.8}, {}, {}, settings_b);
+    fake_run(root + "/c", "oracle", 1, {0.5, 1.0}, {}, {}, "steps 50000\nlr 1.8e-05\n");
+    return agent::aggregate(agent::load_runs({root}));
+  };
+  auto refusal = [&](const std::string& settings_b, int seed_b) {
+    try {
+      report_of(settings_b, seed_b);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(report_of("steps 50000\nlr 0.0001\n", 2).curves.at(0).seeds, 2);
+  EXPECT_NE(refusal("steps 50000\nlr 1.8e-05\n", 2).find("differ in lr (0.0001 vs 1.8e-05)"),
+            std::string::npos);
+  EXPECT_NE(refusal("steps 50000\n", 2).find("differ in lr (0.0001 vs absent)"), std::string::npos);
+  EXPECT_NE(refusal("steps 50000\nlr 0.0001\nsil_return_bound 1\n", 2)
+                .find("differ in sil_return_bound (absent vs 1)"),
+            std::string::npos);
+  EXPECT_NE(refusal("steps 50000\nlr 0.0001\n", 1).find("fill-cup, load, seed 1: one run per seed"),
+            std::string::npos);
 }
 
 // A row that parses but cannot be a metrics row - NaN or infinite fields, success outside
