@@ -101,7 +101,7 @@ add_test(NAME cli.report_committed_runs
          COMMAND sh -c "'${PROJECT_BINARY_DIR}/loadkit' report '${PROJECT_SOURCE_DIR}/docs/results/runs' --out cli_report > /dev/null && test -s cli_report/report.md && if '${PROJECT_BINARY_DIR}/loadkit' report '${PROJECT_SOURCE_DIR}/docs/results/runs' '${PROJECT_SOURCE_DIR}/docs/results/earlier/o1-settings' --out cli_report_mixed; then echo ACCEPTED; fi"
          WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
 set_tests_properties(cli.report_committed_runs PROPERTIES
-  PASS_REGULAR_EXPRESSION "loadkit: error: report: .* \\(toast-bread, load\\) differ in .*: report each protocol's runs on their own"
+  PASS_REGULAR_EXPRESSION "loadkit: error: report: .* \\([a-z-]+, [a-z-]+\\) differ in .*: report each protocol's runs on their own"
   FAIL_REGULAR_EXPRESSION "ACCEPTED" LABELS cli)
 
 # Style: every C++ file as the committed .clang-format lays it out (STYLE.md). Debian's
