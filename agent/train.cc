@@ -7,7 +7,9 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -34,7 +36,8 @@ constexpr char kMagic[8] = {'L', 'K', 'R', 'U', 'N', 'C', 'K', 'P'};
 // 3: the episode log's record count and open training episode follow the kitchen Data
 // 4: lr and target_tau in the header; 5: q_init; 6: model_temperature
 // 7: sil_return_bound (a version-6 checkpoint reads as false, the only setting it had)
-constexpr std::uint32_t kRunVersion = 7;
+// 8: the replay is stored, or left out and rebuilt from episodes.bin (a slim checkpoint)
+constexpr std::uint32_t kRunVersion = 8;
 constexpr std::uint32_t kOldestReadVersion = 6;
 
 // Everything of the loop that is not in the learner, the env or the replay: one list for
@@ -76,6 +79,21 @@ void load_state(TrainState& s, Reader& r) {
 }
 
 static_assert(std::is_trivially_copyable_v<kitchen::Data>, "kitchen::Data is saved as bytes");
+
+// How a checkpoint holds the replay and SIL buffers: their contents (~3 GB at 150,000
+// frames), or only a summary of them, which resuming checks after re-simulating the run's
+// training episodes from episodes.bin through the loop's pushes (a slim checkpoint).
+enum class ReplayStorage : std::uint8_t { Stored = 0, Rebuilt = 1 };
+
+// What a rebuilt buffer must match: the hash of its live contents and counters, and the
+// one counter the hash leaves out.
+struct ReplaySummary {
+  std::uint64_t hash = 0;
+  std::uint64_t evicted_early = 0;
+};
+ReplaySummary summarize(const Replay& r) {
+  return {replay_hash(r), r.evicted_early};
+}
 
 struct Run {
   TrainConfig cfg;
@@ -201,7 +219,7 @@ void write_header(const Run& run, Writer& w) {
   w.section_end();
 }
 
-TrainConfig read_header(Reader& r) {
+TrainConfig read_header(Reader& r, std::uint32_t* version_out = nullptr) {
   char magic[8];
   r.bytes(magic, sizeof magic);
   if (std::memcmp(magic, kMagic, sizeof magic) != 0)
@@ -243,6 +261,7 @@ TrainConfig read_header(Reader& r) {
   r.pod(&c.sil_frames);
   r.pod(&c.patch);
   r.section_end();
+  if (version_out != nullptr) *version_out = version;
   try {
     validate(c);
   } catch (const std::invalid_argument& e) {
@@ -271,22 +290,35 @@ void load_open_episode(kitchen::OpenEpisode& e, Reader& r) {
   r.bytes(e.actions, sizeof(kitchen::Action) * static_cast<std::size_t>(n));
 }
 
-void save_checkpoint(const Run& run) {
-  if (run.cfg.out.empty()) return;
+void write_checkpoint(const Run& run, const kitchen::OpenEpisode& open, ReplayStorage storage,
+                      const std::string& path) {
   Writer w;
-  w.open(join(run.cfg.out, "checkpoint.bin"));
+  w.open(path);
   write_header(run, w);
   learner_save(*run.learner, w);
   w.section_end();
   save_state(run.st, w);
   w.bytes(run.env.data.get(), sizeof(kitchen::Data));
-  save_open_episode(run.episodes->episode[static_cast<int>(kitchen::EpisodeKind::Training)], w);
+  save_open_episode(open, w);
+  w.pod(storage);
+  if (storage == ReplayStorage::Rebuilt) {
+    w.pod(summarize(run.main));
+    w.pod(summarize(run.sil));
+  }
   w.section_end();
-  replay_save(run.main, w);
-  w.section_end();
-  replay_save(run.sil, w);
-  w.section_end();
+  if (storage == ReplayStorage::Stored) {
+    replay_save(run.main, w);
+    w.section_end();
+    replay_save(run.sil, w);
+    w.section_end();
+  }
   w.commit();
+}
+
+void save_checkpoint(const Run& run) {
+  if (run.cfg.out.empty()) return;
+  write_checkpoint(run, run.episodes->episode[static_cast<int>(kitchen::EpisodeKind::Training)],
+                   ReplayStorage::Stored, join(run.cfg.out, "checkpoint.bin"));
 }
 
 void append_row(const Run& run, const MetricsRow& row) {
@@ -538,14 +570,18 @@ void validate(const TrainConfig& c) {
 
 // Training-episode log (kitchen/trace.h): seed, actions and final Data hash of every
 // training episode in OUT/episodes.bin, so `loadkit replay OUT --episode K` replays it.
-void open_episode_log(Run& run, std::uint32_t keep) {
+kitchen::TraceHeader episode_log_header(const Run& run) {
   kitchen::TraceHeader h = kitchen::trace_header(run.task, run.env.model->cfg, 0);
   h.patch_size = run.cfg.patch;
   h.policy = kitchen::TracePolicy::Agent;
   std::snprintf(h.agent, sizeof h.agent, "%s", run.cfg.agent.c_str());
   std::snprintf(h.preset, sizeof h.preset, "%s", run.cfg.preset.c_str());
+  return h;
+}
+void open_episode_log(Run& run, std::uint32_t keep) {
   run.episodes = std::make_unique<kitchen::EpisodeLog>();
-  kitchen::episode_log_open(*run.episodes, join(run.cfg.out, "episodes.bin"), h, keep);
+  kitchen::episode_log_open(*run.episodes, join(run.cfg.out, "episodes.bin"),
+                            episode_log_header(run), keep);
 }
 
 TrainResult train(const TrainConfig& c) {
@@ -561,27 +597,138 @@ TrainResult train(const TrainConfig& c) {
   return loop(run);
 }
 
-TrainResult resume(const std::string& run_dir, const std::function<void(std::uint64_t)>& on_step,
-                   std::uint64_t steps, bool progress) {
-  const std::string path = join(run_dir, "checkpoint.bin");
-  Reader r(path);
-  TrainConfig c = read_header(r);
+namespace {
+
+// Re-simulates the first `records` records of the run's episode log - its training
+// episodes, then the open one - through the same pushes as loop(), into empty buffers.
+// Evaluation records are skipped (they never touch the replay). Each training episode
+// must end where its record ends and in the recorded state, so a log that is not this
+// run's stops at the first episode that differs. Leaves run.env at the open episode's
+// last step. Returns the seconds it took.
+double rebuild_replay(Run& run, const std::string& log_path, std::uint64_t records,
+                      const kitchen::OpenEpisode& open) {
+  const double t0 = now_seconds();
+  replay_clear(run.main);
+  replay_clear(run.sil);
+  std::uint64_t steps = 0, episodes = 0, successes = 0, episode_start = 0;
+  auto fail = [&](const std::string& why) {
+    throw FormatError(log_path + ": " + why + "; the log does not rebuild this run's replay");
+  };
+  // one episode from its reset; false when an action ends it before its last one
+  auto play = [&](std::uint64_t seed, const kitchen::Action* actions, std::size_t n,
+                  kitchen::StepResult* last) {
+    env_reset(run.env, seed);
+    episode_start = replay_begin(run.main, env_frame(run.env));
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i > 0 && last->done) return false;
+      const kitchen::Action a = actions[i];
+      if (a.type >= kitchen::kNumActionTypes) return false;
+      *last = env_step(run.env, a);
+      replay_step(run.main, a.type, a.target, last->reward, last->success, env_frame(run.env));
+    }
+    steps += n;
+    return true;
+  };
+  kitchen::TraceHeader h;
+  std::string err;
+  const bool ok = kitchen::for_each_logged_episode(
+      log_path, static_cast<std::uint32_t>(records), &h,
+      [&](const kitchen::LoggedEpisode& e) {
+        if (e.kind != kitchen::EpisodeKind::Training) return;
+        const std::string which = "training episode " + std::to_string(episodes) + " (record " +
+                                  std::to_string(e.index) + ")";
+        kitchen::StepResult last{};
+        if (!play(e.seed, e.actions.data(), e.actions.size(), &last) || !last.done)
+          fail(which + " does not end at its last action");
+        if (kitchen::hash(*run.env.data) != e.final_hash)
+          fail(which + " ends in another state than recorded");
+        ++episodes;
+        if (last.success) {
+          ++successes;
+          replay_copy_episode(run.main, episode_start, run.sil);
+        }
+      },
+      &err);
+  if (!ok) throw FormatError(err);
+  if (episodes != run.st.episodes || successes != run.st.successes)
+    fail(std::to_string(episodes) + " training episodes (" + std::to_string(successes) +
+         " successful) where the checkpoint counts " + std::to_string(run.st.episodes) + " (" +
+         std::to_string(run.st.successes) + ")");
+  kitchen::StepResult last{};
+  if (!open.open ||
+      !play(open.seed, open.actions, static_cast<std::size_t>(open.num_actions), &last) ||
+      (open.num_actions > 0 && last.done))
+    fail("the checkpoint's open episode does not replay");
+  if (steps != run.st.step || episode_start != run.st.episode_start)
+    fail(std::to_string(steps) + " steps replayed where the checkpoint took " +
+         std::to_string(run.st.step));
+  return now_seconds() - t0;
+}
+
+// A run directory's checkpoint, loaded into `run`; a slim checkpoint's replay is rebuilt
+// from the directory's episodes.bin and checked against the checkpoint's summary.
+struct LoadedRun {
+  kitchen::OpenEpisode open;
+  ReplayStorage storage = ReplayStorage::Stored;
+  double rebuild_seconds = 0;  // 0 unless rebuilt
+};
+
+void load_run(Run& run, const std::string& run_dir, TrainConfig c, std::uint32_t version, Reader& r,
+              LoadedRun& out) {
   c.out = run_dir;
-  c.on_step = on_step;
-  c.progress = progress;
-  Run run;
   build_run(run, c);
   learner_load(*run.learner, r);
   r.section_end();
   load_state(run.st, r);
-  r.bytes(run.env.data.get(), sizeof(kitchen::Data));
-  kitchen::OpenEpisode open_episode;
-  load_open_episode(open_episode, r);
+  auto saved = std::make_unique<kitchen::Data>();
+  r.bytes(saved.get(), sizeof(kitchen::Data));
+  load_open_episode(out.open, r);
+  ReplaySummary main_sum, sil_sum;
+  if (version >= 8) {
+    r.pod(&out.storage);
+    if (out.storage != ReplayStorage::Stored && out.storage != ReplayStorage::Rebuilt)
+      throw FormatError(r.path() + ": malformed replay storage");
+    if (out.storage == ReplayStorage::Rebuilt) {
+      r.pod(&main_sum);
+      r.pod(&sil_sum);
+    }
+  }
   r.section_end();
-  replay_load(run.main, r);
-  r.section_end();
-  replay_load(run.sil, r);
-  r.section_end();
+  if (out.storage == ReplayStorage::Stored) {
+    replay_load(run.main, r);
+    r.section_end();
+    replay_load(run.sil, r);
+    r.section_end();
+  } else {
+    if (c.progress)
+      std::fprintf(stderr, "resume: rebuilding the replay from %llu logged episodes (%llu steps)\n",
+                   static_cast<unsigned long long>(run.st.logged_episodes),
+                   static_cast<unsigned long long>(run.st.step));
+    const std::string log = join(run_dir, "episodes.bin");
+    out.rebuild_seconds = rebuild_replay(run, log, run.st.logged_episodes, out.open);
+    const ReplaySummary m = summarize(run.main), s = summarize(run.sil);
+    if (m.hash != main_sum.hash || m.evicted_early != main_sum.evicted_early ||
+        s.hash != sil_sum.hash || s.evicted_early != sil_sum.evicted_early)
+      throw FormatError(log + ": the rebuilt replay differs from the checkpoint's summary");
+    if (kitchen::hash(*run.env.data) != kitchen::hash(*saved))
+      throw FormatError(log + ": the rebuilt kitchen state differs from the checkpoint's");
+  }
+  *run.env.data = *saved;
+}
+
+}  // namespace
+
+TrainResult resume(const std::string& run_dir, const std::function<void(std::uint64_t)>& on_step,
+                   std::uint64_t steps, bool progress) {
+  const std::string path = join(run_dir, "checkpoint.bin");
+  Reader r(path);
+  std::uint32_t version = 0;
+  TrainConfig c = read_header(r, &version);
+  c.on_step = on_step;
+  c.progress = progress;
+  Run run;
+  LoadedRun loaded;
+  load_run(run, run_dir, c, version, r, loaded);
   if (steps != 0) {
     if (steps < run.st.step)
       throw std::invalid_argument("--steps " + std::to_string(steps) + " is below the " +
@@ -594,8 +741,68 @@ TrainResult resume(const std::string& run_dir, const std::function<void(std::uin
   // keeps the records written before the checkpoint (later ones are played again) and
   // continues the training episode that was open then, so the log has no gap and no repeat
   open_episode_log(run, static_cast<std::uint32_t>(run.st.logged_episodes));
-  run.episodes->episode[static_cast<int>(kitchen::EpisodeKind::Training)] = open_episode;
+  run.episodes->episode[static_cast<int>(kitchen::EpisodeKind::Training)] = loaded.open;
   return loop(run);
+}
+
+SlimResult slim_checkpoint(const std::string& run_dir, const std::string& out_dir) {
+  namespace fs = std::filesystem;
+  const std::string path = join(run_dir, "checkpoint.bin");
+  SlimResult res;
+  Run run;
+  LoadedRun loaded;
+  {
+    Reader r(path);
+    std::uint32_t version = 0;
+    TrainConfig c = read_header(r, &version);
+    c.progress = false;
+    load_run(run, run_dir, c, version, r, loaded);
+  }
+  const std::string log = join(run_dir, "episodes.bin");
+  if (loaded.storage == ReplayStorage::Stored) {
+    // prove the log rebuilds what the checkpoint holds before leaving the contents out
+    const ReplaySummary m = summarize(run.main), s = summarize(run.sil);
+    const auto saved = std::make_unique<kitchen::Data>(*run.env.data);
+    res.rebuild_seconds = rebuild_replay(run, log, run.st.logged_episodes, loaded.open);
+    const ReplaySummary m2 = summarize(run.main), s2 = summarize(run.sil);
+    if (m2.hash != m.hash || m2.evicted_early != m.evicted_early || s2.hash != s.hash ||
+        s2.evicted_early != s.evicted_early ||
+        kitchen::hash(*run.env.data) != kitchen::hash(*saved))
+      throw FormatError(log + ": the rebuilt replay differs from the one in " + path +
+                        "; the log does not rebuild this run's replay");
+  } else {
+    res.rebuild_seconds = loaded.rebuild_seconds;
+  }
+  make_dir(out_dir);
+  std::error_code ec;
+  const bool in_place = fs::equivalent(run_dir, out_dir, ec);
+  if (!in_place) {
+    // a resumable run directory: the options, the rows and log records up to the checkpoint
+    std::ifstream cfg(join(run_dir, "config.txt"));
+    if (!cfg) throw FormatError("cannot read " + join(run_dir, "config.txt"));
+    write_file_atomic(join(out_dir, "config.txt"),
+                      std::string(std::istreambuf_iterator<char>(cfg), {}));
+    std::ifstream rows(join(run_dir, "metrics.csv"));
+    if (!rows) throw FormatError("cannot read " + join(run_dir, "metrics.csv"));
+    write_file_atomic(join(out_dir, "metrics.csv"),
+                      std::string(std::istreambuf_iterator<char>(rows), {}));
+    truncate_metrics(join(out_dir, "metrics.csv"), run.st.step);
+    const std::string out_log = join(out_dir, "episodes.bin"), tmp = out_log + ".tmp";
+    fs::copy_file(log, tmp, fs::copy_options::overwrite_existing, ec);
+    if (ec) throw FormatError("cannot write " + tmp + ": " + ec.message());
+    kitchen::EpisodeLog trim;  // keeps the records the checkpoint counts, drops the rest
+    kitchen::episode_log_open(trim, tmp, episode_log_header(run),
+                              static_cast<std::uint32_t>(run.st.logged_episodes));
+    kitchen::episode_log_close(trim);
+    fs::rename(tmp, out_log, ec);
+    if (ec) throw FormatError("cannot rename " + tmp + ": " + ec.message());
+  }
+  write_checkpoint(run, loaded.open, ReplayStorage::Rebuilt, join(out_dir, "checkpoint.bin"));
+  res.step = run.st.step;
+  res.episodes = run.st.logged_episodes;
+  res.full_bytes = fs::file_size(path, ec);
+  res.slim_bytes = fs::file_size(join(out_dir, "checkpoint.bin"), ec);
+  return res;
 }
 
 EvalResult evaluate_checkpoint(const std::string& checkpoint, std::uint64_t episodes,

@@ -13,6 +13,8 @@
 // replay contents, counters, the open episode of the log; versioned, fingerprinted,
 // checksummed, written to .tmp and renamed), summary.txt (the final summary line),
 // episodes.bin (every finished training and evaluation episode, kitchen/trace.h).
+//   agent::slim_checkpoint("runs/x", "keep/x");  // ~15 MB: the replay is rebuilt from
+//   agent::resume("keep/x");                      //   episodes.bin when it resumes
 #pragma once
 
 #include <cstdint>
@@ -97,6 +99,21 @@ TrainResult train(const TrainConfig& c);
 TrainResult resume(const std::string& run_dir,
                    const std::function<void(std::uint64_t)>& on_step = {}, std::uint64_t steps = 0,
                    bool progress = true);
+// A slim copy of a run: checkpoint.bin without the replay and SIL contents (~15 MB for
+// `compact` against ~3 GB), which resume() rebuilds by re-simulating the run's training
+// episodes from episodes.bin and checks against a hash kept in the checkpoint. Before
+// leaving the contents out, slim_checkpoint rebuilds them once and compares, so a log
+// that cannot rebuild them is refused here, not at resume. out_dir receives checkpoint.bin,
+// config.txt, and metrics.csv and episodes.bin cut at the checkpoint; out_dir == run_dir
+// replaces the checkpoint in place. Throws FormatError (one line).
+struct SlimResult {
+  std::uint64_t step = 0;      // env steps of the checkpoint
+  std::uint64_t episodes = 0;  // log records it counts (training and evaluation)
+  std::uint64_t full_bytes = 0, slim_bytes = 0;
+  double rebuild_seconds = 0;  // the check's re-simulation
+};
+SlimResult slim_checkpoint(const std::string& run_dir, const std::string& out_dir);
+
 EvalResult evaluate_checkpoint(const std::string& checkpoint, std::uint64_t episodes,
                                std::uint64_t seed, float epsilon);
 

@@ -40,6 +40,7 @@ void add_replay_command(CLI::App& app);           // `loadkit replay` (traces, r
 void add_diff_command(CLI::App& app);             // `loadkit diff` (first divergent step)
 void add_train_command(CLI::App& app);            // `loadkit train` (agent/train.h)
 void add_eval_command(CLI::App& app);             // `loadkit eval`
+void add_slim_command(CLI::App& app);             // `loadkit slim` (a small resumable copy)
 void add_explain_command(CLI::App& app);          // `loadkit explain` (Q values per step)
 void add_report_command(CLI::App& app);           // `loadkit report`
 void add_dataset_command(CLI::App& app);          // `loadkit dataset` (agent/dataset.h)

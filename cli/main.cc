@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   cli::add_diff_command(app);
   cli::add_train_command(app);
   cli::add_eval_command(app);
+  cli::add_slim_command(app);
   cli::add_explain_command(app);
   cli::add_report_command(app);
   cli::add_dataset_command(app);

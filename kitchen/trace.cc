@@ -558,13 +558,13 @@ std::vector<std::uint8_t> log_header_bytes(const TraceHeader& h) {
 }  // namespace
 
 namespace {
-// Streams the log: checks the header, then walks records until `index` (or the end when
-// index is kCountAll). Returns the number of valid records seen.
-constexpr std::uint32_t kCountAll = 0xFFFFFFFFu;
-std::uint32_t scan_log(const std::string& path, std::uint32_t index, TraceHeader* h,
-                       LoggedEpisode* out, bool* found, std::string* err,
-                       std::uint64_t* valid_end = nullptr) {
-  *found = false;
+// Streams the log: checks the header, then hands each valid record, in order, to
+// visit(record), which returns false to stop there. Returns the number of valid records
+// handed over (the stopping one included); *valid_end: the file offset where the
+// stopping record begins (after the last valid record when none stopped).
+template <class Visit>
+std::uint32_t visit_log(const std::string& path, TraceHeader* h, Visit&& visit, std::string* err,
+                        std::uint64_t* valid_end = nullptr) {
   std::ifstream f(path, std::ios::binary);
   if (!f) {
     bad(err, "cannot open " + path);
@@ -600,6 +600,7 @@ std::uint32_t scan_log(const std::string& path, std::uint32_t index, TraceHeader
     return 0;
   }
   std::vector<std::uint8_t> rec(kLogRecordFixed + 2 * kMaxEpisodeActions + 8);
+  LoggedEpisode episode;
   for (std::uint32_t k = 0;; ++k) {
     if (valid_end != nullptr) *valid_end = static_cast<std::uint64_t>(f.tellg());
     // a torn or corrupt record ends the readable log
@@ -624,21 +625,35 @@ std::uint32_t scan_log(const std::string& path, std::uint32_t index, TraceHeader
     std::uint64_t rsum;
     std::memcpy(&rsum, rec.data() + kLogRecordFixed + body, 8);
     if (engine::hash_bytes(rec.data(), kLogRecordFixed + body) != rsum) return k;
-    if (k == index) {
-      out->index = idx;
-      out->kind = static_cast<EpisodeKind>(kind);
-      out->step = step;
-      out->seed = seed;
-      out->final_hash = fh;
-      out->actions.resize(count);
-      for (std::uint32_t i = 0; i < count; ++i) {
-        const std::uint8_t* a = rec.data() + kLogRecordFixed + 2 * i;
-        out->actions[i] = Action{a[0], a[1]};
-      }
-      *found = true;
-      return k + 1;
+    episode.index = idx;
+    episode.kind = static_cast<EpisodeKind>(kind);
+    episode.step = step;
+    episode.seed = seed;
+    episode.final_hash = fh;
+    episode.actions.resize(count);
+    for (std::uint32_t i = 0; i < count; ++i) {
+      const std::uint8_t* a = rec.data() + kLogRecordFixed + 2 * i;
+      episode.actions[i] = Action{a[0], a[1]};
     }
+    if (!visit(episode)) return k + 1;
   }
+}
+
+// visit_log up to record `index` (all records when index is kCountAll) into *out.
+constexpr std::uint32_t kCountAll = 0xFFFFFFFFu;
+std::uint32_t scan_log(const std::string& path, std::uint32_t index, TraceHeader* h,
+                       LoggedEpisode* out, bool* found, std::string* err,
+                       std::uint64_t* valid_end = nullptr) {
+  *found = false;
+  return visit_log(
+      path, h,
+      [&](const LoggedEpisode& e) {
+        if (e.index != index) return true;
+        *out = e;
+        *found = true;
+        return false;
+      },
+      err, valid_end);
 }
 }  // namespace
 
@@ -764,6 +779,30 @@ bool read_logged_episode(const std::string& path, std::uint32_t index, TraceHead
   if (!why.empty()) return bad(err, why);
   return bad(err, "no episode " + std::to_string(index) + " in " + path + " (" + std::to_string(n) +
                       " complete episodes)");
+}
+
+bool for_each_logged_episode(const std::string& path, std::uint32_t count, TraceHeader* h,
+                             const std::function<void(const LoggedEpisode&)>& f, std::string* err) {
+  if (count == 0) {
+    LoggedEpisode probe;
+    bool found = false;
+    std::string why;
+    scan_log(path, 0, h, &probe, &found, &why);  // the header only
+    return why.empty() ? true : bad(err, why);
+  }
+  std::string why;
+  const std::uint32_t n = visit_log(
+      path, h,
+      [&](const LoggedEpisode& e) {
+        f(e);
+        return e.index + 1 < count;
+      },
+      &why);
+  if (!why.empty()) return bad(err, why);
+  if (n < count)
+    return bad(err, path + ": " + std::to_string(n) + " complete episodes, " +
+                        std::to_string(count) + " expected");
+  return true;
 }
 
 }  // namespace kitchen

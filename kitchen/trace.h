@@ -20,6 +20,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -216,5 +217,10 @@ struct LoggedEpisode {
 // Reads episode `index` (and the header). False + one line when missing or malformed.
 bool read_logged_episode(const std::string& path, std::uint32_t index, TraceHeader* h,
                          LoggedEpisode* out, std::string* err);
+// Reads the header and hands records 0 .. count-1 to f in order, in one pass (a training
+// run's replay is rebuilt from them). False + one line when the file is malformed or holds
+// fewer than `count` complete records.
+bool for_each_logged_episode(const std::string& path, std::uint32_t count, TraceHeader* h,
+                             const std::function<void(const LoggedEpisode&)>& f, std::string* err);
 
 }  // namespace kitchen

@@ -88,6 +88,13 @@ add_test(NAME cli.replay_episodes_across_resume
 set_tests_properties(cli.replay_episodes_across_resume PROPERTIES
   PASS_REGULAR_EXPRESSION "episode 0 of fill-cup \\(evaluation episode, evaluation at step 350\\).*final hash matches.*episode 3 of fill-cup \\(training episode, ended at step 1000\\).*final hash matches.*episode 4 of fill-cup \\(evaluation episode, evaluation at step 1050\\): 500 steps, no success, final hash matches"
   LABELS cli)
+# loadkit slim: the slim copy of a 700-step run, resumed to 1,400 steps, ends with the
+# weights of the full run resumed likewise; a directory without a run is refused in one line.
+add_test(NAME cli.slim_copy_resumes_like_the_run
+         COMMAND sh -c "set -e; rm -rf cli_slim_run cli_slim_copy; L='${PROJECT_BINARY_DIR}/loadkit'; $L train --task toast-bread --agent oracle --preset tiny --seed 4 --steps 700 --eval-every 350 --eval-frames 100 --learn-start 300 --update-every 20 --replay 1024 --sil 1024 --out cli_slim_run --quiet > /dev/null; $L slim cli_slim_run --out cli_slim_copy | grep -q '^slim: step 700, '; a=$($L train --resume cli_slim_run --steps 1400 --quiet | sed 's/.*weights \\([0-9a-f]*\\) .*/\\1/'); b=$($L train --resume cli_slim_copy --steps 1400 --quiet | sed 's/.*weights \\([0-9a-f]*\\) .*/\\1/'); test -n \"$a\" && test \"$a\" = \"$b\"; if $L slim cli_slim_nothing 2> cli_slim.err; then exit 1; fi; test $(wc -l < cli_slim.err) -eq 1; echo slim-ok $a"
+         WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+set_tests_properties(cli.slim_copy_resumes_like_the_run PROPERTIES
+  PASS_REGULAR_EXPRESSION "slim-ok [0-9a-f]+" LABELS cli)
 add_test(NAME cli.replay_refuses_garbage
          COMMAND sh -c "head -c 300 '${PROJECT_BINARY_DIR}/loadkit' > cli_garbage.trace; if '${PROJECT_BINARY_DIR}/loadkit' replay cli_garbage.trace; then echo ACCEPTED; fi"
          WORKING_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <sstream>
 #include <string>
@@ -98,6 +99,117 @@ TEST(Train, ResumeAfterSigkillIsBitIdentical) {
   EXPECT_EQ(resumed.updates, r.updates);
   EXPECT_EQ(resumed.weights_hash, r.weights_hash);
   EXPECT_EQ(deterministic_metrics(killed), deterministic_metrics(whole));
+}
+
+// A run long enough for its replay ring to wrap (1024 frames) and for successful episodes
+// to reach the SIL buffer (toast-bread, seed 4: one of its first five episodes succeeds), so a
+// rebuilt replay is compared where eviction and SIL copies happen.
+agent::TrainConfig slim_run(const std::string& out) {
+  agent::TrainConfig c = tiny_run("load", out);
+  c.task = "toast-bread";
+  c.seed = 4;
+  c.epsilon.fraction = 1.0f;
+  c.steps = 3600;
+  c.eval_every = 1200;
+  c.learn_start = 1000;
+  c.update_every = 50;
+  return c;
+}
+
+// The train_successes column of metrics.csv's row at `step`.
+long successes_at(const std::string& dir, std::uint64_t step) {
+  std::ifstream in(dir + "/metrics.csv");
+  std::string line;
+  while (std::getline(in, line)) {
+    std::stringstream f(line);
+    std::string cell[6];
+    for (std::string& x : cell) std::getline(f, x, ',');
+    if (cell[0] == std::to_string(step)) return std::stol(cell[5]);
+  }
+  return -1;
+}
+
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// A killed run, copied without its replay and resumed, ends as the uninterrupted run: the
+// replay rebuilt from episodes.bin is the one the loop filled, to the bit.
+TEST(Train, SlimCheckpointResumesBitIdentically) {
+  const std::string whole = fresh_dir("slim_whole"), killed = fresh_dir("slim_killed"),
+                    slim = fresh_dir("slim_copy");
+  const agent::TrainResult r = agent::train(slim_run(whole));
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    agent::TrainConfig c = slim_run(killed);
+    c.on_step = [](std::uint64_t step) {
+      if (step == 3000) raise(SIGKILL);  // after the checkpoint at 2400
+    };
+    agent::train(c);
+    _exit(0);  // not reached
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+  ASSERT_GT(successes_at(killed, 2400), 0) << "no success before the checkpoint: the SIL "
+                                              "buffer is empty, pick another seed";
+
+  const agent::SlimResult s = agent::slim_checkpoint(killed, slim);
+  EXPECT_EQ(s.step, 2400u);
+  EXPECT_GT(s.episodes, 0u);
+  EXPECT_LT(s.slim_bytes * 4, s.full_bytes);  // the replay is most of a checkpoint
+  // the copy is cut at the checkpoint: rows to 2400, the records it counts
+  EXPECT_EQ(successes_at(slim, 3600), -1);
+  EXPECT_LT(file_bytes(slim + "/episodes.bin").size(), file_bytes(killed + "/episodes.bin").size());
+
+  const agent::TrainResult resumed = agent::resume(slim, {}, 0, false);
+  EXPECT_EQ(resumed.steps, r.steps);
+  EXPECT_EQ(resumed.successes, r.successes);
+  EXPECT_EQ(resumed.updates, r.updates);
+  EXPECT_EQ(resumed.weights_hash, r.weights_hash);
+  EXPECT_EQ(deterministic_metrics(slim), deterministic_metrics(whole));
+  EXPECT_EQ(file_bytes(slim + "/episodes.bin"), file_bytes(whole + "/episodes.bin"));
+
+  // slimming in place replaces the checkpoint; resuming the finished run changes nothing
+  const agent::SlimResult again = agent::slim_checkpoint(whole, whole);
+  EXPECT_EQ(again.step, 3600u);
+  EXPECT_EQ(agent::resume(whole, {}, 0, false).weights_hash, r.weights_hash);
+}
+
+// A log that is not the run's own is refused in one line, by slim before it writes, and
+// by resume before it trains.
+TEST(Train, SlimCheckpointRefusesALogThatDoesNotRebuildItsReplay) {
+  const std::string a = fresh_dir("slim_a"), b = fresh_dir("slim_b"), copy = fresh_dir("slim_c");
+  // two finished training episodes each: their records are what the rebuild replays
+  agent::TrainConfig c = slim_run(a);
+  c.steps = 1200;
+  agent::train(c);
+  c.out = b;
+  c.seed = 6;
+  agent::train(c);
+  auto expect_refused = [](const std::function<void()>& f, const char* what) {
+    try {
+      f();
+      ADD_FAILURE() << what << ": accepted";
+    } catch (const agent::FormatError& e) {
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("episodes.bin"), std::string::npos) << e.what();
+    }
+  };
+  const std::string log_a = file_bytes(a + "/episodes.bin");
+  auto put_log = [](const std::string& dir, const std::string& bytes) {
+    std::ofstream(dir + "/episodes.bin", std::ios::binary | std::ios::trunc) << bytes;
+  };
+  put_log(a, file_bytes(b + "/episodes.bin"));  // another seed's episodes
+  expect_refused([&] { agent::slim_checkpoint(a, copy); }, "another run's log");
+  put_log(a, log_a.substr(0, log_a.size() / 2));  // records missing
+  expect_refused([&] { agent::slim_checkpoint(a, copy); }, "a cut log");
+  put_log(a, log_a);
+  agent::slim_checkpoint(a, copy);
+  put_log(copy, file_bytes(b + "/episodes.bin"));
+  expect_refused([&] { agent::resume(copy, {}, 0, false); }, "resume with another run's log");
 }
 
 TEST(Train, TrainingStepsDoNotAllocateAfterWarmUp) {
