@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -102,15 +103,17 @@ std::pair<double, double> mean_se(const std::vector<double>& v) {
 
 // The first setting in which b differs from a ("" when none), as "KEY (A vs B)".
 std::string first_difference(const RunRecord& a, const RunRecord& b) {
-  auto value_in = [](const RunRecord& r, const std::string& key) {
+  // a missing line differs from every value, whatever the value says
+  auto value_in = [](const RunRecord& r, const std::string& key) -> std::optional<std::string> {
     for (const auto& [k, v] : r.settings)
       if (k == key) return v;
-    return std::string("absent");
+    return std::nullopt;
   };
+  auto shown = [](const std::optional<std::string>& v) { return v ? *v : std::string("no line"); };
   for (const RunRecord* r : {&a, &b})
     for (const auto& kv : r->settings) {
-      const std::string va = value_in(a, kv.first), vb = value_in(b, kv.first);
-      if (va != vb) return kv.first + " (" + va + " vs " + vb + ")";
+      const std::optional<std::string> va = value_in(a, kv.first), vb = value_in(b, kv.first);
+      if (va != vb) return kv.first + " (" + shown(va) + " vs " + shown(vb) + ")";
     }
   return "";
 }

@@ -117,9 +117,14 @@ TEST(Report, PoolsOnlyOneProtocolsRunsWithDistinctSeeds) {
   EXPECT_EQ(report_of("steps 50000\nlr 0.0001\n", 2).curves.at(0).seeds, 2);
   EXPECT_NE(refusal("steps 50000\nlr 1.8e-05\n", 2).find("differ in lr (0.0001 vs 1.8e-05)"),
             std::string::npos);
-  EXPECT_NE(refusal("steps 50000\n", 2).find("differ in lr (0.0001 vs absent)"), std::string::npos);
+  EXPECT_NE(refusal("steps 50000\n", 2).find("differ in lr (0.0001 vs no line)"),
+            std::string::npos);
   EXPECT_NE(refusal("steps 50000\nlr 0.0001\nsil_return_bound 1\n", 2)
-                .find("differ in sil_return_bound (absent vs 1)"),
+                .find("differ in sil_return_bound (no line vs 1)"),
+            std::string::npos);
+  // a value that reads "absent" is not a missing line
+  EXPECT_NE(refusal("steps 50000\nlr 0.0001\nq_init absent\n", 2)
+                .find("differ in q_init (no line vs absent)"),
             std::string::npos);
   EXPECT_NE(refusal("steps 50000\nlr 0.0001\n", 1).find("fill-cup, load, seed 1: one run per seed"),
             std::string::npos);
