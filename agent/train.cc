@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +15,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <type_traits>
+#include <vector>
 
 #include "agent/agents.h"
 #include "agent/env.h"
@@ -85,15 +87,22 @@ static_assert(std::is_trivially_copyable_v<kitchen::Data>, "kitchen::Data is sav
 // training episodes from episodes.bin through the loop's pushes (a slim checkpoint).
 enum class ReplayStorage : std::uint8_t { Stored = 0, Rebuilt = 1 };
 
-// What a rebuilt buffer must match: the hash of its live contents and counters, and the
-// one counter the hash leaves out.
+// A slim checkpoint's account of one buffer: where its oldest live frame comes from, so a
+// rebuild starts there (frame `frame` of the episode in log record `record`, pushed at
+// seq `tail` with its objects from record index `obj_begin`), and what the rebuilt buffer
+// must match (the hash of its counters and live contents, and the counter the hash leaves
+// out). Starting at the oldest live frame, not at step 0, lets a log that begins later
+// than the run (a run resumed without its log) rebuild as long as it covers the buffers.
 struct ReplaySummary {
   std::uint64_t hash = 0;
   std::uint64_t evicted_early = 0;
+  std::uint64_t tail = 0, obj_begin = 0;
+  std::uint64_t record = 0;  // a log record index, kOpenRecord or kNoFrames
+  std::uint64_t frame = 0;   // 0: the frame after the episode's reset; k: after action k
 };
-ReplaySummary summarize(const Replay& r) {
-  return {replay_hash(r), r.evicted_early};
-}
+static_assert(sizeof(ReplaySummary) == 48, "ReplaySummary is saved as bytes");
+inline constexpr std::uint64_t kOpenRecord = ~0ull - 1;  // the open training episode
+inline constexpr std::uint64_t kNoFrames = ~0ull;        // an empty buffer
 
 struct Run {
   TrainConfig cfg;
@@ -290,8 +299,9 @@ void load_open_episode(kitchen::OpenEpisode& e, Reader& r) {
   r.bytes(e.actions, sizeof(kitchen::Action) * static_cast<std::size_t>(n));
 }
 
+// sums: the two buffers' summaries when storage is Rebuilt (else unused).
 void write_checkpoint(const Run& run, const kitchen::OpenEpisode& open, ReplayStorage storage,
-                      const std::string& path) {
+                      const std::string& path, const ReplaySummary* sums = nullptr) {
   Writer w;
   w.open(path);
   write_header(run, w);
@@ -302,8 +312,8 @@ void write_checkpoint(const Run& run, const kitchen::OpenEpisode& open, ReplaySt
   save_open_episode(open, w);
   w.pod(storage);
   if (storage == ReplayStorage::Rebuilt) {
-    w.pod(summarize(run.main));
-    w.pod(summarize(run.sil));
+    w.pod(sums[0]);
+    w.pod(sums[1]);
   }
   w.section_end();
   if (storage == ReplayStorage::Stored) {
@@ -599,77 +609,164 @@ TrainResult train(const TrainConfig& c) {
 
 namespace {
 
-// Re-simulates the first `records` records of the run's episode log - its training
-// episodes, then the open one - through the same pushes as loop(), into empty buffers.
-// Evaluation records are skipped (they never touch the replay). Each training episode
-// must end where its record ends and in the recorded state, so a log that is not this
-// run's stops at the first episode that differs. Leaves run.env at the open episode's
-// last step. Returns the seconds it took.
-double rebuild_replay(Run& run, const std::string& log_path, std::uint64_t records,
-                      const kitchen::OpenEpisode& open) {
+// Re-simulates the run's training episodes from its log (records before
+// logged_episodes; evaluation records never touch the replay), then the open episode,
+// pushing each buffer's frames from its summary's oldest frame on, as loop() pushed them:
+// replay_step per action into the main buffer, and a successful episode into the SIL
+// buffer (played a second time here rather than copied, because the main buffer may not
+// hold all of it). Each episode must end at its last action in its recorded state, so a
+// log that is not this run's stops at the first episode that differs; the caller compares
+// the buffers with the summaries. Leaves run.env at the open episode's last step.
+// Returns the seconds it took.
+double rebuild_replay(Run& run, const std::string& log_path, const kitchen::OpenEpisode& open,
+                      const ReplaySummary& main_sum, const ReplaySummary& sil_sum) {
   const double t0 = now_seconds();
-  replay_clear(run.main);
-  replay_clear(run.sil);
-  std::uint64_t steps = 0, episodes = 0, successes = 0, episode_start = 0;
+  auto start_at = [](Replay& r, const ReplaySummary& sum) {
+    replay_clear(r);
+    if (sum.record == kNoFrames) return;
+    r.head = r.tail = sum.tail;
+    r.obj_head = sum.obj_begin;
+  };
+  start_at(run.main, main_sum);
+  start_at(run.sil, sil_sum);
   auto fail = [&](const std::string& why) {
     throw FormatError(log_path + ": " + why + "; the log does not rebuild this run's replay");
   };
-  // one episode from its reset; false when an action ends it before its last one
-  auto play = [&](std::uint64_t seed, const kitchen::Action* actions, std::size_t n,
-                  kitchen::StepResult* last) {
+  constexpr std::uint64_t kNone = ~0ull;
+  // the first frame of the episode in `record` that a buffer holds
+  auto first_held = [](const ReplaySummary& sum, std::uint64_t record) {
+    if (sum.record == kNoFrames || record < sum.record) return kNone;
+    return record == sum.record ? sum.frame : 0;
+  };
+  // one episode from its reset, frames from `from` on pushed into `into`; false when an
+  // action ends it before its last one
+  std::uint64_t open_start = kNone;
+  auto play = [&](std::uint64_t seed, const kitchen::Action* actions, std::size_t n, Replay& into,
+                  std::uint64_t from, kitchen::StepResult* last) {
     env_reset(run.env, seed);
-    episode_start = replay_begin(run.main, env_frame(run.env));
+    if (from == 0) open_start = replay_begin(into, env_frame(run.env));
     for (std::size_t i = 0; i < n; ++i) {
       if (i > 0 && last->done) return false;
       const kitchen::Action a = actions[i];
       if (a.type >= kitchen::kNumActionTypes) return false;
       *last = env_step(run.env, a);
-      replay_step(run.main, a.type, a.target, last->reward, last->success, env_frame(run.env));
+      if (i + 1 == from) replay_begin(into, env_frame(run.env));
+      if (from != kNone && i + 1 > from)
+        replay_step(into, a.type, a.target, last->reward, last->success, env_frame(run.env));
     }
-    steps += n;
     return true;
   };
+  const std::uint64_t first = std::min(main_sum.record, sil_sum.record);
+  std::uint64_t last_step = 0;  // the training step at which the last logged episode ended
   kitchen::TraceHeader h;
   std::string err;
   const bool ok = kitchen::for_each_logged_episode(
-      log_path, static_cast<std::uint32_t>(records), &h,
+      log_path, static_cast<std::uint32_t>(run.st.logged_episodes), &h,
       [&](const kitchen::LoggedEpisode& e) {
         if (e.kind != kitchen::EpisodeKind::Training) return;
-        const std::string which = "training episode " + std::to_string(episodes) + " (record " +
-                                  std::to_string(e.index) + ")";
+        last_step = e.step;
+        if (e.index < first) return;
+        const std::string which = "training record " + std::to_string(e.index);
         kitchen::StepResult last{};
-        if (!play(e.seed, e.actions.data(), e.actions.size(), &last) || !last.done)
+        if (!play(e.seed, e.actions.data(), e.actions.size(), run.main,
+                  first_held(main_sum, e.index), &last) ||
+            !last.done)
           fail(which + " does not end at its last action");
         if (kitchen::hash(*run.env.data) != e.final_hash)
           fail(which + " ends in another state than recorded");
-        ++episodes;
-        if (last.success) {
-          ++successes;
-          replay_copy_episode(run.main, episode_start, run.sil);
-        }
+        const std::uint64_t sil_from = first_held(sil_sum, e.index);
+        if (last.success && sil_from != kNone)
+          play(e.seed, e.actions.data(), e.actions.size(), run.sil, sil_from, &last);
       },
       &err);
   if (!ok) throw FormatError(err);
-  if (episodes != run.st.episodes || successes != run.st.successes)
-    fail(std::to_string(episodes) + " training episodes (" + std::to_string(successes) +
-         " successful) where the checkpoint counts " + std::to_string(run.st.episodes) + " (" +
-         std::to_string(run.st.successes) + ")");
   kitchen::StepResult last{};
+  open_start = kNone;
+  const std::uint64_t open_from = first_held(main_sum, kOpenRecord);
   if (!open.open ||
-      !play(open.seed, open.actions, static_cast<std::size_t>(open.num_actions), &last) ||
+      !play(open.seed, open.actions, static_cast<std::size_t>(open.num_actions), run.main,
+            open_from, &last) ||
       (open.num_actions > 0 && last.done))
     fail("the checkpoint's open episode does not replay");
-  if (steps != run.st.step || episode_start != run.st.episode_start)
-    fail(std::to_string(steps) + " steps replayed where the checkpoint took " +
-         std::to_string(run.st.step));
+  if (last_step + static_cast<std::uint64_t>(open.num_actions) != run.st.step ||
+      (open_from == 0 && open_start != run.st.episode_start))
+    fail("its last training episode ends at step " + std::to_string(last_step) +
+         ", which with the open episode's " + std::to_string(open.num_actions) +
+         " steps is not the checkpoint's step " + std::to_string(run.st.step));
+  run.main.evicted_early = main_sum.evicted_early;
+  run.sil.evicted_early = sil_sum.evicted_early;
   return now_seconds() - t0;
 }
 
+bool matches(const Replay& r, const ReplaySummary& sum) {
+  return replay_hash(r) == sum.hash && r.evicted_early == sum.evicted_early;
+}
+
+// The summaries of the buffers as loaded from a full checkpoint: where each one's oldest
+// live frame comes from, found by walking the log's training episodes back from the open
+// one (main buffer: every episode, 1 + actions frames each; SIL buffer: the successful
+// ones, which a forward simulation of the log finds). Throws when the log begins after a
+// buffer's oldest frame.
+void summarize_for_rebuild(Run& run, const std::string& log_path, ReplaySummary sums[2]) {
+  struct Episode {
+    std::uint64_t index, frames;
+    bool success;
+  };
+  std::vector<Episode> episodes;
+  const auto saved = std::make_unique<kitchen::Data>(*run.env.data);
+  kitchen::TraceHeader h;
+  std::string err;
+  const bool ok = kitchen::for_each_logged_episode(
+      log_path, static_cast<std::uint32_t>(run.st.logged_episodes), &h,
+      [&](const kitchen::LoggedEpisode& e) {
+        if (e.kind != kitchen::EpisodeKind::Training) return;
+        env_reset(run.env, e.seed);
+        kitchen::StepResult last{};
+        for (const kitchen::Action& a : e.actions) last = env_step(run.env, a);
+        episodes.push_back({e.index, 1 + e.actions.size(), last.success});
+      },
+      &err);
+  if (!ok) throw FormatError(err);
+  *run.env.data = *saved;
+  const Replay* buffers[2] = {&run.main, &run.sil};
+  for (int b = 0; b < 2; ++b) {
+    const Replay& r = *buffers[b];
+    ReplaySummary& sum = sums[b];
+    sum.hash = replay_hash(r);
+    sum.evicted_early = r.evicted_early;
+    sum.tail = r.tail;
+    sum.obj_begin = r.head > r.tail ? r.obj_start[slot(r, r.tail)] : r.obj_head;
+    sum.record = kNoFrames;
+    if (r.head == r.tail) continue;
+    std::uint64_t start = r.head;  // seq of the first frame of the episode walked back to
+    if (b == 0) {
+      start = run.st.episode_start;
+      if (r.tail >= start) {
+        sum.record = kOpenRecord;
+        sum.frame = r.tail - start;
+        continue;
+      }
+    }
+    for (auto e = episodes.rbegin(); e != episodes.rend() && sum.record == kNoFrames; ++e) {
+      if (b == 1 && !e->success) continue;
+      start -= e->frames;
+      if (r.tail >= start) {
+        sum.record = e->index;
+        sum.frame = r.tail - start;
+      }
+    }
+    if (sum.record == kNoFrames)
+      throw FormatError(log_path + ": the log begins after the oldest frame of the " +
+                        (b == 0 ? "replay" : "SIL") + " buffer, so it cannot rebuild it");
+  }
+}
+
 // A run directory's checkpoint, loaded into `run`; a slim checkpoint's replay is rebuilt
-// from the directory's episodes.bin and checked against the checkpoint's summary.
+// from the directory's episodes.bin and checked against the checkpoint's summaries.
 struct LoadedRun {
   kitchen::OpenEpisode open;
   ReplayStorage storage = ReplayStorage::Stored;
+  ReplaySummary sums[2];       // read from a slim checkpoint
   double rebuild_seconds = 0;  // 0 unless rebuilt
 };
 
@@ -683,14 +780,13 @@ void load_run(Run& run, const std::string& run_dir, TrainConfig c, std::uint32_t
   auto saved = std::make_unique<kitchen::Data>();
   r.bytes(saved.get(), sizeof(kitchen::Data));
   load_open_episode(out.open, r);
-  ReplaySummary main_sum, sil_sum;
   if (version >= 8) {
     r.pod(&out.storage);
     if (out.storage != ReplayStorage::Stored && out.storage != ReplayStorage::Rebuilt)
       throw FormatError(r.path() + ": malformed replay storage");
     if (out.storage == ReplayStorage::Rebuilt) {
-      r.pod(&main_sum);
-      r.pod(&sil_sum);
+      r.pod(&out.sums[0]);
+      r.pod(&out.sums[1]);
     }
   }
   r.section_end();
@@ -701,14 +797,11 @@ void load_run(Run& run, const std::string& run_dir, TrainConfig c, std::uint32_t
     r.section_end();
   } else {
     if (c.progress)
-      std::fprintf(stderr, "resume: rebuilding the replay from %llu logged episodes (%llu steps)\n",
-                   static_cast<unsigned long long>(run.st.logged_episodes),
-                   static_cast<unsigned long long>(run.st.step));
+      std::fprintf(stderr, "resume: rebuilding the replay from %llu logged episodes\n",
+                   static_cast<unsigned long long>(run.st.logged_episodes));
     const std::string log = join(run_dir, "episodes.bin");
-    out.rebuild_seconds = rebuild_replay(run, log, run.st.logged_episodes, out.open);
-    const ReplaySummary m = summarize(run.main), s = summarize(run.sil);
-    if (m.hash != main_sum.hash || m.evicted_early != main_sum.evicted_early ||
-        s.hash != sil_sum.hash || s.evicted_early != sil_sum.evicted_early)
+    out.rebuild_seconds = rebuild_replay(run, log, out.open, out.sums[0], out.sums[1]);
+    if (!matches(run.main, out.sums[0]) || !matches(run.sil, out.sums[1]))
       throw FormatError(log + ": the rebuilt replay differs from the checkpoint's summary");
     if (kitchen::hash(*run.env.data) != kitchen::hash(*saved))
       throw FormatError(log + ": the rebuilt kitchen state differs from the checkpoint's");
@@ -749,6 +842,8 @@ SlimResult slim_checkpoint(const std::string& run_dir, const std::string& out_di
   namespace fs = std::filesystem;
   const std::string path = join(run_dir, "checkpoint.bin");
   SlimResult res;
+  std::error_code size_ec;  // before reading: a running run may replace the file meanwhile
+  res.full_bytes = std::filesystem::file_size(path, size_ec);
   Run run;
   LoadedRun loaded;
   {
@@ -761,12 +856,10 @@ SlimResult slim_checkpoint(const std::string& run_dir, const std::string& out_di
   const std::string log = join(run_dir, "episodes.bin");
   if (loaded.storage == ReplayStorage::Stored) {
     // prove the log rebuilds what the checkpoint holds before leaving the contents out
-    const ReplaySummary m = summarize(run.main), s = summarize(run.sil);
+    summarize_for_rebuild(run, log, loaded.sums);
     const auto saved = std::make_unique<kitchen::Data>(*run.env.data);
-    res.rebuild_seconds = rebuild_replay(run, log, run.st.logged_episodes, loaded.open);
-    const ReplaySummary m2 = summarize(run.main), s2 = summarize(run.sil);
-    if (m2.hash != m.hash || m2.evicted_early != m.evicted_early || s2.hash != s.hash ||
-        s2.evicted_early != s.evicted_early ||
+    res.rebuild_seconds = rebuild_replay(run, log, loaded.open, loaded.sums[0], loaded.sums[1]);
+    if (!matches(run.main, loaded.sums[0]) || !matches(run.sil, loaded.sums[1]) ||
         kitchen::hash(*run.env.data) != kitchen::hash(*saved))
       throw FormatError(log + ": the rebuilt replay differs from the one in " + path +
                         "; the log does not rebuild this run's replay");
@@ -797,10 +890,10 @@ SlimResult slim_checkpoint(const std::string& run_dir, const std::string& out_di
     fs::rename(tmp, out_log, ec);
     if (ec) throw FormatError("cannot rename " + tmp + ": " + ec.message());
   }
-  write_checkpoint(run, loaded.open, ReplayStorage::Rebuilt, join(out_dir, "checkpoint.bin"));
+  write_checkpoint(run, loaded.open, ReplayStorage::Rebuilt, join(out_dir, "checkpoint.bin"),
+                   loaded.sums);
   res.step = run.st.step;
   res.episodes = run.st.logged_episodes;
-  res.full_bytes = fs::file_size(path, ec);
   res.slim_bytes = fs::file_size(join(out_dir, "checkpoint.bin"), ec);
   return res;
 }

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <functional>
@@ -176,6 +177,60 @@ TEST(Train, SlimCheckpointResumesBitIdentically) {
   const agent::SlimResult again = agent::slim_checkpoint(whole, whole);
   EXPECT_EQ(again.step, 3600u);
   EXPECT_EQ(agent::resume(whole, {}, 0, false).weights_hash, r.weights_hash);
+}
+
+// Trains c in a child process that SIGKILLs itself after env step kill_step.
+void train_killed_at(agent::TrainConfig c, std::uint64_t kill_step) {
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    c.on_step = [kill_step](std::uint64_t step) {
+      if (step == kill_step) raise(SIGKILL);
+    };
+    agent::train(c);
+    _exit(0);  // not reached
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+}
+
+// A run resumed without its log (lost, or deleted) logs from its checkpoint on; once the
+// buffers' oldest frames are younger than that, slim rebuilds them from the later log,
+// and before that it refuses. Seed 4's success (training episode 3, steps 1500-1578)
+// follows the checkpoint at 1200, so at 3600 the SIL buffer is rebuilt from the new log.
+TEST(Train, SlimCheckpointRebuildsFromALogThatBeginsAfterStepZero) {
+  const std::string whole = fresh_dir("slim_cut_whole"), cut = fresh_dir("slim_cut"),
+                    copy = fresh_dir("slim_cut_copy"), big = fresh_dir("slim_cut_big");
+  agent::train(slim_run(whole));
+  train_killed_at(slim_run(cut), 1300);  // after the checkpoint at 1200
+  std::remove((cut + "/episodes.bin").c_str());
+  agent::resume(cut, {}, 0, false);
+  ASSERT_EQ(successes_at(cut, 3600), 1);
+  const agent::SlimResult s = agent::slim_checkpoint(cut, copy);
+  EXPECT_EQ(s.step, 3600u);
+  // both continue to 4200 alike: the copy's rebuilt buffers are the whole run's
+  const agent::TrainResult a = agent::resume(whole, {}, 4200, false);
+  const agent::TrainResult b = agent::resume(copy, {}, 4200, false);
+  EXPECT_EQ(b.steps, 4200u);
+  EXPECT_EQ(a.weights_hash, b.weights_hash);
+  EXPECT_EQ(deterministic_metrics(copy), deterministic_metrics(whole));
+
+  // a replay of 4096 frames still holds step 0's frame at 2400: the later log cannot say it
+  agent::TrainConfig c = slim_run(big);
+  c.replay_frames = 4096;
+  c.steps = 2400;
+  train_killed_at(c, 1300);
+  std::remove((big + "/episodes.bin").c_str());
+  agent::resume(big, {}, 0, false);
+  try {
+    agent::slim_checkpoint(big, fresh_dir("slim_cut_big_copy"));
+    ADD_FAILURE() << "slim accepted a log that begins after the replay's oldest frame";
+  } catch (const agent::FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("begins after the oldest frame of the replay buffer"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 // A log that is not the run's own is refused in one line, by slim before it writes, and
