@@ -609,6 +609,21 @@ TrainResult train(const TrainConfig& c) {
 
 namespace {
 
+// Hands the run's logged training episodes (records before logged_episodes) to f, in
+// order; throws FormatError (one line) when the log cannot be read or is short.
+template <class F>
+void for_each_training_episode(const Run& run, const std::string& log_path, F&& f) {
+  kitchen::TraceHeader h;
+  std::string err;
+  if (!kitchen::for_each_logged_episode(
+          log_path, static_cast<std::uint32_t>(run.st.logged_episodes), &h,
+          [&](const kitchen::LoggedEpisode& e) {
+            if (e.kind == kitchen::EpisodeKind::Training) f(e);
+          },
+          &err))
+    throw FormatError(err);
+}
+
 // Re-simulates the run's training episodes from its log (records before
 // logged_episodes; evaluation records never touch the replay), then the open episode,
 // pushing each buffer's frames from its summary's oldest frame on, as loop() pushed them:
@@ -658,28 +673,21 @@ double rebuild_replay(Run& run, const std::string& log_path, const kitchen::Open
   };
   const std::uint64_t first = std::min(main_sum.record, sil_sum.record);
   std::uint64_t last_step = 0;  // the training step at which the last logged episode ended
-  kitchen::TraceHeader h;
-  std::string err;
-  const bool ok = kitchen::for_each_logged_episode(
-      log_path, static_cast<std::uint32_t>(run.st.logged_episodes), &h,
-      [&](const kitchen::LoggedEpisode& e) {
-        if (e.kind != kitchen::EpisodeKind::Training) return;
-        last_step = e.step;
-        if (e.index < first) return;
-        const std::string which = "training record " + std::to_string(e.index);
-        kitchen::StepResult last{};
-        if (!play(e.seed, e.actions.data(), e.actions.size(), run.main,
-                  first_held(main_sum, e.index), &last) ||
-            !last.done)
-          fail(which + " does not end at its last action");
-        if (kitchen::hash(*run.env.data) != e.final_hash)
-          fail(which + " ends in another state than recorded");
-        const std::uint64_t sil_from = first_held(sil_sum, e.index);
-        if (last.success && sil_from != kNone)
-          play(e.seed, e.actions.data(), e.actions.size(), run.sil, sil_from, &last);
-      },
-      &err);
-  if (!ok) throw FormatError(err);
+  for_each_training_episode(run, log_path, [&](const kitchen::LoggedEpisode& e) {
+    last_step = e.step;
+    if (e.index < first) return;
+    const std::string which = "training record " + std::to_string(e.index);
+    kitchen::StepResult last{};
+    if (!play(e.seed, e.actions.data(), e.actions.size(), run.main, first_held(main_sum, e.index),
+              &last) ||
+        !last.done)
+      fail(which + " does not end at its last action");
+    if (kitchen::hash(*run.env.data) != e.final_hash)
+      fail(which + " ends in another state than recorded");
+    const std::uint64_t sil_from = first_held(sil_sum, e.index);
+    if (last.success && sil_from != kNone)
+      play(e.seed, e.actions.data(), e.actions.size(), run.sil, sil_from, &last);
+  });
   kitchen::StepResult last{};
   open_start = kNone;
   const std::uint64_t open_from = first_held(main_sum, kOpenRecord);
@@ -714,19 +722,12 @@ void summarize_for_rebuild(Run& run, const std::string& log_path, ReplaySummary 
   };
   std::vector<Episode> episodes;
   const auto saved = std::make_unique<kitchen::Data>(*run.env.data);
-  kitchen::TraceHeader h;
-  std::string err;
-  const bool ok = kitchen::for_each_logged_episode(
-      log_path, static_cast<std::uint32_t>(run.st.logged_episodes), &h,
-      [&](const kitchen::LoggedEpisode& e) {
-        if (e.kind != kitchen::EpisodeKind::Training) return;
-        env_reset(run.env, e.seed);
-        kitchen::StepResult last{};
-        for (const kitchen::Action& a : e.actions) last = env_step(run.env, a);
-        episodes.push_back({e.index, 1 + e.actions.size(), last.success});
-      },
-      &err);
-  if (!ok) throw FormatError(err);
+  for_each_training_episode(run, log_path, [&](const kitchen::LoggedEpisode& e) {
+    env_reset(run.env, e.seed);
+    kitchen::StepResult last{};
+    for (const kitchen::Action& a : e.actions) last = env_step(run.env, a);
+    episodes.push_back({e.index, 1 + e.actions.size(), last.success});
+  });
   *run.env.data = *saved;
   const Replay* buffers[2] = {&run.main, &run.sil};
   for (int b = 0; b < 2; ++b) {
