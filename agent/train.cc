@@ -595,6 +595,13 @@ void open_episode_log(Run& run, std::uint32_t keep) {
 }
 
 TrainResult train(const TrainConfig& c) {
+  // a new run would truncate the directory's metrics and episode log: refuse, do not lose them
+  struct stat sb;
+  if (!c.out.empty() && stat(join(c.out, "checkpoint.bin").c_str(), &sb) == 0)
+    throw std::invalid_argument(c.out +
+                                " already holds a run (checkpoint.bin): continue it with "
+                                "--resume " +
+                                c.out + ", or delete it or choose another --out");
   Run run;
   build_run(run, c);
   if (!c.out.empty()) {

@@ -91,6 +91,8 @@ TrainConfig read_run_header(Reader& r);
 
 // Throws std::invalid_argument (one line) for unknown task / agent / preset or bad numbers.
 void validate(const TrainConfig& c);
+// Throws std::invalid_argument when c.out already holds a run (a checkpoint.bin): starting
+// afresh there would truncate its metrics.csv and episodes.bin.
 TrainResult train(const TrainConfig& c);
 // Continues the run in run_dir from its checkpoint to its step budget, or to `steps` when
 // given (a longer budget, e.g. train 250K then resume to 500K; epsilon then anneals over

@@ -415,6 +415,25 @@ TEST(Train, SilBoundIsTheRunsOwnAndVersion6HeadersStillRead) {
   EXPECT_EQ(back.patch, c.patch);
 }
 
+// Training into a directory that holds a run is refused before anything is written: the
+// run's rows and log stay as they were, and it still resumes.
+TEST(Train, NewRunIntoARunsDirectoryIsRefused) {
+  const std::string d = fresh_dir("occupied");
+  agent::TrainConfig c = tiny_run("aodqn", d);
+  c.steps = c.eval_every = 60;
+  agent::train(c);
+  const std::string rows = file_bytes(d + "/metrics.csv"), log = file_bytes(d + "/episodes.bin");
+  try {
+    agent::train(c);
+    ADD_FAILURE() << "a second run into " << d << " was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("already holds a run"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(file_bytes(d + "/metrics.csv"), rows);
+  EXPECT_EQ(file_bytes(d + "/episodes.bin"), log);
+  EXPECT_EQ(agent::resume(d, {}, 120, false).steps, 120u);
+}
+
 TEST(Train, MalformedCheckpointIsRefused) {
   const std::string d = fresh_dir("malformed");
   std::system(("mkdir -p '" + d + "'").c_str());
