@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <iterator>
@@ -172,11 +173,6 @@ TEST(Train, SlimCheckpointResumesBitIdentically) {
   EXPECT_EQ(resumed.weights_hash, r.weights_hash);
   EXPECT_EQ(deterministic_metrics(slim), deterministic_metrics(whole));
   EXPECT_EQ(file_bytes(slim + "/episodes.bin"), file_bytes(whole + "/episodes.bin"));
-
-  // slimming in place replaces the checkpoint; resuming the finished run changes nothing
-  const agent::SlimResult again = agent::slim_checkpoint(whole, whole);
-  EXPECT_EQ(again.step, 3600u);
-  EXPECT_EQ(agent::resume(whole, {}, 0, false).weights_hash, r.weights_hash);
 }
 
 // Trains c in a child process that SIGKILLs itself after env step kill_step.
@@ -265,6 +261,14 @@ TEST(Train, SlimCheckpointRefusesALogThatDoesNotRebuildItsReplay) {
   agent::slim_checkpoint(a, copy);
   put_log(copy, file_bytes(b + "/episodes.bin"));
   expect_refused([&] { agent::resume(copy, {}, 0, false); }, "resume with another run's log");
+  // with its own log, slimmed in place, it resumes as its full copy does
+  const std::string full = fresh_dir("slim_full");
+  std::filesystem::copy(a, full);
+  const agent::SlimResult in_place = agent::slim_checkpoint(a, a);
+  EXPECT_EQ(in_place.step, 1200u);
+  EXPECT_LT(std::filesystem::file_size(a + "/checkpoint.bin") * 4, in_place.full_bytes);
+  EXPECT_EQ(agent::resume(a, {}, 1500, false).weights_hash,
+            agent::resume(full, {}, 1500, false).weights_hash);
 }
 
 TEST(Train, TrainingStepsDoNotAllocateAfterWarmUp) {
