@@ -28,8 +28,11 @@ stamp "ctest (ASan+UBSan, unit tests)"
 # four resume cases, cli.replay_episodes_across_resume (30 s) and TrainEpisodeLog.
 # EvaluationEpisodesAndResumeToALongerBudget (26 s) - kill-and-resume stays here in
 # Train.ResumeAfterSigkillIsBitIdentical and TrainEpisodeLog.KilledRunLogEqualsTheWholeRun.
+# Likewise Train.SlimCheckpointRebuildsFromALogThatBeginsAfterStepZero (125 s under the
+# sanitizers): the slim rebuild's code runs there in the two other Train.SlimCheckpoint* cases.
 san_release_only='GoldenParams\.EveryAgentAfter200Updates|cli\.replay_episodes_across_resume'
 san_release_only+='|TrainEpisodeLog\.EvaluationEpisodesAndResumeToALongerBudget'
+san_release_only+='|Train\.SlimCheckpointRebuildsFromALogThatBeginsAfterStepZero'
 (cd build-san && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --output-on-failure --timeout 900 -LE slow -E "$san_release_only")
 
