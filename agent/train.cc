@@ -1,11 +1,13 @@
 #include "agent/train.h"
 
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -115,6 +117,12 @@ struct Run {
   // training-episode log OUT/episodes.bin (kitchen/trace.h; set only when cfg.out is)
   std::unique_ptr<kitchen::EpisodeLog> episodes;
 };
+
+// The signal that asked the loop to stop (install_stop_signals), 0 while none has.
+volatile std::sig_atomic_t g_stop_signal = 0;
+extern "C" void request_stop(int sig) {
+  g_stop_signal = sig;
+}
 
 double now_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
@@ -385,7 +393,10 @@ void print_progress(const Run& run, bool tty, double sps) {
   std::fflush(stderr);
 }
 
-TrainResult loop(Run& run) {
+// saved_step: the step of the run's checkpoint on disk (kNoCheckpoint for a new run), so
+// a stop writes one only when the state has moved past it.
+inline constexpr std::uint64_t kNoCheckpoint = ~0ull;
+TrainResult loop(Run& run, std::uint64_t saved_step) {
   const TrainConfig& c = run.cfg;
   Learner& L = *run.learner;
   TrainState& st = run.st;
@@ -393,6 +404,7 @@ TrainResult loop(Run& run) {
   double seg_start = now_seconds(), seg_steps = 0, last_print = seg_start;
   double sps = 0.0;
   while (st.step < c.steps) {
+    if (g_stop_signal != 0) break;  // at a step boundary: the state is one a checkpoint holds
     // act, step, store
     const float eps = epsilon_at(c.epsilon, st.step, c.steps);
     const int a = act(L, env_frame(run.env), eps, st.explore);
@@ -459,6 +471,7 @@ TrainResult loop(Run& run) {
       append_row(run, row);
       if (run.episodes) st.logged_episodes = run.episodes->next_index;
       save_checkpoint(run);
+      saved_step = st.step;
       if (c.progress) {
         if (tty) std::fputc('\n', stderr);
         print_progress(run, false, sps);
@@ -468,6 +481,12 @@ TrainResult loop(Run& run) {
     }
   }
   TrainResult res;
+  if (st.step < c.steps) {  // stopped by a signal: checkpoint here, no summary
+    st.seconds += now_seconds() - seg_start;
+    if (run.episodes) st.logged_episodes = run.episodes->next_index;
+    if (st.step != saved_step) save_checkpoint(run);
+    res.stopped_by = g_stop_signal;
+  }
   res.steps = st.step;
   res.episodes = st.episodes;
   res.successes = st.successes;
@@ -476,7 +495,7 @@ TrainResult loop(Run& run) {
   res.last_eval_success = st.last_eval_success;
   res.weights_hash = weights_hash(L);
   res.seconds = st.seconds;
-  if (!c.out.empty()) {
+  if (!c.out.empty() && res.stopped_by == 0) {
     char line[512];
     std::snprintf(line, sizeof line,
                   "done: task %s agent %s preset %s seed %llu steps %llu episodes %llu "
@@ -611,7 +630,7 @@ TrainResult train(const TrainConfig& c) {
     open_episode_log(run, /*keep=*/0);
   }
   start_episode(run);
-  return loop(run);
+  return loop(run, kNoCheckpoint);
 }
 
 namespace {
@@ -819,6 +838,20 @@ void load_run(Run& run, const std::string& run_dir, TrainConfig c, std::uint32_t
 
 }  // namespace
 
+void install_stop_signals() {
+  struct sigaction sa {};
+  sa.sa_handler = request_stop;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESETHAND;  // a second signal takes its default action: the process ends
+  for (const int sig : {SIGINT, SIGTERM}) {
+    struct sigaction old {};
+    sigaction(sig, nullptr, &old);
+    // a signal the parent set to be ignored stays ignored (a shell's background job ignores
+    // SIGINT, so a Ctrl-C meant for the foreground does not stop it)
+    if (old.sa_handler != SIG_IGN) sigaction(sig, &sa, nullptr);
+  }
+}
+
 TrainResult resume(const std::string& run_dir, const std::function<void(std::uint64_t)>& on_step,
                    std::uint64_t steps, bool progress) {
   const std::string path = join(run_dir, "checkpoint.bin");
@@ -843,7 +876,7 @@ TrainResult resume(const std::string& run_dir, const std::function<void(std::uin
   // continues the training episode that was open then, so the log has no gap and no repeat
   open_episode_log(run, static_cast<std::uint32_t>(run.st.logged_episodes));
   run.episodes->episode[static_cast<int>(kitchen::EpisodeKind::Training)] = loaded.open;
-  return loop(run);
+  return loop(run, run.st.step);
 }
 
 SlimResult slim_checkpoint(const std::string& run_dir, const std::string& out_dir) {

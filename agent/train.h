@@ -15,6 +15,7 @@
 // episodes.bin (every finished training and evaluation episode, kitchen/trace.h).
 //   agent::slim_checkpoint("runs/x", "keep/x");  // ~15 MB: the replay is rebuilt from
 //   agent::resume("keep/x");                      //   episodes.bin when it resumes
+//   agent::install_stop_signals();  // SIGINT/SIGTERM: checkpoint at the current step, return
 #pragma once
 
 #include <cstdint>
@@ -71,6 +72,7 @@ struct TrainResult {
   double max_eval_success = 0, last_eval_success = 0;
   std::uint64_t weights_hash = 0;
   double seconds = 0;
+  int stopped_by = 0;  // the signal that stopped the run before its budget, else 0
 };
 
 struct EvalResult {
@@ -101,6 +103,15 @@ TrainResult train(const TrainConfig& c);
 TrainResult resume(const std::string& run_dir,
                    const std::function<void(std::uint64_t)>& on_step = {}, std::uint64_t steps = 0,
                    bool progress = true);
+
+// Makes SIGINT and SIGTERM stop train() and resume() cleanly: the loop finishes the env
+// step (or evaluation) it is in, writes checkpoint.bin at that step - between metrics
+// rows too, so a stopped run loses nothing - and returns with TrainResult::stopped_by set
+// and no summary.txt; resume() then continues to the bit, as after a row's checkpoint.
+// Each signal's handler is reset when it fires, so a second Ctrl-C ends the process at
+// once (the checkpoint on disk stays the previous one: it is renamed into place whole).
+// A signal that is ignored when it is called (a shell's background job and SIGINT) stays so.
+void install_stop_signals();
 // A slim copy of a run: checkpoint.bin without the replay and SIL contents (~15 MB for
 // `compact` against ~3 GB), which resume() rebuilds by re-simulating the run's training
 // episodes from episodes.bin and checks against a hash kept in the checkpoint. Before

@@ -2,7 +2,8 @@
 // its CLI11 subcommand and a callback; main.cc calls them in the order --help lists them.
 //
 // Errors: a callback throws cli::Error (or any std::exception) with a one-line message;
-// main prints "loadkit: error: <message>" and exits with status 1. Usage errors exit 2.
+// main prints "loadkit: error: <message>" and exits with status 1. Usage errors exit 2;
+// cli::Exit sets another status.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -20,6 +21,14 @@ namespace cli {
 class Error : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+// Ends the command with `status` after main prints "loadkit: <message>" (not an error: e.g.
+// a training run stopped by a signal exits 128 + the signal, as a shell reports it).
+class Exit : public std::runtime_error {
+ public:
+  Exit(int status, const std::string& message) : std::runtime_error(message), status(status) {}
+  int status;
 };
 
 // The task named by a --task value; throws Error "unknown task 'X' (expected one of: ...)"

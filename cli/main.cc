@@ -50,6 +50,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     std::fprintf(stderr, "loadkit: %s (see loadkit --help)\n", e.what());
     return 2;
+  } catch (const cli::Exit& e) {
+    std::fprintf(stderr, "loadkit: %s\n", e.what());
+    return e.status;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "loadkit: error: %s\n", e.what());
     return 1;

@@ -6,7 +6,9 @@
 //
 // Writes config.txt, metrics.csv (a row per evaluation), checkpoint.bin (atomic) and
 // summary.txt into --out; prints a progress bar on a TTY, periodic lines otherwise, and a
-// final summary line. See agent/train.h and docs/agent.md.
+// final summary line. SIGINT/SIGTERM stop it with a checkpoint at the current step (exit
+// status 128 + the signal); --resume continues from there. See agent/train.h, docs/agent.md.
+#include <csignal>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -37,6 +39,7 @@ void add_train_command(CLI::App& app) {
   cmd->callback([o, cmd] {
     agent::TrainResult r;
     o->c.progress = !o->quiet;
+    agent::install_stop_signals();  // Ctrl-C / kill: checkpoint at the current step, exit
     if (!o->resume.empty()) {
       // --steps with --resume: continue to a longer (or the same) budget
       const std::uint64_t steps = cmd->get_option("--steps")->count() > 0 ? o->c.steps : 0;
@@ -56,6 +59,13 @@ void add_train_command(CLI::App& app) {
       }
       r = agent::train(o->c);
     }
+    if (r.stopped_by != 0)
+      throw Exit(128 + r.stopped_by, std::string("stopped by ") +
+                                         (r.stopped_by == SIGINT ? "SIGINT" : "SIGTERM") +
+                                         " at step " + std::to_string(r.steps) +
+                                         ", checkpoint written: continue with "
+                                         "loadkit train --resume " +
+                                         o->c.out);
     std::printf(
         "done: %llu steps, %llu episodes (%llu successful), %llu updates, max eval success "
         "%.3f, final eval success %.3f, %.0f s training, weights %s -> %s\n",

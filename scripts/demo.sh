@@ -7,8 +7,8 @@
 #   DEMO_TASK=fill-cup DEMO_STEPS=100000 scripts/demo.sh
 #   DEMO_ORACLE=0 scripts/demo.sh   # load alone
 #
-# A demo that was interrupted (Ctrl-C, kill) continues each run from its last checkpoint
-# when run again; a finished run is started afresh.
+# Ctrl-C (or kill) stops each run with a checkpoint at the step it had reached; the demo
+# run again continues each from there; a finished run is started afresh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -53,7 +53,13 @@ common=(--preset compact --seed 1 --update-every 4 --lr 1e-4 --target-tau 0.005
   --eval-every 10000 --eval-frames 2000 --replay 120000 --sil 40000)
 
 oracle_pid=""
-stop_oracle() { if [ -n "$oracle_pid" ]; then kill "$oracle_pid" 2>/dev/null || true; fi; }
+# SIGTERM: the oracle writes its checkpoint at the current step and exits; wait for it
+stop_oracle() {
+  if [ -n "$oracle_pid" ]; then
+    kill "$oracle_pid" 2>/dev/null || true
+    wait "$oracle_pid" 2>/dev/null || true
+  fi
+}
 trap stop_oracle EXIT
 if [ "$with_oracle" != 0 ]; then
   # The reference: the oracle sees each object's 14 ground-truth features instead of its

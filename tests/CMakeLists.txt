@@ -95,6 +95,13 @@ add_test(NAME cli.slim_copy_resumes_like_the_run
          WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
 set_tests_properties(cli.slim_copy_resumes_like_the_run PROPERTIES
   PASS_REGULAR_EXPRESSION "slim-ok [0-9a-f]+" LABELS cli)
+# SIGTERM to `loadkit train` after its first row: one line on stderr, exit status 143, no
+# summary.txt, and a checkpoint at the step the line names, which slim rebuilds and checks.
+add_test(NAME cli.train_stops_on_sigterm_with_a_checkpoint
+         COMMAND sh -c "set -e; rm -rf cli_stop_run cli_stop_copy; L='${PROJECT_BINARY_DIR}/loadkit'; $L train --task toast-bread --agent oracle --preset tiny --seed 4 --steps 1000000 --eval-every 350 --eval-frames 100 --learn-start 300 --update-every 20 --replay 1024 --sil 1024 --out cli_stop_run --quiet > /dev/null 2> cli_stop.err & pid=$!; n=0; until [ -f cli_stop_run/checkpoint.bin ]; do sleep 0.2; n=$((n+1)); [ $n -lt 1500 ]; done; sleep 1; kill -TERM $pid; s=0; wait $pid || s=$?; test $s -eq 143; test $(wc -l < cli_stop.err) -eq 1; step=$(sed -n 's/^loadkit: stopped by SIGTERM at step \\([0-9]*\\), checkpoint written: continue with loadkit train --resume cli_stop_run$/\\1/p' cli_stop.err); test -n \"$step\"; test ! -f cli_stop_run/summary.txt; $L slim cli_stop_run --out cli_stop_copy | grep -q \"^slim: step $step, \"; echo stop-ok $step"
+         WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+set_tests_properties(cli.train_stops_on_sigterm_with_a_checkpoint PROPERTIES
+  PASS_REGULAR_EXPRESSION "stop-ok [0-9]+" TIMEOUT 600 LABELS cli)
 add_test(NAME cli.replay_refuses_garbage
          COMMAND sh -c "head -c 300 '${PROJECT_BINARY_DIR}/loadkit' > cli_garbage.trace; if '${PROJECT_BINARY_DIR}/loadkit' replay cli_garbage.trace; then echo ACCEPTED; fi"
          WORKING_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -45,6 +45,11 @@ std::string deterministic_metrics(const std::string& dir) {
   return out;
 }
 
+std::string file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
 class TrainPerAgent : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(TrainPerAgent, SameSeedGivesIdenticalMetricsAndWeights) {
@@ -103,6 +108,42 @@ TEST(Train, ResumeAfterSigkillIsBitIdentical) {
   EXPECT_EQ(deterministic_metrics(killed), deterministic_metrics(whole));
 }
 
+// SIGTERM between two rows (install_stop_signals): the run writes its checkpoint at that
+// step, not the row's, and returns; resumed, and its slim copy resumed, each ends as the
+// uninterrupted run, so a stopped run loses no frame.
+TEST(Train, StopSignalCheckpointsBetweenRowsAndResumesBitIdentically) {
+  const std::string whole = fresh_dir("stop_whole"), stopped = fresh_dir("stopped"),
+                    slim = fresh_dir("stopped_slim");
+  const agent::TrainResult r = agent::train(tuned_run(whole));
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    agent::install_stop_signals();
+    agent::TrainConfig c = tuned_run(stopped);
+    c.on_step = [](std::uint64_t step) {
+      if (step == 90) raise(SIGTERM);  // between the rows at 60 and 120
+    };
+    const agent::TrainResult s = agent::train(c);
+    _exit(s.stopped_by == SIGTERM && s.steps == 90 ? 0 : 1);
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "not stopped at step 90";
+  EXPECT_FALSE(std::filesystem::exists(stopped + "/summary.txt"));
+
+  const agent::SlimResult s = agent::slim_checkpoint(stopped, slim);
+  EXPECT_EQ(s.step, 90u);
+  for (const std::string& dir : {stopped, slim}) {
+    const agent::TrainResult resumed = agent::resume(dir, {}, 0, false);
+    EXPECT_EQ(resumed.stopped_by, 0);
+    EXPECT_EQ(resumed.steps, r.steps);
+    EXPECT_EQ(resumed.updates, r.updates);
+    EXPECT_EQ(resumed.weights_hash, r.weights_hash) << dir;
+    EXPECT_EQ(deterministic_metrics(dir), deterministic_metrics(whole));
+    EXPECT_EQ(file_bytes(dir + "/episodes.bin"), file_bytes(whole + "/episodes.bin"));
+  }
+}
+
 // A run long enough for its replay ring to wrap (1024 frames) and for successful episodes
 // to reach the SIL buffer (toast-bread, seed 4: one of its first five episodes succeeds), so a
 // rebuilt replay is compared where eviction and SIL copies happen.
@@ -129,11 +170,6 @@ long successes_at(const std::string& dir, std::uint64_t step) {
     if (cell[0] == std::to_string(step)) return std::stol(cell[5]);
   }
   return -1;
-}
-
-std::string file_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 }
 
 // A killed run, copied without its replay and resumed, ends as the uninterrupted run: the
