@@ -199,6 +199,8 @@ Report aggregate(const std::vector<RunRecord>& runs) {
       c.train_se.push_back(train_se);
       if (mean > c.max_mean || c.step.size() == 1) c.max_mean = mean, c.max_se = se;
     }
+    for (const RunRecord* r : rs)
+      c.seed_went_further |= !c.step.empty() && !r->step.empty() && r->step.back() > c.step.back();
     rep.curves.push_back(c);
     if (std::find(rep.tasks.begin(), rep.tasks.end(), c.task) == rep.tasks.end())
       rep.tasks.push_back(c.task);
@@ -253,15 +255,26 @@ std::string report_markdown(const Report& r) {
       if (c == nullptr) {
         o << " - |";
       } else {
-        std::snprintf(b, sizeof b, " %.1f ± %.1f (%d) |", 100 * c->max_mean, 100 * c->max_se,
+        std::snprintf(b, sizeof b, " %.1f ± %.1f (%d", 100 * c->max_mean, 100 * c->max_se,
                       c->seeds);
         o << b;
+        // seeds in progress: the pooled maximum covers only the steps every seed reached
+        if (c->seed_went_further) {
+          const double end = c->step.back();
+          if (std::fmod(end, 1000.0) == 0)
+            std::snprintf(b, sizeof b, ", to %.0fK", end / 1000);
+          else
+            std::snprintf(b, sizeof b, ", to %.0f", end);
+          o << b;
+        }
+        o << ") |";
       }
     }
     o << "\n";
   }
-  o << "\n(value ± s.e. (seeds))\n\n## Sample efficiency\n\n| task | agent | seeds | last step | "
-       "mean AUC | % of oracle AUC |\n| --- | --- | --- | --- | --- | --- |\n";
+  o << "\n(value ± s.e. (seeds); \"to STEP\": a seed has gone further, and the cell pools the "
+       "steps every seed reached, to STEP)\n\n## Sample efficiency\n\n| task | agent | seeds | "
+       "last step | mean AUC | % of oracle AUC |\n| --- | --- | --- | --- | --- | --- |\n";
   for (const Curve& c : r.curves) {
     std::snprintf(b, sizeof b, "| %s | %s | %d | %.0f | %.3f | ", c.task.c_str(), c.agent.c_str(),
                   c.seeds, c.step.empty() ? 0.0 : c.step.back(), c.auc);

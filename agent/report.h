@@ -37,6 +37,7 @@ struct Curve {
   std::vector<double> train_mean, train_se;  // the same for RunRecord::train_success
   double auc = 0;                            // trapezoid of the mean over step / last step
   double max_mean = 0, max_se = 0;           // best evaluation of the seed mean (and its s.e.)
+  bool seed_went_further = false;            // some seed has rows past step.back()
   double oracle_auc_pct = -1;                // 100 * auc / oracle's auc on the same steps; -1 n/a
 };
 

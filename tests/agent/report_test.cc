@@ -47,7 +47,9 @@ TEST(Report, MeanStandardErrorAucAndTable) {
   // AUC from (0, 0): load 0.5*0.3*25k + 0.5*(0.3+0.7)*25k; oracle 0.5*0.5*25k + 0.5*1.5*25k
   EXPECT_NEAR(load.oracle_auc_pct, 100.0 * (0.15 + 0.5) / (0.25 + 0.75), 1e-9);
   const std::string md = agent::report_markdown(r);
-  EXPECT_NE(md.find("| LOAD (`load`) | 70.0 ± 10.0 (2) |"), std::string::npos) << md;
+  // seed 2 went further: the cell says to which step it pools; the oracle's one seed does not
+  EXPECT_NE(md.find("| LOAD (`load`) | 70.0 ± 10.0 (2, to 50K) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("(`oracle`) | 100.0 ± 0.0 (1) |"), std::string::npos) << md;
   // the plot draws something in each series' colour
   const std::vector<std::uint8_t> rgb =
       agent::render_plot(agent::task_plot(r, "fill-cup"), 400, 300);
