@@ -339,6 +339,14 @@ void save_checkpoint(const Run& run) {
                    ReplayStorage::Stored, join(run.cfg.out, "checkpoint.bin"));
 }
 
+// Checkpoints the run at its current step. The episode log's record count goes into the
+// state first: a resume truncates the log to it, so the two must be written together or
+// the resumed log repeats or drops records.
+void checkpoint_at_current_step(Run& run) {
+  if (run.episodes) run.st.logged_episodes = run.episodes->next_index;
+  save_checkpoint(run);
+}
+
 void append_row(const Run& run, const MetricsRow& row) {
   if (run.cfg.out.empty()) return;
   const std::string path = join(run.cfg.out, "metrics.csv");
@@ -469,8 +477,7 @@ TrainResult loop(Run& run, std::uint64_t saved_step) {
       st.last_eval_success = e.success_rate;
       if (e.success_rate > st.max_eval_success) st.max_eval_success = e.success_rate;
       append_row(run, row);
-      if (run.episodes) st.logged_episodes = run.episodes->next_index;
-      save_checkpoint(run);
+      checkpoint_at_current_step(run);
       saved_step = st.step;
       if (c.progress) {
         if (tty) std::fputc('\n', stderr);
@@ -483,8 +490,7 @@ TrainResult loop(Run& run, std::uint64_t saved_step) {
   TrainResult res;
   if (st.step < c.steps) {  // stopped by a signal: checkpoint here, no summary
     st.seconds += now_seconds() - seg_start;
-    if (run.episodes) st.logged_episodes = run.episodes->next_index;
-    if (st.step != saved_step) save_checkpoint(run);
+    if (st.step != saved_step) checkpoint_at_current_step(run);
     res.stopped_by = g_stop_signal;
   }
   res.steps = st.step;

@@ -82,24 +82,39 @@ agent::TrainConfig tuned_run(const std::string& out) {
   return c;
 }
 
+// Runs child() in a forked process, which exits with its value, and returns the wait
+// status (-1 if there is no child): a signal the child raises shows as WIFSIGNALED.
+int wait_status_of_child(const std::function<int()>& child) {
+  const pid_t pid = fork();
+  if (pid < 0) {
+    ADD_FAILURE() << "fork failed";
+    return -1;
+  }
+  if (pid == 0) _exit(child());
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return status;
+}
+
+// Trains c in a child process that SIGKILLs itself after env step kill_step.
+void train_killed_at(agent::TrainConfig c, std::uint64_t kill_step) {
+  c.on_step = [kill_step](std::uint64_t step) {
+    if (step == kill_step) raise(SIGKILL);
+  };
+  const int status = wait_status_of_child([&c] {
+    agent::train(c);
+    return 0;  // not reached
+  });
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+}
+
 TEST(Train, ResumeAfterSigkillIsBitIdentical) {
   const std::string whole = fresh_dir("whole"), killed = fresh_dir("killed");
   const agent::TrainResult r = agent::train(tuned_run(whole));
   EXPECT_NE(r.weights_hash, agent::train(tiny_run("load", "")).weights_hash);
 
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    agent::TrainConfig c = tuned_run(killed);
-    c.on_step = [](std::uint64_t step) {
-      if (step == 90) raise(SIGKILL);  // after the checkpoint at 60, before the one at 120
-    };
-    agent::train(c);
-    _exit(0);  // not reached
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+  // after the checkpoint at 60, before the one at 120
+  ASSERT_NO_FATAL_FAILURE(train_killed_at(tuned_run(killed), 90));
 
   const agent::TrainResult resumed = agent::resume(killed);
   EXPECT_EQ(resumed.steps, r.steps);
@@ -115,19 +130,15 @@ TEST(Train, StopSignalCheckpointsBetweenRowsAndResumesBitIdentically) {
   const std::string whole = fresh_dir("stop_whole"), stopped = fresh_dir("stopped"),
                     slim = fresh_dir("stopped_slim");
   const agent::TrainResult r = agent::train(tuned_run(whole));
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
+  const int status = wait_status_of_child([&stopped] {
     agent::install_stop_signals();
     agent::TrainConfig c = tuned_run(stopped);
     c.on_step = [](std::uint64_t step) {
       if (step == 90) raise(SIGTERM);  // between the rows at 60 and 120
     };
     const agent::TrainResult s = agent::train(c);
-    _exit(s.stopped_by == SIGTERM && s.steps == 90 ? 0 : 1);
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
+    return s.stopped_by == SIGTERM && s.steps == 90 ? 0 : 1;
+  });
   ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "not stopped at step 90";
   EXPECT_FALSE(std::filesystem::exists(stopped + "/summary.txt"));
 
@@ -178,19 +189,7 @@ TEST(Train, SlimCheckpointResumesBitIdentically) {
   const std::string whole = fresh_dir("slim_whole"), killed = fresh_dir("slim_killed"),
                     slim = fresh_dir("slim_copy");
   const agent::TrainResult r = agent::train(slim_run(whole));
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    agent::TrainConfig c = slim_run(killed);
-    c.on_step = [](std::uint64_t step) {
-      if (step == 3000) raise(SIGKILL);  // after the checkpoint at 2400
-    };
-    agent::train(c);
-    _exit(0);  // not reached
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+  ASSERT_NO_FATAL_FAILURE(train_killed_at(slim_run(killed), 3000));  // after the checkpoint at 2400
   ASSERT_GT(successes_at(killed, 2400), 0) << "no success before the checkpoint: the SIL "
                                               "buffer is empty, pick another seed";
 
@@ -211,22 +210,6 @@ TEST(Train, SlimCheckpointResumesBitIdentically) {
   EXPECT_EQ(file_bytes(slim + "/episodes.bin"), file_bytes(whole + "/episodes.bin"));
 }
 
-// Trains c in a child process that SIGKILLs itself after env step kill_step.
-void train_killed_at(agent::TrainConfig c, std::uint64_t kill_step) {
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    c.on_step = [kill_step](std::uint64_t step) {
-      if (step == kill_step) raise(SIGKILL);
-    };
-    agent::train(c);
-    _exit(0);  // not reached
-  }
-  int status = 0;
-  waitpid(pid, &status, 0);
-  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
-}
-
 // A run resumed without its log (lost, or deleted) logs from its checkpoint on; once the
 // buffers' oldest frames are younger than that, slim rebuilds them from the later log,
 // and before that it refuses. Seed 4's success (training episode 3, steps 1500-1578)
@@ -235,7 +218,7 @@ TEST(Train, SlimCheckpointRebuildsFromALogThatBeginsAfterStepZero) {
   const std::string whole = fresh_dir("slim_cut_whole"), cut = fresh_dir("slim_cut"),
                     copy = fresh_dir("slim_cut_copy"), big = fresh_dir("slim_cut_big");
   agent::train(slim_run(whole));
-  train_killed_at(slim_run(cut), 1300);  // after the checkpoint at 1200
+  ASSERT_NO_FATAL_FAILURE(train_killed_at(slim_run(cut), 1300));  // after the checkpoint at 1200
   std::remove((cut + "/episodes.bin").c_str());
   agent::resume(cut, {}, 0, false);
   ASSERT_EQ(successes_at(cut, 3600), 1);
@@ -252,7 +235,7 @@ TEST(Train, SlimCheckpointRebuildsFromALogThatBeginsAfterStepZero) {
   agent::TrainConfig c = slim_run(big);
   c.replay_frames = 4096;
   c.steps = 2400;
-  train_killed_at(c, 1300);
+  ASSERT_NO_FATAL_FAILURE(train_killed_at(c, 1300));
   std::remove((big + "/episodes.bin").c_str());
   agent::resume(big, {}, 0, false);
   try {
