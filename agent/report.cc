@@ -221,9 +221,19 @@ Report aggregate(const std::vector<RunRecord>& runs) {
     oy.insert(oy.begin(), 0.0);
     const double common = std::min(end, oracle->step.back());
     const double oa = trapezoid(ox, oy, common), ca = trapezoid(x, y, common);
-    if (oa > 0) c.oracle_auc_pct = 100.0 * ca / oa;
+    if (oa > 0) c.oracle_auc_pct = 100.0 * ca / oa, c.oracle_auc_to = common;
   }
   return rep;
+}
+
+// "to 175K" (or "to 1300" off the thousands): where a pooled or compared curve ends.
+std::string to_step(double step) {
+  char b[64];
+  if (std::fmod(step, 1000.0) == 0)
+    std::snprintf(b, sizeof b, "to %.0fK", step / 1000);
+  else
+    std::snprintf(b, sizeof b, "to %.0f", step);
+  return b;
 }
 
 std::string report_markdown(const Report& r) {
@@ -231,7 +241,8 @@ std::string report_markdown(const Report& r) {
   char b[128];
   o << "# loadkit report\n\nEvaluation success rate (epsilon 0.1) per (task, agent): mean over "
        "seeds, standard error = sd / sqrt(seeds). AUC runs from step 0 (success 0) to the last "
-       "evaluation every seed reached; \"% of oracle AUC\" compares on the steps both reached. "
+       "evaluation every seed reached; \"% of oracle AUC\" compares on the steps both reached "
+       "(\"to STEP\" when the oracle's curve ends first). "
        "plot_TASK is the evaluation curve (the network frozen); plot_TASK_training is the "
        "success rate of the training episodes that ended in each interval (epsilon-greedy, "
        "the network updated as they run); curves.csv has both.\n\n";
@@ -259,14 +270,7 @@ std::string report_markdown(const Report& r) {
                       c->seeds);
         o << b;
         // seeds in progress: the pooled maximum covers only the steps every seed reached
-        if (c->seed_went_further) {
-          const double end = c->step.back();
-          if (std::fmod(end, 1000.0) == 0)
-            std::snprintf(b, sizeof b, ", to %.0fK", end / 1000);
-          else
-            std::snprintf(b, sizeof b, ", to %.0f", end);
-          o << b;
-        }
+        if (c->seed_went_further) o << ", " << to_step(c->step.back());
         o << ") |";
       }
     }
@@ -280,8 +284,11 @@ std::string report_markdown(const Report& r) {
                   c.seeds, c.step.empty() ? 0.0 : c.step.back(), c.auc);
     o << b;
     if (c.oracle_auc_pct >= 0) {
-      std::snprintf(b, sizeof b, "%.1f |\n", c.oracle_auc_pct);
+      std::snprintf(b, sizeof b, "%.1f", c.oracle_auc_pct);
       o << b;
+      // the oracle's curve ends first: the ratio covers only its steps, and says so
+      if (c.oracle_auc_to < c.step.back()) o << " (" << to_step(c.oracle_auc_to) << ")";
+      o << " |\n";
     } else {
       o << "n/a |\n";
     }

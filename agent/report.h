@@ -39,6 +39,7 @@ struct Curve {
   double max_mean = 0, max_se = 0;           // best evaluation of the seed mean (and its s.e.)
   bool seed_went_further = false;            // some seed has rows past step.back()
   double oracle_auc_pct = -1;                // 100 * auc / oracle's auc on the same steps; -1 n/a
+  double oracle_auc_to = 0;                  // the last of those steps (the shorter curve's end)
 };
 
 struct Report {

@@ -60,6 +60,23 @@ TEST(Report, MeanStandardErrorAucAndTable) {
             std::string::npos);
 }
 
+// An oracle whose curve ends first (its run in progress): the ratio covers only the
+// oracle's steps, and the table says to which step, since it is not the whole curve's.
+TEST(Report, OracleAucPercentSaysWhereAShorterOracleEnds) {
+  const std::string root = ::testing::TempDir() + "loadkit_report_short_oracle";
+  std::system(("rm -rf '" + root + "'").c_str());
+  fake_run(root + "/a", "load", 1, {0.2, 0.6, 1.0});
+  fake_run(root + "/c", "oracle", 1, {0.4});
+  const agent::Report r = agent::aggregate(agent::load_runs({root}));
+  ASSERT_EQ(r.curves.size(), 2u);
+  EXPECT_NEAR(r.curves[0].oracle_auc_pct, 100.0 * 0.1 / 0.2, 1e-9);  // 0-25K: 0.5*0.2 / 0.5*0.4
+  EXPECT_EQ(r.curves[0].oracle_auc_to, 25000);
+  const std::string md = agent::report_markdown(r);
+  EXPECT_NE(md.find("| fill-cup | load | 1 | 75000 | 0.433 | 50.0 (to 25K) |"), std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| fill-cup | oracle | 1 | 25000 | 0.200 | 100.0 |"), std::string::npos) << md;
+}
+
 // metrics.csv counts training episodes cumulatively; the report's training curve is the
 // success rate of the episodes that ended in each interval, averaged over seeds.
 TEST(Report, TrainingSuccessIsPerIntervalAndPlotted) {
