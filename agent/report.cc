@@ -141,6 +141,16 @@ std::string label_of(const std::string& slug) {
   return parse_agent(slug, &s) ? s.label : slug;
 }
 
+// "to 175K" (or "to 1300" off the thousands): where a pooled or compared curve ends.
+std::string to_step(double step) {
+  char b[64];
+  if (std::fmod(step, 1000.0) == 0)
+    std::snprintf(b, sizeof b, "to %.0fK", step / 1000);
+  else
+    std::snprintf(b, sizeof b, "to %.0f", step);
+  return b;
+}
+
 }  // namespace
 
 std::vector<RunRecord> load_runs(const std::vector<std::string>& paths) {
@@ -224,16 +234,6 @@ Report aggregate(const std::vector<RunRecord>& runs) {
     if (oa > 0) c.oracle_auc_pct = 100.0 * ca / oa, c.oracle_auc_to = common;
   }
   return rep;
-}
-
-// "to 175K" (or "to 1300" off the thousands): where a pooled or compared curve ends.
-std::string to_step(double step) {
-  char b[64];
-  if (std::fmod(step, 1000.0) == 0)
-    std::snprintf(b, sizeof b, "to %.0fK", step / 1000);
-  else
-    std::snprintf(b, sizeof b, "to %.0f", step);
-  return b;
 }
 
 std::string report_markdown(const Report& r) {
