@@ -231,7 +231,10 @@ Report aggregate(const std::vector<RunRecord>& runs) {
     oy.insert(oy.begin(), 0.0);
     const double common = std::min(end, oracle->step.back());
     const double oa = trapezoid(ox, oy, common), ca = trapezoid(x, y, common);
-    if (oa > 0) c.oracle_auc_pct = 100.0 * ca / oa, c.oracle_auc_to = common;
+    if (oa > 0) {
+      c.oracle_auc_pct = 100.0 * ca / oa;
+      c.oracle_auc_to = common;
+    }
   }
   return rep;
 }
