@@ -4,26 +4,21 @@
 #include <cstdio>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "agent/agents.h"
 #include "agent/env.h"
-#include "agent/serialize.h"
+#include "agent/run_checkpoint.h"
 #include "engine/rng.h"
 
 namespace agent {
 
 std::unique_ptr<CheckpointAgent> load_checkpoint_agent(const std::string& checkpoint) {
-  Reader r(checkpoint);
+  CheckpointLearner c = read_checkpoint_learner(checkpoint);
   auto p = std::make_unique<CheckpointAgent>();
-  p->cfg = read_run_header(r);  // validated: task, agent and preset parse
-  AgentSpec spec;
-  parse_agent(p->cfg.agent, &spec);
+  p->cfg = c.cfg;
   kitchen::parse_task(p->cfg.task, &p->task);
-  nets::ModelConfig net = net_config(p->cfg.preset);
-  net.patch = p->cfg.patch;
-  p->learner = std::make_unique<Learner>(net, spec, learner_config_for(net), p->cfg.seed);
-  learner_load(*p->learner, r);
-  r.section_end();
+  p->learner = std::move(c.learner);
   return p;
 }
 

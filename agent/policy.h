@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "agent/learner.h"
-#include "agent/train.h"
+#include "agent/train_config.h"
 #include "kitchen/catalog.h"
 #include "kitchen/model.h"
 #include "kitchen/trace.h"

@@ -7,10 +7,11 @@
 #include <cstdio>
 #include <cstring>
 #include <stdexcept>
+#include <utility>
 
 #include "agent/agents.h"
+#include "agent/run_checkpoint.h"
 #include "agent/serialize.h"
-#include "agent/train.h"
 #include "engine/detmath.h"
 #include "engine/fingerprint.h"
 
@@ -248,19 +249,12 @@ ProbeResult run_probe(nets::Model& encoder, const Dataset& ds, const ProbeConfig
 }
 
 LoadedEncoder load_checkpoint_encoder(const std::string& path) {
-  Reader r(path);
-  const TrainConfig c = read_run_header(r);
-  AgentSpec spec;
-  parse_agent(c.agent, &spec);
-  nets::ModelConfig net = net_config(c.preset);
-  net.patch = c.patch;
+  CheckpointLearner c = read_checkpoint_learner(path);
   LoadedEncoder out;
-  out.learner = std::make_unique<Learner>(net, spec, learner_config_for(net), c.seed);
-  learner_load(*out.learner, r);
-  r.section_end();
-  out.agent = c.agent;
-  out.task = c.task;
-  out.preset = c.preset;
+  out.learner = std::move(c.learner);
+  out.agent = c.cfg.agent;
+  out.task = c.cfg.task;
+  out.preset = c.cfg.preset;
   return out;
 }
 

@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "agent/agents.h"
+#include "agent/metrics.h"
 
 namespace agent {
 
@@ -40,40 +41,29 @@ RunRecord read_run(const std::string& dir) {
       r.agent = value;
     else if (key == "seed")
       r.seed = std::strtoull(value.c_str(), nullptr, 10);
+    else if (key == "protocol")
+      continue;  // a name for the settings below: runs pool by the values they ran with
     else
       r.settings.emplace_back(key, value);
   }
   if (r.task.empty() || r.agent.empty())
     throw std::runtime_error("report: " + dir + "/config.txt lacks task or agent");
-  std::ifstream m(dir + "/metrics.csv");
-  if (!m) throw std::runtime_error("report: " + dir + "/metrics.csv is missing");
-  std::string line;
-  std::getline(m, line);
-  if (line.rfind("step,eval_success,eval_return", 0) != 0)
-    throw std::runtime_error("report: " + dir + "/metrics.csv has an unknown header");
-  double episodes_before = 0, successes_before = 0;
-  while (std::getline(m, line)) {
-    if (line.empty()) continue;
-    double s = 0, succ = 0, ret = 0, eval_episodes = 0, episodes = 0, successes = 0;
-    // sscanf reads "nan" and "inf", and every comparison with NaN is false: finiteness
-    // and the ranges are checked explicitly, or a hand-edited row would plot as 0.
-    const bool parsed = std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf", &s, &succ, &ret,
-                                    &eval_episodes, &episodes, &successes) == 6;
-    const bool finite = std::isfinite(s) && std::isfinite(succ) && std::isfinite(ret) &&
-                        std::isfinite(eval_episodes) && std::isfinite(episodes) &&
-                        std::isfinite(successes);
-    const double last_step = r.step.empty() ? 0.0 : r.step.back();
-    if (!parsed || !finite || !(succ >= 0 && succ <= 1) || !(s > last_step) ||
-        !(eval_episodes >= 0) || !(episodes >= episodes_before) ||
-        !(successes >= successes_before) || !(successes <= episodes))
-      throw std::runtime_error("report: malformed row in " + dir + "/metrics.csv: " + line);
-    r.step.push_back(s);
-    r.success.push_back(succ);
-    r.ret.push_back(ret);
-    const double ended = episodes - episodes_before;
-    r.train_success.push_back(ended > 0 ? (successes - successes_before) / ended : 0.0);
-    episodes_before = episodes;
-    successes_before = successes;
+  std::vector<MetricsRow> rows;
+  try {
+    rows = read_metrics(dir + "/metrics.csv");
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(std::string("report: ") + e.what());
+  }
+  std::uint64_t episodes_before = 0, successes_before = 0;
+  for (const MetricsRow& row : rows) {
+    r.step.push_back(static_cast<double>(row.step));
+    r.success.push_back(row.eval_success);
+    r.ret.push_back(row.eval_return);
+    const double ended = static_cast<double>(row.train_episodes - episodes_before);
+    r.train_success.push_back(
+        ended > 0 ? static_cast<double>(row.train_successes - successes_before) / ended : 0.0);
+    episodes_before = row.train_episodes;
+    successes_before = row.train_successes;
   }
   return r;
 }

@@ -33,8 +33,9 @@ void add_bench_train_command(CLI::App& bench) {
   add_train_config_options(cmd, o->c);
   cmd->add_option("--steps", o->steps, "Timed environment steps");
   cmd->add_option("--learn-start", o->c.learn_start, "Warm-up steps before timing");
-  cmd->callback([o] {
+  cmd->callback([o, cmd] {
     if (o->steps < 1 || o->steps > 10000000) throw Error("--steps must be in 1..10000000");
+    apply_train_protocol(cmd, o->c);
     try {
       agent::validate(o->c);
     } catch (const std::invalid_argument& e) {

@@ -40,6 +40,10 @@ kitchen::TaskId parse_task_or_throw(const std::string& name, bool allow_all = fa
 // ratio, epsilon schedule, learning rate, target smoothing, buffers, patch) on `cmd`, writing into
 // `c`; `loadkit train` and `loadkit bench train` share them so the two commands cannot drift apart.
 void add_train_config_options(CLI::App* cmd, agent::TrainConfig& c);
+// In the callback, after parsing: applies --protocol (default `paper`) to `c`, keeping
+// every protocol setting the command line gave explicitly, whatever the flags' order;
+// throws Error (one line listing the protocols) for an unknown name.
+void apply_train_protocol(CLI::App* cmd, agent::TrainConfig& c);
 
 void add_version_command(CLI::App& app);
 void add_solve_command(CLI::App& app);            // `loadkit solve`

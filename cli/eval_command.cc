@@ -7,7 +7,7 @@
 #include <memory>
 #include <string>
 
-#include "agent/train.h"
+#include "agent/evaluation.h"
 #include "cli/commands.h"
 
 namespace cli {

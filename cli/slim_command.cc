@@ -11,7 +11,7 @@
 #include <memory>
 #include <string>
 
-#include "agent/train.h"
+#include "agent/slim_checkpoint.h"
 #include "cli/commands.h"
 
 namespace cli {

@@ -2,6 +2,9 @@
 //
 //   loadkit train --task fill-cup --agent load --seed 1 --steps 500000 --preset compact
 //                 --out runs/fill-cup-load-1 [--eval-every 25000 --eval-frames 5000]
+//   loadkit train --protocol results --task toast-bread --agent load   # docs/results.md's
+//                                                                       # settings
+//                                                                       (agent/protocol.h)
 //   loadkit train --resume runs/fill-cup-load-1 [--steps 1000000]   # to a longer budget
 //
 // Writes config.txt, metrics.csv (a row per evaluation), checkpoint.bin (atomic) and
@@ -52,6 +55,7 @@ void add_train_command(CLI::App& app) {
     } else {
       if (o->c.out.empty())
         o->c.out = "runs/" + o->c.task + "-" + o->c.agent + "-" + std::to_string(o->c.seed);
+      apply_train_protocol(cmd, o->c);
       try {
         agent::validate(o->c);
       } catch (const std::invalid_argument& e) {

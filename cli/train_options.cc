@@ -1,6 +1,9 @@
 // cli/commands.h: the training-run options shared by `loadkit train` and `loadkit bench
 // train` (both configure one agent::TrainConfig).
-#include "agent/train.h"
+#include <stdexcept>
+
+#include "agent/protocol.h"
+#include "agent/train_config.h"
 #include "cli/commands.h"
 
 namespace cli {
@@ -10,6 +13,10 @@ void add_train_config_options(CLI::App* cmd, agent::TrainConfig& c) {
   cmd->add_option("--agent", c.agent,
                   "aodqn|load|ocn|cobra|oracle|dqn|dqn-avg|load-noattn|oracle-category");
   cmd->add_option("--seed", c.seed, "Run seed");
+  cmd->add_option("--protocol", c.protocol,
+                  "Learning protocol, the base the flags below override: paper (the defaults) "
+                  "or results (docs/results.md: --update-every 4 --lr 1e-4 --target-tau 0.005 "
+                  "--sil-bound, and --model-temperature 0.05 for load)");
   cmd->add_option("--preset", c.preset, "Network preset: compact|paper|tiny");
   cmd->add_option("--update-every", c.update_every,
                   "Env steps per gradient step (default: 8 for compact, 4 for paper/tiny)");
@@ -23,12 +30,27 @@ void add_train_config_options(CLI::App* cmd, agent::TrainConfig& c) {
   cmd->add_option("--q-init", c.q_init,
                   "Added to the Q heads' output biases at init (0: standard; -4: the value of "
                   "never finishing)");
-  cmd->add_flag("--sil-bound", c.sil_return_bound,
+  cmd->add_flag("--sil-bound,!--no-sil-bound", c.sil_return_bound,
                 "SIL samples' TD targets bounded below by their return to success (Oh et al. "
-                "2018; off: the paper's text)");
+                "2018; off: the paper's text); --no-sil-bound turns it off");
   cmd->add_option("--replay", c.replay_frames, "Replay buffer frames (paper: 150000)");
   cmd->add_option("--sil", c.sil_frames, "SIL buffer frames (paper: 50000)");
   cmd->add_option("--patch", c.patch, "Object patch side: 32 or 64");
+}
+
+void apply_train_protocol(CLI::App* cmd, agent::TrainConfig& c) {
+  auto given = [cmd](const char* flag) { return cmd->get_option(flag)->count() > 0; };
+  agent::ProtocolOverrides keep;
+  keep.update_every = given("--update-every");
+  keep.lr = given("--lr");
+  keep.target_tau = given("--target-tau");
+  keep.model_temperature = given("--model-temperature");
+  keep.sil_return_bound = given("--sil-bound");
+  try {
+    agent::apply_protocol(c, c.protocol, keep);
+  } catch (const std::invalid_argument& e) {
+    throw Error(e.what());
+  }
 }
 
 }  // namespace cli

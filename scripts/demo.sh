@@ -43,13 +43,14 @@ train() {
   fi
 }
 
-# Both runs: one update per 4 frames, lr 1e-4, tau 0.005 (the settings under which the
-# agents learn at this budget, docs/results.md), epsilon 1 -> 0.1 over the first 48,000
-# frames, evaluation every 10,000 frames for 2,000, replay 120,000 and SIL 40,000 frames.
+# Both runs: the results protocol (one update per 4 frames, lr 1e-4, tau 0.005: the
+# settings under which the agents learn at this budget, docs/agent.md "Protocols"),
+# epsilon 1 -> 0.1 over the first 48,000 frames, evaluation every 10,000 frames for 2,000,
+# replay 120,000 and SIL 40,000 frames.
 # eps_fraction S: 48,000 / S, with 9 significant digits (the float the trainer keeps,
 # exactly; awk's print gives 6).
 eps_fraction() { awk -v s="$1" 'BEGIN { f = 48000 / s; printf "%.9g", (f < 1 ? f : 1) }'; }
-common=(--preset compact --seed 1 --update-every 4 --lr 1e-4 --target-tau 0.005
+common=(--preset compact --seed 1 --protocol results
   --eval-every 10000 --eval-frames 2000 --replay 120000 --sil 40000)
 
 oracle_pid=""
@@ -64,19 +65,19 @@ trap stop_oracle EXIT
 if [ "$with_oracle" != 0 ]; then
   # The reference: the oracle sees each object's 14 ground-truth features instead of its
   # patch (docs/results.md "Tuning at the demo budget", run O1: every evaluation episode
-  # successful from 60K frames).
+  # successful from 60K frames; O1 ran without the SIL return bound).
   echo "demo: oracle reference in the background, log $oracle_out.log"
-  train "$oracle_out" background --task "$task" --agent oracle "${common[@]}" \
+  train "$oracle_out" background --task "$task" --agent oracle "${common[@]}" --no-sil-bound \
     --steps "$oracle_steps" --epsilon-fraction "$(eps_fraction "$oracle_steps")" \
     > "$oracle_out.log" 2>&1 &
   oracle_pid=$!
 fi
 
-# LOAD from pixels (docs/agent.md "Demo budget"): the object model's temperature 0.05 and
-# the SIL return bound, with which it learns toast-bread in this budget (docs/results.md
-# "Session 6", run S2: every evaluation episode successful at 60K).
-train "$out" progress --task "$task" --agent load "${common[@]}" --model-temperature 0.05 \
-  --sil-bound --steps "$steps" --epsilon-fraction "$(eps_fraction "$steps")"
+# LOAD from pixels (docs/agent.md "Demo budget"): the protocol's object-model temperature
+# 0.05 and SIL return bound, with which it learns toast-bread in this budget
+# (docs/results.md, run S2: every evaluation episode successful at 60K).
+train "$out" progress --task "$task" --agent load "${common[@]}" \
+  --steps "$steps" --epsilon-fraction "$(eps_fraction "$steps")"
 
 runs_to_report=("$out")
 if [ -n "$oracle_pid" ]; then

@@ -65,6 +65,14 @@ add_test(NAME cli.train_default_update_every_is_the_presets
          WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
 set_tests_properties(cli.train_default_update_every_is_the_presets PROPERTIES
   PASS_REGULAR_EXPRESSION "\"update_every\": 8," LABELS cli)
+# --protocol results is the documented flags exactly (same weights, config.txt differs only
+# in the protocol line); an explicit flag overrides the protocol before or after it; an
+# unknown name is refused in one line that lists the valid ones.
+add_test(NAME cli.train_protocol_is_its_flags
+         COMMAND sh -c "set -e; rm -rf cli_proto_a cli_proto_b cli_proto_c cli_proto_d; L='${PROJECT_BINARY_DIR}/loadkit'; run='train --task fill-cup --agent load --preset tiny --seed 2 --steps 60 --eval-every 60 --eval-frames 10 --learn-start 20 --replay 1024 --sil 1024 --quiet'; a=$($L $run --protocol results --out cli_proto_a | sed 's/.*weights \\([0-9a-f]*\\) .*/\\1/'); b=$($L $run --update-every 4 --lr 1e-4 --target-tau 0.005 --model-temperature 0.05 --sil-bound --out cli_proto_b | sed 's/.*weights \\([0-9a-f]*\\) .*/\\1/'); test -n \"$a\" && test \"$a\" = \"$b\"; grep -q '^protocol results$' cli_proto_a/config.txt; grep -q '^protocol paper$' cli_proto_b/config.txt; test $(diff cli_proto_a/config.txt cli_proto_b/config.txt | grep -c '^[<>]') -eq 2; $L $run --lr 2e-4 --protocol results --out cli_proto_c > /dev/null; grep -q '^lr 0.0002$' cli_proto_c/config.txt; grep -q '^target_tau 0.005$' cli_proto_c/config.txt; $L $run --protocol results --no-sil-bound --out cli_proto_d > /dev/null; grep -q '^sil_return_bound 0$' cli_proto_d/config.txt; grep -q '^model_temperature 0.05$' cli_proto_d/config.txt; if $L $run --protocol nope --out cli_proto_e 2> cli_proto.err; then exit 1; fi; test $(wc -l < cli_proto.err) -eq 1; cat cli_proto.err; echo protocol-ok $a"
+         WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+set_tests_properties(cli.train_protocol_is_its_flags PROPERTIES
+  PASS_REGULAR_EXPRESSION "unknown protocol 'nope' \\(expected one of paper, results\\).*protocol-ok [0-9a-f]+" LABELS cli)
 # A trained checkpoint's agent records a trace that replays with no divergence.
 add_test(NAME cli.record_checkpoint_policy_replays
          COMMAND sh -c "set -e; rm -rf cli_ckpt_run; '${PROJECT_BINARY_DIR}/loadkit' train --task fill-cup --agent oracle --preset tiny --seed 2 --steps 120 --eval-every 60 --eval-frames 30 --learn-start 20 --update-every 2 --replay 1024 --sil 1024 --out cli_ckpt_run --quiet > /dev/null; '${PROJECT_BINARY_DIR}/loadkit' record --policy cli_ckpt_run/checkpoint.bin --seed 4 --steps 300 --out cli_ckpt.trace | grep -q 'by oracle (tiny, epsilon 0.1)'; '${PROJECT_BINARY_DIR}/loadkit' replay cli_ckpt.trace"

@@ -21,7 +21,7 @@
 #include "agent/env.h"
 #include "agent/learner.h"
 #include "agent/replay.h"
-#include "agent/train.h"
+#include "agent/train_config.h"
 #include "engine/fingerprint.h"
 #include "engine/hash.h"
 #include "engine/rng.h"

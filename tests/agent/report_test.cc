@@ -7,7 +7,7 @@
 #include <fstream>
 #include <string>
 
-#include "agent/train.h"
+#include "agent/metrics.h"
 
 namespace {
 

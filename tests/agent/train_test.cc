@@ -15,7 +15,10 @@
 #include <sstream>
 #include <string>
 
+#include "agent/evaluation.h"
+#include "agent/run_checkpoint.h"
 #include "agent/serialize.h"
+#include "agent/slim_checkpoint.h"
 #include "arena/alloc_counter.h"
 #include "engine/fingerprint.h"
 #include "tests/agent/tiny_config.h"

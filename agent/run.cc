@@ -1,0 +1,137 @@
+// Building a training run and its one step (see run.h).
+#include "agent/run.h"
+
+#include <sys/stat.h>
+
+#include <chrono>
+#include <cstdio>
+
+#include "agent/serialize.h"
+#include "arena/alloc_counter.h"
+#include "engine/hash.h"
+#include "kitchen/model.h"
+
+namespace agent {
+
+std::unique_ptr<Learner> make_learner(const TrainConfig& c) {
+  AgentSpec spec;
+  parse_agent(c.agent, &spec);
+  nets::ModelConfig net = net_config(c.preset);
+  net.patch = c.patch;
+  LearnerConfig lc = learner_config_for(net);
+  lc.adam.lr = c.lr;
+  lc.tau = c.target_tau;
+  lc.q_init = c.q_init;
+  lc.model.temperature = c.model_temperature;
+  lc.sil_return_bound = c.sil_return_bound;
+  return std::make_unique<Learner>(net, spec, lc, c.seed);
+}
+
+void build_run(Run& run, const TrainConfig& config) {
+  TrainConfig c = config;
+  if (c.update_every == 0) c.update_every = default_update_every(c.preset);
+  validate(c);
+  run.cfg = c;
+  parse_agent(c.agent, &run.spec);
+  kitchen::parse_task(c.task, &run.task);
+  run.learner = make_learner(c);
+  env_init(run.env, run.task, c.patch);
+  env_init(run.eval_env, run.task, c.patch);
+  const ReplayLayout layout = env_layout(run.env, uses_pixels(run.spec), !uses_pixels(run.spec));
+  replay_init(run.main, layout, c.replay_frames,
+              static_cast<std::uint64_t>(c.replay_frames) * kObjectsPerFrameBudget, "replay");
+  replay_init(run.sil, layout, c.sil_frames,
+              static_cast<std::uint64_t>(c.sil_frames) * kObjectsPerFrameBudget, "sil replay");
+  run.st = TrainState{};
+  run.st.episode_seeds = c.seed ^ 0x657069736f646573ull;  // "episodes"
+  run.st.explore = engine::Rng::from_seed(c.seed, 0x6578706c6f7265ull /* "explore" */);
+}
+
+void start_episode(Run& run) {
+  const std::uint64_t seed = engine::splitmix64(run.st.episode_seeds);
+  env_reset(run.env, seed);
+  if (run.episodes) kitchen::episode_log_begin(*run.episodes, seed);  // episode log hook
+  run.st.episode_start = replay_begin(run.main, env_frame(run.env));
+  run.st.episode_return = 0.0;
+}
+
+StepReport train_step(Run& run) {
+  const TrainConfig& c = run.cfg;
+  TrainState& st = run.st;
+  StepReport out;
+  // act, step, store
+  out.epsilon = epsilon_at(c.epsilon, st.step, c.steps);
+  const int a = act(*run.learner, env_frame(run.env), out.epsilon, st.explore);
+  const kitchen::Action action = decode_action(a);
+  if (run.episodes) kitchen::episode_log_action(*run.episodes, action);  // episode log hook
+  const kitchen::StepResult r = env_step(run.env, action);
+  out.result = r;
+  replay_step(run.main, action.type, action.target, r.reward, r.success, env_frame(run.env));
+  st.episode_return += r.reward;
+  ++st.step;
+  if (r.done) {
+    // episode log hook: one appended record per finished episode
+    if (run.episodes)
+      kitchen::episode_log_end(*run.episodes, kitchen::hash(*run.env.data),
+                               kitchen::EpisodeKind::Training, st.step);
+    ++st.episodes;
+    if (r.success) {
+      ++st.successes;
+      replay_copy_episode(run.main, st.episode_start, run.sil);
+    }
+    start_episode(run);
+  }
+  // learn
+  if (st.step >= c.learn_start && st.step % static_cast<std::uint64_t>(c.update_every) == 0) {
+    const std::uint64_t a0 = arena::counted_allocations();
+    const double t0 = now_seconds();
+    out.update = update(*run.learner, run.main, run.sil);
+    out.update_seconds = now_seconds() - t0;
+    out.update_allocs = arena::counted_allocations() - a0;
+    out.updated = true;
+    st.loss_sum += out.update.td_loss;
+    st.aux_sum += out.update.aux_loss;
+    ++st.loss_n;
+  }
+  return out;
+}
+
+// Training-episode log (kitchen/trace.h): seed, actions and final Data hash of every
+// training episode in OUT/episodes.bin, so `loadkit replay OUT --episode K` replays it.
+kitchen::TraceHeader episode_log_header(const Run& run) {
+  kitchen::TraceHeader h = kitchen::trace_header(run.task, run.env.model->cfg, 0);
+  h.patch_size = run.cfg.patch;
+  h.policy = kitchen::TracePolicy::Agent;
+  std::snprintf(h.agent, sizeof h.agent, "%s", run.cfg.agent.c_str());
+  std::snprintf(h.preset, sizeof h.preset, "%s", run.cfg.preset.c_str());
+  return h;
+}
+
+void open_episode_log(Run& run, std::uint32_t keep) {
+  run.episodes = std::make_unique<kitchen::EpisodeLog>();
+  kitchen::episode_log_open(*run.episodes, join(run.cfg.out, "episodes.bin"),
+                            episode_log_header(run), keep);
+}
+
+std::string join(const std::string& dir, const char* name) {
+  return dir + "/" + name;
+}
+
+double now_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+void make_dir(const std::string& dir) {
+  std::string p;
+  for (std::size_t i = 0; i <= dir.size(); ++i) {
+    if (i == dir.size() || dir[i] == '/') {
+      if (!p.empty()) mkdir(p.c_str(), 0755);
+    }
+    if (i < dir.size()) p += dir[i];
+  }
+  struct stat sb;
+  if (stat(dir.c_str(), &sb) != 0 || !S_ISDIR(sb.st_mode))
+    throw FormatError("cannot create run directory " + dir);
+}
+
+}  // namespace agent

@@ -1,0 +1,210 @@
+// Writing and reading run checkpoints (see run_checkpoint.h).
+#include "agent/run_checkpoint.h"
+
+#include <cstdio>
+#include <cstring>
+#include <stdexcept>
+#include <type_traits>
+
+#include "agent/protocol.h"
+#include "agent/run.h"
+#include "agent/serialize.h"
+#include "agent/slim_checkpoint.h"
+#include "engine/fingerprint.h"
+#include "engine/hash.h"
+#include "kitchen/model.h"
+
+namespace agent {
+
+namespace {
+
+constexpr char kMagic[8] = {'L', 'K', 'R', 'U', 'N', 'C', 'K', 'P'};
+constexpr std::size_t kMaxName = 64;  // task, agent, preset and protocol names (longest: 16)
+
+static_assert(std::is_trivially_copyable_v<kitchen::Data>, "kitchen::Data is saved as bytes");
+
+// One header field, by type: names as strings, flags as one byte, the rest as bytes.
+void put_field(Writer& w, const std::string& v) {
+  w.str(v);
+}
+void put_field(Writer& w, bool v) {
+  w.pod(static_cast<std::uint8_t>(v ? 1 : 0));
+}
+template <class T>
+void put_field(Writer& w, const T& v) {
+  w.pod(v);
+}
+void get_field(Reader& r, std::string* v, const char*) {
+  *v = r.str(kMaxName);
+}
+void get_field(Reader& r, bool* v, const char* name) {
+  std::uint8_t b = 0;
+  r.pod(&b);
+  if (b > 1) throw FormatError(r.path() + ": malformed configuration (" + name + ")");
+  *v = b != 0;
+}
+template <class T>
+void get_field(Reader& r, T* v, const char*) {
+  r.pod(v);
+}
+
+void save_state(const TrainState& s, Writer& w) {
+#define LK_X(name, T) w.pod(s.name);
+  LK_TRAIN_STATE(LK_X)
+#undef LK_X
+}
+void load_state(TrainState& s, Reader& r) {
+#define LK_X(name, T) r.pod(&s.name);
+  LK_TRAIN_STATE(LK_X)
+#undef LK_X
+}
+
+// The open training episode of the log, field by field (OpenEpisode has padding).
+void save_open_episode(const kitchen::OpenEpisode& e, Writer& w) {
+  w.pod(e.seed);
+  w.pod(static_cast<std::int32_t>(e.num_actions));
+  w.pod(static_cast<std::uint8_t>(e.open ? 1 : 0));
+  w.bytes(e.actions, sizeof(kitchen::Action) * static_cast<std::size_t>(e.num_actions));
+}
+void load_open_episode(kitchen::OpenEpisode& e, Reader& r) {
+  std::int32_t n = 0;
+  std::uint8_t is_open = 0;
+  r.pod(&e.seed);
+  r.pod(&n);
+  r.pod(&is_open);
+  if (n < 0 || n > kitchen::kMaxEpisodeActions || is_open > 1)
+    throw FormatError(r.path() + ": malformed open episode");
+  e.num_actions = n;
+  e.open = is_open != 0;
+  r.bytes(e.actions, sizeof(kitchen::Action) * static_cast<std::size_t>(n));
+}
+
+}  // namespace
+
+void write_run_header(const TrainConfig& c, Writer& w) {
+  w.bytes(kMagic, sizeof kMagic);
+  w.pod(kRunVersion);
+  w.pod(engine::build_fingerprint().hash);
+#define LK_X(name, since) put_field(w, c.name);
+  LK_TRAIN_CONFIG(LK_X)
+#undef LK_X
+  w.section_end();
+}
+
+TrainConfig read_run_header(Reader& r, std::uint32_t* version_out) {
+  char magic[8];
+  r.bytes(magic, sizeof magic);
+  if (std::memcmp(magic, kMagic, sizeof magic) != 0)
+    throw FormatError(r.path() + ": not a loadkit run checkpoint");
+  std::uint32_t version = 0;
+  r.pod(&version);
+  if (version < kOldestRunVersion || version > kRunVersion)
+    throw FormatError(r.path() + ": checkpoint version " + std::to_string(version) +
+                      ", this binary reads " + std::to_string(kOldestRunVersion) + " to " +
+                      std::to_string(kRunVersion));
+  std::uint64_t fp = 0;
+  r.pod(&fp);
+  if (fp != engine::build_fingerprint().hash)
+    throw FormatError(r.path() + ": written by another build (fingerprint " + engine::hex64(fp) +
+                      ", this binary " + engine::hex64(engine::build_fingerprint().hash) + ")");
+  TrainConfig c;
+#define LK_X(name, since) \
+  if (version >= since) get_field(r, &c.name, #name);
+  LK_TRAIN_CONFIG(LK_X)
+#undef LK_X
+  r.section_end();
+  if (version < 9) c.protocol = protocol_of(c);  // written before the name was recorded
+  if (version_out != nullptr) *version_out = version;
+  try {
+    validate(c);
+  } catch (const std::invalid_argument& e) {
+    throw FormatError(r.path() + ": malformed configuration (" + e.what() + ")");
+  }
+  return c;
+}
+
+CheckpointLearner read_checkpoint_learner(const std::string& checkpoint) {
+  Reader r(checkpoint);
+  CheckpointLearner p;
+  p.cfg = read_run_header(r);  // validated: task, agent and preset parse
+  p.learner = make_learner(p.cfg);
+  learner_load(*p.learner, r);
+  r.section_end();
+  return p;
+}
+
+void write_checkpoint(const Run& run, const kitchen::OpenEpisode& open, ReplayStorage storage,
+                      const std::string& path, const ReplaySummary* sums) {
+  Writer w;
+  w.open(path);
+  write_run_header(run.cfg, w);
+  learner_save(*run.learner, w);
+  w.section_end();
+  save_state(run.st, w);
+  w.bytes(run.env.data.get(), sizeof(kitchen::Data));
+  save_open_episode(open, w);
+  w.pod(storage);
+  if (storage == ReplayStorage::Rebuilt) {
+    w.pod(sums[0]);
+    w.pod(sums[1]);
+  }
+  w.section_end();
+  if (storage == ReplayStorage::Stored) {
+    replay_save(run.main, w);
+    w.section_end();
+    replay_save(run.sil, w);
+    w.section_end();
+  }
+  w.commit();
+}
+
+void checkpoint_at_current_step(Run& run) {
+  if (run.cfg.out.empty()) return;
+  if (run.episodes) run.st.logged_episodes = run.episodes->next_index;
+  write_checkpoint(run, run.episodes->episode[static_cast<int>(kitchen::EpisodeKind::Training)],
+                   ReplayStorage::Stored, join(run.cfg.out, "checkpoint.bin"));
+}
+
+void load_run(Run& run, const std::string& run_dir, bool progress, LoadedRun& out) {
+  Reader r(join(run_dir, "checkpoint.bin"));
+  std::uint32_t version = 0;
+  TrainConfig c = read_run_header(r, &version);
+  c.out = run_dir;
+  c.progress = progress;
+  build_run(run, c);
+  learner_load(*run.learner, r);
+  r.section_end();
+  load_state(run.st, r);
+  auto saved = std::make_unique<kitchen::Data>();
+  r.bytes(saved.get(), sizeof(kitchen::Data));
+  load_open_episode(out.open, r);
+  if (version >= 8) {
+    r.pod(&out.storage);
+    if (out.storage != ReplayStorage::Stored && out.storage != ReplayStorage::Rebuilt)
+      throw FormatError(r.path() + ": malformed replay storage");
+    if (out.storage == ReplayStorage::Rebuilt) {
+      r.pod(&out.sums[0]);
+      r.pod(&out.sums[1]);
+    }
+  }
+  r.section_end();
+  if (out.storage == ReplayStorage::Stored) {
+    replay_load(run.main, r);
+    r.section_end();
+    replay_load(run.sil, r);
+    r.section_end();
+  } else {
+    if (progress)
+      std::fprintf(stderr, "resume: rebuilding the replay from %llu logged episodes\n",
+                   static_cast<unsigned long long>(run.st.logged_episodes));
+    const std::string log = join(run_dir, "episodes.bin");
+    out.rebuild_seconds = rebuild_replay(run, log, out.open, out.sums[0], out.sums[1]);
+    if (!matches(run.main, out.sums[0]) || !matches(run.sil, out.sums[1]))
+      throw FormatError(log + ": the rebuilt replay differs from the checkpoint's summary");
+    if (kitchen::hash(*run.env.data) != kitchen::hash(*saved))
+      throw FormatError(log + ": the rebuilt kitchen state differs from the checkpoint's");
+  }
+  *run.env.data = *saved;
+}
+
+}  // namespace agent

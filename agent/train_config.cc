@@ -1,0 +1,98 @@
+// Checking and recording a run's configuration (see train_config.h).
+#include "agent/train_config.h"
+
+#include <sstream>
+#include <stdexcept>
+
+#include "agent/agents.h"
+#include "agent/protocol.h"
+#include "kitchen/model.h"
+
+namespace agent {
+
+namespace {
+
+// config.txt's value of one field, by type
+void put_value(std::ostream& o, const std::string& v) {
+  o << v;
+}
+void put_value(std::ostream& o, bool v) {
+  o << (v ? 1 : 0);
+}
+void put_value(std::ostream& o, const EpsilonSchedule& e) {
+  o << e.start << " -> " << e.end << " over " << e.fraction << " of the steps";
+}
+template <class T>
+void put_value(std::ostream& o, const T& v) {
+  o << v;
+}
+
+}  // namespace
+
+int default_update_every(const std::string& preset) {
+  return preset == "compact" ? 8 : 4;
+}
+
+nets::ModelConfig net_config(const std::string& preset) {
+  if (preset == "tiny") {
+    nets::ModelConfig c;
+    c.preset = "tiny";
+    c.ego.convs.push_back({4, 8, 8, 0});  // 84 -> 10
+    c.ego.fc_out = 16;
+    c.obj.convs.push_back({4, 8, 8, 0});  // 32 -> 4
+    c.obj.fc_out = 16;
+    c.loc_hidden = 16;
+    c.loc_out = 16;
+    c.oracle_hidden = 16;
+    c.q_hidden = 32;
+    c.d_k = 8;
+    return c;
+  }
+  return nets::config_by_name(preset.c_str());
+}
+
+void validate(const TrainConfig& c) {
+  kitchen::TaskId t;
+  if (!kitchen::parse_task(c.task, &t))
+    throw std::invalid_argument("unknown task '" + c.task + "' (expected one of " +
+                                kitchen::task_list() + ")");
+  AgentSpec s;
+  if (!parse_agent(c.agent, &s))
+    throw std::invalid_argument("unknown agent '" + c.agent + "' (expected one of " + agent_list() +
+                                ")");
+  if (c.preset != "paper" && c.preset != "compact" && c.preset != "tiny")
+    throw std::invalid_argument("unknown preset '" + c.preset + "' (expected paper|compact|tiny)");
+  if (find_protocol(c.protocol) == nullptr)
+    throw std::invalid_argument("unknown protocol '" + c.protocol + "' (expected one of " +
+                                protocol_list() + ")");
+  if (c.steps == 0 || c.eval_every == 0)
+    throw std::invalid_argument("steps and eval-every must be > 0");
+  // 0 = the preset's default_update_every (resolved when the run is built)
+  if (c.update_every < 0) throw std::invalid_argument("update-every must be >= 1");
+  if (c.patch != 32 && c.patch != 64) throw std::invalid_argument("patch must be 32 or 64");
+  if (c.replay_frames < 1024 || c.sil_frames < 1024)
+    throw std::invalid_argument("replay and SIL buffers need at least 1024 frames");
+  if (!(c.eval_epsilon >= 0.0f && c.eval_epsilon <= 1.0f) ||
+      !(c.epsilon.fraction >= 0.0f && c.epsilon.fraction <= 1.0f))
+    throw std::invalid_argument("epsilon values must lie in [0, 1]");
+  if (!(c.lr > 0.0f && c.lr < 1.0f)) throw std::invalid_argument("lr must lie in (0, 1)");
+  if (!(c.target_tau > 0.0f && c.target_tau <= 1.0f))
+    throw std::invalid_argument("target-tau must lie in (0, 1]");
+  if (!(c.model_temperature > 0.0f && c.model_temperature <= 100.0f))
+    throw std::invalid_argument("model-temperature must lie in (0, 100]");
+  if (!(c.q_init >= -1000.0f && c.q_init <= 1000.0f))
+    throw std::invalid_argument("q-init must lie in [-1000, 1000]");
+}
+
+std::string config_text(const TrainConfig& c) {
+  std::ostringstream o;
+#define LK_X(name, since) \
+  o << #name " ";         \
+  put_value(o, c.name);   \
+  o << "\n";
+  LK_TRAIN_CONFIG(LK_X)
+#undef LK_X
+  return o.str();
+}
+
+}  // namespace agent

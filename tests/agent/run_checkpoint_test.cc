@@ -1,0 +1,185 @@
+// agent/run_checkpoint.h: the header's field list (LK_TRAIN_CONFIG) drives write, read
+// and config.txt alike; older versions read with their missing fields' defaults; a
+// checkpoint's learner gets the run's learning settings.
+#include "agent/run_checkpoint.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <sstream>
+#include <string>
+
+#include "agent/serialize.h"
+#include "agent/train.h"
+#include "engine/fingerprint.h"
+#include "tests/agent/tiny_config.h"
+
+namespace {
+
+std::string fresh_dir(const std::string& name) {
+  const std::string d = ::testing::TempDir() + "loadkit_run_checkpoint_" + name;
+  std::system(("rm -rf '" + d + "' && mkdir -p '" + d + "'").c_str());
+  return d;
+}
+
+bool same(const agent::EpsilonSchedule& a, const agent::EpsilonSchedule& b) {
+  return a.start == b.start && a.end == b.end && a.fraction == b.fraction;
+}
+template <class T>
+bool same(const T& a, const T& b) {
+  return a == b;
+}
+
+// every recorded field away from its default (and valid, since reading validates)
+agent::TrainConfig unusual_config() {
+  agent::TrainConfig c;
+  c.task = "toast-bread";
+  c.agent = "oracle";
+  c.preset = "tiny";
+  c.protocol = "results";
+  c.seed = 77;
+  c.steps = 12345;
+  c.eval_every = 678;
+  c.eval_frames = 91;
+  c.eval_epsilon = 0.25f;
+  c.learn_start = 321;
+  c.update_every = 3;
+  c.epsilon.start = 0.9f;
+  c.epsilon.end = 0.05f;
+  c.epsilon.fraction = 0.3f;
+  c.lr = 3e-4f;
+  c.target_tau = 0.02f;
+  c.q_init = -1.5f;
+  c.model_temperature = 0.5f;
+  c.sil_return_bound = true;
+  c.replay_frames = 2048;
+  c.sil_frames = 4096;
+  c.patch = 64;
+  return c;
+}
+
+TEST(RunCheckpoint, HeaderWritesReadsAndListsEveryField) {
+  const agent::TrainConfig c = unusual_config(), d;
+  const std::string path = fresh_dir("header") + "/h.bin";
+  {
+    agent::Writer w;
+    w.open(path);
+    agent::write_run_header(c, w);
+    w.commit();
+  }
+  agent::Reader r(path);
+  std::uint32_t version = 0;
+  const agent::TrainConfig back = agent::read_run_header(r, &version);
+  EXPECT_EQ(version, agent::kRunVersion);
+  const std::string text = agent::config_text(c);
+  std::istringstream lines(text);
+  std::string line;
+#define LK_X(name, since)                                                                   \
+  EXPECT_FALSE(same(c.name, d.name)) << #name " keeps its default: the test cannot see it"; \
+  EXPECT_TRUE(same(back.name, c.name)) << #name " does not read back as written";           \
+  ASSERT_TRUE(std::getline(lines, line));                                                   \
+  EXPECT_EQ(line.rfind(#name " ", 0), 0u) << "config.txt line " << line << " is not " #name;
+  LK_TRAIN_CONFIG(LK_X)
+#undef LK_X
+  EXPECT_FALSE(std::getline(lines, line)) << "config.txt has a line the list does not: " << line;
+  EXPECT_NE(text.find("\nprotocol results\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("\nepsilon 0.9 -> 0.05 over 0.3 of the steps\n"), std::string::npos);
+  EXPECT_NE(text.find("\nsil_return_bound 1\n"), std::string::npos);
+}
+
+// A version-8 header (before the protocol's name) still reads; its protocol is the one
+// its settings are exactly.
+TEST(RunCheckpoint, Version8HeadersReadWithTheirSettingsProtocol) {
+  const std::string dir = fresh_dir("v8");
+  for (const bool results : {true, false}) {
+    agent::TrainConfig c = agent_test::tiny_train_config("load", "");
+    if (results) {
+      c.update_every = 4;
+      c.lr = 1e-4f;
+      c.target_tau = 0.005f;
+      c.model_temperature = 0.05f;
+      c.sil_return_bound = true;
+    }
+    const std::string path = dir + (results ? "/results.bin" : "/other.bin");
+    {
+      agent::Writer w;
+      w.open(path);
+      const char magic[8] = {'L', 'K', 'R', 'U', 'N', 'C', 'K', 'P'};
+      w.bytes(magic, sizeof magic);
+      w.pod(std::uint32_t{8});
+      w.pod(engine::build_fingerprint().hash);
+      // the version-8 layout: version 9's fields without the protocol
+      w.str(c.task);
+      w.str(c.agent);
+      w.str(c.preset);
+      w.pod(c.seed);
+      w.pod(c.steps);
+      w.pod(c.eval_every);
+      w.pod(c.eval_frames);
+      w.pod(c.eval_epsilon);
+      w.pod(c.learn_start);
+      w.pod(c.update_every);
+      w.pod(c.epsilon);
+      w.pod(c.lr);
+      w.pod(c.target_tau);
+      w.pod(c.q_init);
+      w.pod(c.model_temperature);
+      w.pod(static_cast<std::uint8_t>(c.sil_return_bound ? 1 : 0));
+      w.pod(c.replay_frames);
+      w.pod(c.sil_frames);
+      w.pod(c.patch);
+      w.section_end();
+      w.commit();
+    }
+    agent::Reader r(path);
+    std::uint32_t version = 0;
+    const agent::TrainConfig back = agent::read_run_header(r, &version);
+    EXPECT_EQ(version, 8u);
+    EXPECT_EQ(back.protocol, results ? "results" : "paper");
+    EXPECT_EQ(back.lr, c.lr);
+    EXPECT_EQ(back.sil_return_bound, c.sil_return_bound);
+  }
+}
+
+TEST(RunCheckpoint, UnknownProtocolInAFileIsRefused) {
+  agent::TrainConfig c = unusual_config();
+  c.protocol = "nonesuch";
+  const std::string path = fresh_dir("unknown") + "/h.bin";
+  {
+    agent::Writer w;
+    w.open(path);
+    agent::write_run_header(c, w);
+    w.commit();
+  }
+  agent::Reader r(path);
+  try {
+    agent::read_run_header(r);
+    ADD_FAILURE() << "an unknown protocol was read";
+  } catch (const agent::FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown protocol 'nonesuch'"), std::string::npos)
+        << e.what();
+  }
+}
+
+// The learner acting or encoding from a checkpoint (policy, probe) is the training's:
+// the same weights and the run's learning settings.
+TEST(RunCheckpoint, CheckpointLearnerHasTheRunsSettings) {
+  const std::string dir = fresh_dir("learner") + "/run";
+  agent::TrainConfig c = agent_test::tiny_train_config("load", dir);
+  c.steps = c.eval_every = 60;
+  c.lr = 1e-4f;
+  c.target_tau = 0.005f;
+  c.q_init = -1.0f;
+  c.model_temperature = 0.05f;
+  c.sil_return_bound = true;
+  const agent::TrainResult t = agent::train(c);
+  const agent::CheckpointLearner p = agent::read_checkpoint_learner(dir + "/checkpoint.bin");
+  EXPECT_EQ(agent::weights_hash(*p.learner), t.weights_hash);
+  EXPECT_EQ(p.learner->cfg.adam.lr, 1e-4f);
+  EXPECT_EQ(p.learner->cfg.tau, 0.005f);
+  EXPECT_EQ(p.learner->cfg.q_init, -1.0f);
+  EXPECT_EQ(p.learner->cfg.model.temperature, 0.05f);
+  EXPECT_TRUE(p.learner->cfg.sil_return_bound);
+}
+
+}  // namespace
