@@ -15,6 +15,7 @@ option(LOADKIT_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitize
 option(LOADKIT_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(LOADKIT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(LOADKIT_BUILD_BENCH "Build Google Benchmark targets" ON)
+option(LOADKIT_PYTHON "Build the Python package (python/) when pybind11 and Python 3 are found" ON)
 
 # ---- determinism flags (applied to every project target through loadkit_flags) ----
 add_library(loadkit_flags INTERFACE)
@@ -94,6 +95,14 @@ if(_fcl_inc)
   set_target_properties(fcl PROPERTIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES "${_fcl_inc}")
 endif()
 
+# The Python extension (python/CMakeLists.txt) links the module libraries into a shared
+# object, so they are compiled position-independent when it is built. Sanitizer trees skip
+# it: an ASan-instrumented extension cannot be loaded into the uninstrumented interpreter.
+include(python/find_python.cmake)
+if(LOADKIT_PYTHON_MODULE)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
+
 # Helper: one static library per module from the sources in its folder.
 # Sources are globbed so that modules grow without editing a shared list.
 function(loadkit_module name dir)
@@ -120,5 +129,6 @@ endif()
 if(LOADKIT_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+add_subdirectory(python)
 # Always: libFuzzer binaries with LOADKIT_FUZZ, regression replays in ctest otherwise.
 add_subdirectory(fuzz)

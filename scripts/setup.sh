@@ -14,6 +14,7 @@ packages=(
   clang-14 libclang-rt-14-dev        # libFuzzer targets and sanitizers
   clang-format-14                    # style.clang_format test (.clang-format)
   python3 python3-torch python3-sklearn python3-numpy  # cross-checks against peers
+  python3-dev pybind11-dev python3-pytest            # the Python package (python/) and its tests
 )
 
 missing=()

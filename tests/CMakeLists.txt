@@ -131,7 +131,7 @@ set_tests_properties(cli.report_committed_runs PROPERTIES
 find_program(LOADKIT_CLANG_FORMAT NAMES clang-format-14 clang-format)
 if(LOADKIT_CLANG_FORMAT)
   add_test(NAME style.clang_format
-           COMMAND sh -c "find agent arena bench cli engine fuzz kitchen nets tests -name '*.cc' -o -name '*.h' | sort | xargs '${LOADKIT_CLANG_FORMAT}' --dry-run -Werror"
+           COMMAND sh -c "find agent arena bench cli engine fuzz kitchen nets python tests -name '*.cc' -o -name '*.h' | sort | xargs '${LOADKIT_CLANG_FORMAT}' --dry-run -Werror"
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(style.clang_format PROPERTIES LABELS style)
 else()
