@@ -8,7 +8,8 @@ VectorKitchenEnv of 16 envs on one thread; the same 16-env steps in C++ without 
 (the extension's own loop, outputs into buffers allocated once) - their ratio is Python's
 overhead; and `loadkit bench render --json` (observations only, no kitchen step) from the
 same run when the CLI is found. Actions are a fixed random sequence over navigation and
-the interactions on the first two visible objects.
+the interactions on the first two visible objects. The Python and C++ runs are interleaved
+--repeat times and the best of each counts.
 """
 
 from __future__ import annotations
@@ -56,6 +57,22 @@ def bench_single(task, steps, seed):
     wall, cpu = _timed(run)
     env.close()
     return {"steps": steps, "steps_per_sec": steps / wall, "steps_per_cpu_sec": steps / cpu}
+
+
+def bench_copy(task, calls, seed):
+    """Microseconds per fresh observation: new numpy arrays + the copy + the info dict
+    (what keeps handed-out arrays immutable), without a kitchen step."""
+    env = KitchenEnv(task, observation="pixels")
+    env.reset(seed=seed)
+    core = env._core
+
+    def run():
+        for _ in range(calls):
+            core.observation()
+
+    wall, cpu = _timed(run)
+    env.close()
+    return {"calls": calls, "us_per_obs": 1e6 * cpu / calls}
 
 
 def bench_vector(task, steps, num_envs, threads, seed):
@@ -107,19 +124,34 @@ def main(argv=None):
     ap.add_argument("--num-envs", type=int, default=16)
     ap.add_argument("--threads", type=int, default=2, help="threads of the extra vector run")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--repeat", type=int, default=3, help="interleaved runs; the best counts")
     ap.add_argument("--cli", default=None, help="the loadkit binary (default: next to the package)")
     a = ap.parse_args(argv)
-    if a.steps < 1 or a.vector_steps < 1 or a.num_envs < 1:
-        ap.error("--steps, --vector-steps and --num-envs must be positive")
+    if min(a.steps, a.vector_steps, a.num_envs, a.repeat, a.threads) < 1:
+        ap.error("--steps, --vector-steps, --num-envs, --repeat and --threads must be positive")
 
-    single = bench_single(a.task, a.steps, a.seed)
-    vector = bench_vector(a.task, a.vector_steps, a.num_envs, 1, a.seed)
-    core = bench_core(a.task, a.vector_steps, a.num_envs, a.seed)
+    # interleaved repeats, best of each: on a shared machine the best run is the closest
+    # to an idle core, and interleaving exposes Python and C++ to the same load
+    best = {}
+    for _ in range(a.repeat):
+        for name, run in (("single", lambda: bench_single(a.task, a.steps, a.seed)),
+                          ("vector", lambda: bench_vector(a.task, a.vector_steps, a.num_envs, 1,
+                                                          a.seed)),
+                          ("core", lambda: bench_core(a.task, a.vector_steps, a.num_envs,
+                                                      a.seed))):
+            r = run()
+            if name not in best or r["steps_per_cpu_sec"] > best[name]["steps_per_cpu_sec"]:
+                best[name] = r
+    single, vector, core = best["single"], best["vector"], best["core"]
     threaded = bench_vector(a.task, a.vector_steps, a.num_envs, a.threads, a.seed)
-    out = {"bench": "python", "task": a.task, "fingerprint": _C.fingerprint(),
+    copy = bench_copy(a.task, a.steps, a.seed)
+    out = {"bench": "python", "task": a.task, "fingerprint": _C.fingerprint(), "repeat": a.repeat,
            "single": single, "vector": vector, "vector_cpp": core,
-           "vector_threads": threaded,
+           "vector_threads": threaded, "fresh_arrays": copy,
+           "fresh_arrays_share": copy["us_per_obs"] * 1e-6 * single["steps_per_cpu_sec"],
            "vector_overhead": 1.0 - vector["steps_per_cpu_sec"] / core["steps_per_cpu_sec"]}
+    if a.cli and not (os.path.isfile(a.cli) and os.access(a.cli, os.X_OK)):
+        ap.error(f"--cli {a.cli}: not an executable file")
     cli = a.cli or find_cli()
     if cli:
         r = bench_cli_render(cli, a.task, a.vector_steps * a.num_envs)
@@ -136,6 +168,8 @@ def main(argv=None):
               f"{100 * out['vector_overhead']:.1f}%")
         print(f"vector x{a.num_envs}, {threaded['threads']} threads: "
               f"{threaded['steps_per_sec']:.0f} steps/s wall")
+        print(f"fresh arrays per observation: {copy['us_per_obs']:.1f} us "
+              f"({100 * out['fresh_arrays_share']:.1f}% of a single-env step)")
         if cli:
             print(f"loadkit bench render: {out['cli_render']['obs_per_cpu_sec']:.0f} obs/s cpu")
     return 0

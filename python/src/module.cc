@@ -193,6 +193,7 @@ class VectorKitchenCore {
   bool started() const { return !v_.envs.empty() && v_.envs[0].started; }
 
   py::tuple step(const py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>& a) {
+    if (v_.envs.empty()) throw std::logic_error("the vector environment is closed");
     if (a.ndim() != 1 || a.shape(0) != static_cast<py::ssize_t>(v_.envs.size()))
       throw std::invalid_argument("actions must have shape (" + std::to_string(v_.envs.size()) +
                                   ",)");

@@ -8,7 +8,7 @@ import sys
 
 def test_bench_json(cli):
     p = subprocess.run([sys.executable, "-m", "loadkit.bench", "--json", "--steps", "200",
-                        "--vector-steps", "8", "--num-envs", "4", "--cli", cli],
+                        "--vector-steps", "8", "--num-envs", "4", "--repeat", "1", "--cli", cli],
                        capture_output=True, text=True, check=True, env=dict(os.environ))
     r = json.loads(p.stdout)
     for k in ("single", "vector", "vector_cpp", "vector_threads"):

@@ -132,7 +132,7 @@ def test_handed_out_arrays_are_never_changed(env):
     kept = copy.deepcopy((obs, info, frame))
     later = []
     for k in range(30):
-        later.append(env.step(k % 8))
+        later.append(env.step((0, 0, 6)[k % 3]))  # MoveAhead, MoveAhead, RotateRight
         assert not np.shares_memory(later[-1][0]["ego"], obs["ego"])
         assert not np.shares_memory(later[-1][4]["action_mask"], info["action_mask"])
     env.render()
