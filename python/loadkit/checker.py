@@ -60,11 +60,6 @@ def _check_space(space, kind):
             _warn(f"A Box {kind} space minimum value is -infinity.")
         if np.any(np.equal(space.high, np.inf)):
             _warn(f"A Box {kind} space maximum value is infinity.")
-        if kind == "observation" and len(space.shape) == 3 and space.shape[0] != 1:
-            if space.dtype != np.uint8:
-                _warn("An image-like Box observation space is not uint8.")
-            if np.any(space.low != 0) or np.any(space.high != 255):
-                _warn("An image-like Box observation space is not bounded by [0, 255].")
     elif isinstance(space, spaces.Discrete):
         assert space.n > 0 and space.shape == (), "Discrete space needs n > 0 and shape ()"
     elif isinstance(space, spaces.MultiBinary):
@@ -184,8 +179,11 @@ def check_render(env):
         _warn("No render modes declared in metadata['render_modes'].")
         return
     fps = env.metadata.get("render_fps")
-    if len(modes) > 0 and not isinstance(fps, (int, float)):
-        _warn("metadata['render_fps'] should be a number.")
+    if len(modes) > 0:
+        if not isinstance(fps, (int, float)):
+            _warn("metadata['render_fps'] should be a number.")
+        else:
+            assert fps > 0, "metadata['render_fps'] must be positive"
     if env.render_mode is not None:
         assert env.render_mode in modes
         _check_render_return(env.render_mode, env.render())

@@ -131,7 +131,7 @@ class KitchenEnv(_Base):
         elif not self._core.started:
             kitchen_seed = int(self.np_random.integers(0, 2**63))
         else:
-            kitchen_seed = self._core.next_seed()
+            return self._core.reset_next()
         return self._core.reset(kitchen_seed)
 
     def step(self, action):

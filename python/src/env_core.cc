@@ -69,17 +69,25 @@ void core_init(EnvCore& e, const EnvConfig& cfg) {
   e.started = e.over = false;
 }
 
-void core_reset(EnvCore& e, std::uint64_t seed) {
+namespace {
+void reset_kitchen(EnvCore& e, std::uint64_t seed) {
   check_ready(e);
   kitchen::reset(*e.model, *e.data, seed);
   kitchen::observe(*e.model, *e.data, *e.renderer, *e.obs, e.opt);
-  e.seed_chain = seed;
   e.started = true;
   e.over = false;
 }
+}  // namespace
 
-std::uint64_t core_next_seed(EnvCore& e) {
-  return engine::splitmix64(e.seed_chain);
+void core_reset(EnvCore& e, std::uint64_t seed) {
+  reset_kitchen(e, seed);
+  e.seed_chain = seed;
+}
+
+void core_reset_next(EnvCore& e) {
+  check_ready(e);
+  if (!e.started) throw std::logic_error("the first reset needs a seed");
+  reset_kitchen(e, engine::splitmix64(e.seed_chain));
 }
 
 kitchen::StepResult core_step(EnvCore& e, int action) {

@@ -4,6 +4,7 @@
 //   python::EnvCore e;
 //   python::core_init(e, {kitchen::TaskId::FillCup, /*patch=*/32, /*max_steps=*/500});
 //   python::core_reset(e, 7);                 // kitchen seed 7; the seed chain restarts at 7
+//   python::core_reset_next(e);               // the chain's next seed (an unseeded reset)
 //   kitchen::StepResult r = python::core_step(e, /*action=*/0);   // MoveAhead, no heap
 //   python::write_obs(e, out);                // copies into the arrays out points at
 //   std::vector<std::uint8_t> s = python::get_state(e);  // exact snapshot (build + task)
@@ -62,10 +63,11 @@ struct EnvCore {
 // Builds the model and renderer (the only allocations). std::invalid_argument for a bad
 // patch size or step limit.
 void core_init(EnvCore& e, const EnvConfig& cfg);
-// reset(m, d, seed) + observe; the seed chain restarts at `seed`.
+// reset(m, d, seed) + observe; the episode-seed chain restarts at `seed`.
 void core_reset(EnvCore& e, std::uint64_t seed);
-// The next seed of the chain (SplitMix64, as `loadkit record` restarts finished episodes).
-std::uint64_t core_next_seed(EnvCore& e);
+// reset + observe with the chain's next seed (SplitMix64 over the chain, as `loadkit
+// record` restarts finished episodes); the chain goes on. std::logic_error before a reset.
+void core_reset_next(EnvCore& e);
 // step + observe. std::out_of_range for an action outside [0, kNumActions),
 // std::logic_error before the first reset or after the episode ended. Never allocates.
 kitchen::StepResult core_step(EnvCore& e, int action);

@@ -94,9 +94,10 @@ class KitchenCore {
     core_reset(e_, seed);
     return observation();
   }
-  std::uint64_t next_seed() {
+  py::tuple reset_next() {
     open();
-    return core_next_seed(e_);
+    core_reset_next(e_);
+    return observation();
   }
 
   py::tuple step(int action) {
@@ -290,7 +291,7 @@ PYBIND11_MODULE(_loadkit, m) {
       .def(py::init<const std::string&, int, int, bool, bool>(), py::arg("task"), py::arg("patch"),
            py::arg("max_steps"), py::arg("pixels"), py::arg("oracle"))
       .def("reset", &KitchenCore::reset)
-      .def("next_seed", &KitchenCore::next_seed)
+      .def("reset_next", &KitchenCore::reset_next)
       .def("step", &KitchenCore::step)
       .def("observation", &KitchenCore::observation)
       .def("render", &KitchenCore::render)

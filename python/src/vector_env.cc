@@ -37,10 +37,13 @@ void run_env(VectorCore& v, std::size_t i) {
   kitchen::StepResult r{};
   bool reset = false;
   if (v.actions == nullptr) {
-    core_reset(e, v.reset_from_chain ? core_next_seed(e) : v.reset_seed + i);
+    if (v.reset_from_chain)
+      core_reset_next(e);
+    else
+      core_reset(e, v.reset_seed + i);
     reset = true;
   } else if (v.pending_reset[i]) {
-    core_reset(e, core_next_seed(e));
+    core_reset_next(e);
     reset = true;
   } else {
     r = core_step(e, static_cast<int>(v.actions[i]));

@@ -30,25 +30,25 @@ int action_at(int k) {
   return (k * 37 + 11) % kNumActions < 40 ? (k * 37 + 11) % kNumActions : k % 8;
 }
 
-TEST(EnvCore, StepAndWriteObsAllocateNothing) {
+TEST(PythonEnvCore, StepAndWriteObsAllocateNothing) {
   EnvCore e;
   core_init(e, {kitchen::TaskId::CookPotato, 32, 500});
   Buffers b;
   core_reset(e, 3);
   for (int k = 0; k < 300; ++k) {  // warm-up: per-thread scratch is made on first use
-    if (e.over) core_reset(e, core_next_seed(e));
+    if (e.over) core_reset_next(e);
     core_step(e, action_at(k));
   }
   arena::AllocGuard guard;
   for (int k = 0; k < 600; ++k) {
-    if (e.over) core_reset(e, core_next_seed(e));
+    if (e.over) core_reset_next(e);
     core_step(e, action_at(k));
     write_obs(e, b.out());
   }
   EXPECT_EQ(guard.allocations(), 0u);
 }
 
-TEST(EnvCore, WriteObsZeroesAbsentSlotsAndMasksTheirActions) {
+TEST(PythonEnvCore, WriteObsZeroesAbsentSlotsAndMasksTheirActions) {
   EnvCore e;
   core_init(e, {kitchen::TaskId::FillCup, 32, 500});
   core_reset(e, 1);
@@ -66,7 +66,7 @@ TEST(EnvCore, WriteObsZeroesAbsentSlotsAndMasksTheirActions) {
   for (int a = 0; a < kNumActions; ++a) EXPECT_EQ(b.amask[a], a < 8 + 8 * n ? 1 : 0) << a;
 }
 
-TEST(EnvCore, StateRoundTripContinuesBitIdentically) {
+TEST(PythonEnvCore, StateRoundTripContinuesBitIdentically) {
   EnvCore e;
   core_init(e, {kitchen::TaskId::ToastBread, 32, 500});
   core_reset(e, 9);
@@ -85,7 +85,7 @@ TEST(EnvCore, StateRoundTripContinuesBitIdentically) {
   EXPECT_EQ(std::memcmp(f.obs->ego, e.obs->ego, sizeof e.obs->ego), 0);
 }
 
-TEST(EnvCore, RefusesStatesOfAnotherTaskOrDamagedBytes) {
+TEST(PythonEnvCore, RefusesStatesOfAnotherTaskOrDamagedBytes) {
   EnvCore a, b;
   core_init(a, {kitchen::TaskId::SliceBread, 32, 500});
   core_init(b, {kitchen::TaskId::FillCup, 32, 500});
@@ -98,7 +98,7 @@ TEST(EnvCore, RefusesStatesOfAnotherTaskOrDamagedBytes) {
   EXPECT_THROW(set_state(a, s.data(), s.size() - 1), StateError);
 }
 
-TEST(EnvCore, BadActionsAndOrderAreErrors) {
+TEST(PythonEnvCore, BadActionsAndOrderAreErrors) {
   EnvCore e;
   core_init(e, {kitchen::TaskId::SliceBread, 32, 3});
   EXPECT_THROW(core_step(e, 0), std::logic_error);  // before reset

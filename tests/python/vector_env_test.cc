@@ -5,6 +5,8 @@
 
 #include <vector>
 
+#include "arena/alloc_counter.h"
+
 namespace python {
 namespace {
 
@@ -44,13 +46,13 @@ std::vector<std::uint64_t> run_vector(int threads, int max_steps) {
   return out;
 }
 
-TEST(VectorEnv, ThreadCountDoesNotChangeBits) {
+TEST(PythonVectorEnv, ThreadCountDoesNotChangeBits) {
   const std::vector<std::uint64_t> one = run_vector(1, 30);
   EXPECT_EQ(run_vector(2, 30), one);
   EXPECT_EQ(run_vector(3, 30), one);
 }
 
-TEST(VectorEnv, EqualsSingleEnvsWithNextStepAutoreset) {
+TEST(PythonVectorEnv, EqualsSingleEnvsWithNextStepAutoreset) {
   const std::vector<std::uint64_t> vec = run_vector(2, 30);
   for (int i = 0; i < kEnvs; ++i) {
     EnvCore e;
@@ -60,7 +62,7 @@ TEST(VectorEnv, EqualsSingleEnvsWithNextStepAutoreset) {
     for (int s = 0; s < kSteps; ++s) {
       const std::size_t at = (static_cast<std::size_t>(s) * kEnvs + i) * 3;
       if (e.over) {  // next-step autoreset: this step is a reset with the chain's next seed
-        core_reset(e, core_next_seed(e));
+        core_reset_next(e);
         ++resets;
         ASSERT_EQ(vec[at + 2], 1u) << "env " << i << " step " << s;
         ASSERT_EQ(vec[at + 1], 0u);
@@ -75,7 +77,31 @@ TEST(VectorEnv, EqualsSingleEnvsWithNextStepAutoreset) {
   }
 }
 
-TEST(VectorEnv, OutOfRangeActionNamesTheEnv) {
+// One thread: every step runs on the calling thread, where the counter sees it.
+TEST(PythonVectorEnv, StepsAllocateNothing) {
+  VectorCore v;
+  vector_init(v, 3, {kitchen::TaskId::CookPotato, 32, 40}, 1);
+  std::vector<std::uint8_t> ego(3 * 84 * 84);
+  std::vector<float> reward(3);
+  VectorOut o;
+  o.obs.ego = ego.data();
+  o.reward = reward.data();
+  vector_reset(v, 7, o);
+  std::vector<std::int64_t> a(3);
+  auto run = [&](int steps) {
+    for (int s = 0; s < steps; ++s) {
+      for (int i = 0; i < 3; ++i) a[i] = action_of(i, s);
+      vector_step(v, a.data(), o);
+    }
+  };
+  run(100);  // warm-up, autoresets included
+  arena::AllocGuard guard;
+  run(120);
+  EXPECT_EQ(guard.allocations(), 0u);
+  vector_close(v);
+}
+
+TEST(PythonVectorEnv, OutOfRangeActionNamesTheEnv) {
   VectorCore v;
   vector_init(v, 2, {kitchen::TaskId::SliceBread, 32, 500}, 1);
   VectorOut o;
