@@ -55,7 +55,7 @@ if(LOADKIT_BUILD_TESTS)
     get_filename_component(_name ${_t} NAME_WE)
     string(REGEX REPLACE "^test_" "" _name ${_name})
     add_test(NAME python.${_name}
-             COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${_t}
+             COMMAND ${Python3_EXECUTABLE} -m pytest -q -rs -p no:cacheprovider ${_t}
              WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
     set_tests_properties(python.${_name} PROPERTIES ENVIRONMENT "${_env}" LABELS python)
   endforeach()

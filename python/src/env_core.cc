@@ -47,7 +47,8 @@ kitchen::Action decode(int action) {
   return agent::decode_action(action);
 }
 
-void core_init(EnvCore& e, const EnvConfig& cfg) {
+void core_init(EnvCore& e, const EnvConfig& cfg, std::shared_ptr<const kitchen::Model> model,
+               std::shared_ptr<kitchen::Renderer> renderer) {
   if (cfg.patch != kitchen::kPatchSmall && cfg.patch != kitchen::kPatchLarge)
     throw std::invalid_argument("patch must be 32 or 64, got " + std::to_string(cfg.patch));
   if (cfg.max_steps < 1 || cfg.max_steps > 1000000)
@@ -57,11 +58,21 @@ void core_init(EnvCore& e, const EnvConfig& cfg) {
   kc.visibility = kitchen::Visibility::Rendered;  // the training kitchen (agent/env.cc)
   kc.max_steps = cfg.max_steps;
   e.cfg = cfg;
-  e.model = std::make_unique<kitchen::Model>(kitchen::build_model(cfg.task, kc));
+  if (model && (model->task != cfg.task || model->cfg.max_steps != cfg.max_steps ||
+                model->cfg.visibility != kitchen::Visibility::Rendered))
+    throw std::invalid_argument("core_init: the shared model is of another configuration");
+  e.model = model ? std::move(model)
+                  : std::make_shared<const kitchen::Model>(kitchen::build_model(cfg.task, kc));
   e.data = std::make_unique<kitchen::Data>();
   kitchen::clear(*e.data);
-  e.renderer = std::make_unique<kitchen::Renderer>();
-  kitchen::renderer_init(*e.renderer, *e.model);
+  if (renderer && renderer->model != e.model.get())
+    throw std::invalid_argument("core_init: the shared renderer is of another model");
+  if (renderer) {
+    e.renderer = std::move(renderer);
+  } else {
+    e.renderer = std::make_shared<kitchen::Renderer>();
+    kitchen::renderer_init(*e.renderer, *e.model);
+  }
   e.obs = std::make_unique<kitchen::Observation>();
   std::memset(e.obs.get(), 0, sizeof(kitchen::Observation));
   e.opt = kitchen::ObserveOptions{};

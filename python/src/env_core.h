@@ -50,9 +50,11 @@ struct EnvConfig {
 
 struct EnvCore {
   EnvConfig cfg;
-  std::unique_ptr<kitchen::Model> model;
+  // Shared by the envs of a vector (the model is immutable; a renderer keeps no state
+  // between frames, so the envs stepped on one thread share one and keep it in cache).
+  std::shared_ptr<const kitchen::Model> model;
   std::unique_ptr<kitchen::Data> data;
-  std::unique_ptr<kitchen::Renderer> renderer;
+  std::shared_ptr<kitchen::Renderer> renderer;
   std::unique_ptr<kitchen::Observation> obs;
   kitchen::ObserveOptions opt;
   std::uint64_t seed_chain = 0;  // SplitMix64 state: seeds of unseeded resets
@@ -60,9 +62,12 @@ struct EnvCore {
   bool over = false;             // the episode ended (success or truncation)
 };
 
-// Builds the model and renderer (the only allocations). std::invalid_argument for a bad
+// Builds the model and renderer (the only allocations), or takes the given ones (a model
+// built for cfg, a renderer initialized for that model). std::invalid_argument for a bad
 // patch size or step limit.
-void core_init(EnvCore& e, const EnvConfig& cfg);
+void core_init(EnvCore& e, const EnvConfig& cfg,
+               std::shared_ptr<const kitchen::Model> model = nullptr,
+               std::shared_ptr<kitchen::Renderer> renderer = nullptr);
 // reset(m, d, seed) + observe; the episode-seed chain restarts at `seed`.
 void core_reset(EnvCore& e, std::uint64_t seed);
 // reset + observe with the chain's next seed (SplitMix64 over the chain, as `loadkit

@@ -120,10 +120,14 @@ void vector_init(VectorCore& v, int num_envs, const EnvConfig& cfg, int threads)
     throw std::invalid_argument("threads must be in [1, " + std::to_string(kMaxThreads) +
                                 "], got " + std::to_string(threads));
   v.envs.resize(static_cast<std::size_t>(num_envs));
-  for (EnvCore& e : v.envs) core_init(e, cfg);
+  v.threads = threads < num_envs ? threads : num_envs;
+  // one model for all; one renderer per worker, shared by the envs that worker steps
+  const std::size_t T = static_cast<std::size_t>(v.threads);
+  for (std::size_t i = 0; i < v.envs.size(); ++i)
+    core_init(v.envs[i], cfg, i == 0 ? nullptr : v.envs[0].model,
+              i < T ? nullptr : v.envs[i % T].renderer);
   v.pending_reset.assign(static_cast<std::size_t>(num_envs), 0);
   v.errors.assign(static_cast<std::size_t>(num_envs), std::string());
-  v.threads = threads < num_envs ? threads : num_envs;
   for (int w = 1; w < v.threads; ++w) v.pool.emplace_back(worker_loop, std::ref(v), w);
 }
 

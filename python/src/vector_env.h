@@ -10,8 +10,10 @@
 // ends reports it (terminated or truncated); the next vector_step ignores env i's action,
 // resets it with the next seed of its chain (SplitMix64, as a single env's unseeded
 // reset()) and reports the first observation with reward 0, not terminated, not
-// truncated, and autoreset[i] = 1. Each env is stepped by exactly one thread per call and
-// every env owns its model, data and renderer, so the bits of env i are those of a single
+// truncated, and autoreset[i] = 1. Env i is always stepped by worker i % threads; the envs
+// share one immutable model, and the envs of one worker share its renderer (a renderer
+// keeps nothing between frames, and one renderer's buffers stay in cache, where 16 would
+// not). Each env owns its data and observation, so the bits of env i are those of a single
 // env with seed + i whatever the thread count.
 #pragma once
 
