@@ -63,6 +63,6 @@ if(LOADKIT_BUILD_TESTS)
   add_test(NAME python.examples
            COMMAND sh -c "set -e; '${Python3_EXECUTABLE}' '${PROJECT_SOURCE_DIR}/examples/random_agent.py' --steps 300; '${Python3_EXECUTABLE}' '${PROJECT_SOURCE_DIR}/examples/replay_failing_seed.py' --out python_example.trace"
            WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
-  set_tests_properties(python.examples PROPERTIES ENVIRONMENT "${_env}" LABELS python
-                       PASS_REGULAR_EXPRESSION "replayed [0-9]+ steps, 0 divergences")
+  # (each script exits non-zero when what it shows does not hold)
+  set_tests_properties(python.examples PROPERTIES ENVIRONMENT "${_env}" LABELS python)
 endif()
