@@ -96,3 +96,42 @@ def test_bad_input_raises():
     envs.close()
     with pytest.raises(RuntimeError, match="closed"):
         envs.step([0, 0])
+
+
+def test_steps_release_the_gil():
+    """While another thread is inside one long vector step, this thread runs Python: it
+    takes time stamps in the first half of that step."""
+    import threading
+    import time
+    envs = loadkit.VectorKitchenEnv(96, TASK, threads=1)
+    envs.reset()
+    zeros = np.zeros(96, np.int64)
+    ran_during = False
+    for _ in range(3):  # a loaded machine may deschedule this thread for one attempt
+        started, done, span, stamps = threading.Event(), threading.Event(), {}, []
+
+        def run():
+            started.set()
+            span["begin"] = time.perf_counter()
+            envs.step(zeros)  # one C++ call of ~96 observations
+            span["end"] = time.perf_counter()
+            done.set()
+
+        t = threading.Thread(target=run)
+        t.start()
+        started.wait()
+        last = 0.0
+        while not done.is_set():
+            now = time.perf_counter()
+            if now - last > 2e-4:
+                stamps.append(now)
+                last = now
+        t.join()
+        # with the GIL held this thread's first stamp comes only once the C++ call returned
+        # (measured: at 75-96% of the span, which this thread's own run afterwards extends)
+        b, e = span["begin"], span["end"]
+        if any(b < x < b + 0.5 * (e - b) for x in stamps):
+            ran_during = True
+            break
+    envs.close()
+    assert ran_during, "no Python ran in this thread during a vector step: is the GIL held?"
