@@ -1,7 +1,7 @@
 // `loadkit dataset`: builds the probe's interaction dataset (agent/dataset.h).
 //
 //   loadkit dataset --out runs/interactions.lkds                 # the full dataset
-//   loadkit dataset --out /tmp/small.lkds --kitchens 1 --max-sequences 20 --random-samples 50
+//   loadkit dataset --out runs/small.lkds --kitchens 1 --max-sequences 20 --random-samples 50
 //
 // Prints the counts beside the paper's, and the dataset hash.
 #include <chrono>

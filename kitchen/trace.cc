@@ -695,8 +695,8 @@ void episode_log_open(EpisodeLog& log, const std::string& path, const TraceHeade
     if (ec) throw std::runtime_error(path + ": cannot truncate: " + ec.message());
     const std::vector<std::uint8_t> mine = head;
     std::vector<std::uint8_t> theirs = log_header_bytes(old);
-    // the fingerprint may differ between sessions of one run; the rest (config flags
-    // included) must match
+    // the fingerprint may differ between the processes that wrote one run (a resume by
+    // another build); the rest (config flags included) must match
     const std::size_t flags_at = sizeof kLogMagic + 4, skip = sizeof kLogMagic + 8;
     if (std::memcmp(mine.data() + flags_at, theirs.data() + flags_at, 4) != 0 ||
         std::memcmp(mine.data() + skip + 8, theirs.data() + skip + 8, mine.size() - skip - 16) != 0)

@@ -75,7 +75,7 @@ fi
 
 # LOAD from pixels (docs/agent.md "Demo budget"): the protocol's object-model temperature
 # 0.05 and SIL return bound, with which it learns toast-bread in this budget
-# (docs/results.md, run S2: every evaluation episode successful at 60K).
+# (docs/results.md "SIL return bound", run S2: every evaluation episode successful at 60K).
 train "$out" progress --task "$task" --agent load "${common[@]}" \
   --steps "$steps" --epsilon-fraction "$(eps_fraction "$steps")"
 
