@@ -155,7 +155,7 @@ std::vector<float> encode_dataset(nets::Model& encoder, const Dataset& ds) {
       const std::uint8_t* p = patch(ds, first + r);
       for (std::size_t i = 0; i < pp; ++i) in[r * pp + i] = static_cast<float>(p[i]) * k255;
     }
-    nets::encode_objects(encoder, in.data(), B, out.data());
+    nets::encode_objects(encoder, in.data(), /*mask=*/nullptr, B, out.data());
     std::copy(out.begin(), out.begin() + m * d, z.begin() + first * d);
   }
   return z;

@@ -104,13 +104,4 @@ void observe(const Model& m, Data& d, Renderer& r, Observation& obs, const Obser
   if (opt.profile) ++opt.profile->calls;
 }
 
-void observe(const Model& m, Data& d, Observation& obs) {
-  thread_local std::unique_ptr<Renderer> r;
-  if (!r || r->model != &m) {
-    r = std::make_unique<Renderer>();
-    renderer_init(*r, m);
-  }
-  observe(m, d, *r, obs);
-}
-
 }  // namespace kitchen

@@ -71,8 +71,4 @@ struct ObserveOptions {
 void observe(const Model& m, Data& d, Renderer& r, Observation& obs,
              const ObserveOptions& opt = {});
 
-// Same, with a per-thread renderer built on first use for `m` (that first call allocates;
-// later calls with the same model do not). Rebuilt when called with another model.
-void observe(const Model& m, Data& d, Observation& obs);
-
 }  // namespace kitchen

@@ -160,10 +160,6 @@ void backward(Model& m, const float* dq_int, const float* dq_nav,
 // the next state's encodings that label the object-model loss. Writes z [B*N, d_o].
 // Absent objects (mask 0; mask may be nullptr = all present) get z = 0 and cost nothing.
 void encode_objects(Model& m, const float* objects, const float* mask, int B, float* z);
-// All objects present (the original signature, kept for callers that have no mask).
-inline void encode_objects(Model& m, const float* objects, int B, float* z) {
-  encode_objects(m, objects, nullptr, B, z);
-}
 
 // Accessors to the tape for auxiliary heads.
 inline const float* z_objects(const Model& m) {

@@ -1,12 +1,9 @@
 # tests/<module>/<file>_test.cc mirror the source tree; one GoogleTest binary per module.
 include(GoogleTest)
-file(GLOB _support_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cc)
-foreach(module arena engine kitchen nets agent cli)
+# The CLI's tests are the cli.* cases below: they run the binary as a user does.
+foreach(module arena engine kitchen nets agent)
   file(GLOB _test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cc)
-  if(NOT _test_srcs)
-    continue()
-  endif()
-  add_executable(${module}_tests ${_test_srcs} ${_support_srcs})
+  add_executable(${module}_tests ${_test_srcs})
   target_include_directories(${module}_tests PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(${module}_tests PRIVATE loadkit_agent loadkit_kitchen loadkit_nets
                         loadkit_engine loadkit_arena GTest::gtest GTest::gtest_main PNG::PNG)

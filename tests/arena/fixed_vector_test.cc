@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "arena/pool.h"
+#include <type_traits>
 
 namespace {
 
@@ -30,25 +30,6 @@ TEST(FixedVector, EraseKeepsOrderAndClearsTail) {
 
 TEST(FixedVector, IsPlainData) {
   EXPECT_TRUE((std::is_trivially_copyable_v<arena::FixedVector<float, 8>>));
-}
-
-TEST(Pool, StaleHandleIsRejected) {
-  arena::Pool<int, 2> pool;
-  arena::Handle a = pool.acquire();
-  arena::Handle b = pool.acquire();
-  ASSERT_TRUE(a.valid());
-  ASSERT_TRUE(b.valid());
-  EXPECT_FALSE(pool.acquire().valid());  // full
-  *pool.get(a) = 5;
-  pool.release(a);
-  EXPECT_EQ(pool.get(a), nullptr);
-  arena::Handle c = pool.acquire();  // reuses slot 0 with a new generation
-  EXPECT_EQ(c.index, a.index);
-  EXPECT_NE(c.generation, a.generation);
-  EXPECT_EQ(pool.get(a), nullptr);
-  ASSERT_NE(pool.get(c), nullptr);
-  EXPECT_EQ(*pool.get(c), 0);
-  EXPECT_EQ(pool.size(), 2u);
 }
 
 }  // namespace

@@ -192,7 +192,7 @@ TEST(Model, OracleCategoryIsOneHot) {
     for (int r = 0; r < rows; ++r) objects[r * F] = cats[r];
     auto encode = [&] {
       std::vector<float> z(rows * m.d_o);
-      nets::encode_objects(m, objects.data(), B, z.data());
+      nets::encode_objects(m, objects.data(), /*mask=*/nullptr, B, z.data());
       return z;
     };
     const std::vector<float> z = encode();
