@@ -12,6 +12,7 @@
 #include "kitchen/scenarios.h"
 #include "kitchen/step.h"
 #include "kitchen/teleport.h"
+#include "kitchen/visibility.h"
 
 namespace agent {
 
@@ -20,12 +21,11 @@ namespace {
 using kitchen::ActionType;
 using kitchen::ObjectType;
 
-// oracle feature indices (kitchen/step.h oracle_features)
-constexpr int kFeatCategory = 0, kFeatInside = 1, kFeatContains = 2, kFeatToggled = 5,
-              kFeatFilled = 7, kFeatDirty = 8, kFeatCooked = 9, kFeatSliced = 10, kFeatOpen = 11;
+namespace feature = kitchen::oracle;  // oracle feature indices
 // bit k of props <- feature kPropFeature[k]; order = kPropertyNames
-constexpr int kPropFeature[kNumProperties] = {kFeatOpen,   kFeatToggled, kFeatCooked,
-                                              kFeatSliced, kFeatFilled,  kFeatDirty};
+constexpr int kPropFeature[kNumProperties] = {
+    feature::kOpen,   feature::kToggled,          feature::kCooked,
+    feature::kSliced, feature::kFilledWithLiquid, feature::kDirty};
 
 std::uint64_t splitmix(std::uint64_t x) {
   x += 0x9E3779B97F4A7C15ull;
@@ -62,11 +62,11 @@ struct Recorder {
       kitchen::oracle_features(m, d, id, feat);
       ObjectSample o{};
       o.object_id = static_cast<std::uint16_t>(id);
-      o.category = static_cast<std::uint8_t>(feat[kFeatCategory]);
+      o.category = static_cast<std::uint8_t>(feat[feature::kCategory]);
       for (int b = 0; b < kNumProperties; ++b)
         if (feat[kPropFeature[b]] > 0.5f) o.props |= static_cast<std::uint8_t>(1u << b);
-      if (feat[kFeatInside] > 0.5f) o.contain |= 1u;
-      if (feat[kFeatContains] > 0.5f) o.contain |= 2u;
+      if (feat[feature::kInsideOf] > 0.5f) o.contain |= 1u;
+      if (feat[feature::kContains] > 0.5f) o.contain |= 2u;
       ds.objects.push_back(o);
       ds.patches.insert(ds.patches.end(), obs.patch(k), obs.patch(k) + pp);
     }

@@ -34,11 +34,11 @@
 #include <string>
 #include <vector>
 
-#include "kitchen/catalog.h"
+#include "kitchen/observation_contract.h"
 
 namespace agent {
 
-inline constexpr int kNumCategories = kitchen::kNumObjectTypes;
+inline constexpr int kNumCategories = kitchen::kObjectCategories;
 inline constexpr int kNumProperties = 6;
 inline constexpr int kNumContainment = 2;
 // bit order of ObjectSample::props / ::contain

@@ -4,19 +4,25 @@
 #include <cstring>
 #include <limits>
 #include <stdexcept>
+#include <string>
 
 #include "agent/serialize.h"
 #include "engine/hash.h"
-#include "kitchen/catalog.h"
+#include "kitchen/observation_contract.h"
 
 namespace agent {
 
-static_assert(kitchen::kNumObjectTypes <= nets::kOracleCategories,
-              "the oracle encoder's one-hot category table must hold every object type");
-
 namespace {
 
+[[noreturn]] void mismatch(const char* field, int net, const char* what, int expected) {
+  throw std::invalid_argument(std::string("network ") + field + " " + std::to_string(net) +
+                              " disagrees with the observation's " + what + " " +
+                              std::to_string(expected));
+}
+
+// The network a Learner builds: checked against the observation contract first.
 nets::ModelConfig configured(nets::ModelConfig net, const AgentSpec& spec, int batch) {
+  check_network_inputs(net);
   apply(spec, net);
   net.max_batch = batch;
   return net;
@@ -84,6 +90,27 @@ LearnerConfig learner_config_for(const nets::ModelConfig& net) {
     c.model.d_a = c.cobra.d_a = 8;
   }
   return c;
+}
+
+void check_network_inputs(const nets::ModelConfig& net) {
+  if (net.loc_in != kLocFloats) mismatch("loc_in", net.loc_in, "location floats", kLocFloats);
+  if (net.oracle_features != kOracleFloats)
+    mismatch("oracle_features", net.oracle_features, "oracle features", kOracleFloats);
+  if (net.oracle_categories < kitchen::kObjectCategories)
+    mismatch("oracle_categories", net.oracle_categories, "object categories",
+             kitchen::kObjectCategories);
+}
+
+void check_observation_contract(const nets::ModelConfig& net, const ReplayLayout& frames) {
+  check_network_inputs(net);
+  if (net.ego_size * net.ego_size != frames.ego_bytes)
+    mismatch("ego_size^2", net.ego_size * net.ego_size, "ego bytes", frames.ego_bytes);
+  if (net.max_objects != frames.max_objects)
+    mismatch("max_objects", net.max_objects, "object slots", frames.max_objects);
+  if (net.objects == nets::ObjectInput::kPixels && net.patch * net.patch != frames.patch_bytes)
+    mismatch("patch^2", net.patch * net.patch, "patch bytes", frames.patch_bytes);
+  if (net.objects != nets::ObjectInput::kPixels && !frames.oracle)
+    throw std::invalid_argument("network reads oracle features the frames do not store");
 }
 
 Learner::Learner(const nets::ModelConfig& net, const AgentSpec& sp, const LearnerConfig& c,

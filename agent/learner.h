@@ -74,6 +74,15 @@ struct StagedBatch {
   int* count = nullptr;      // [B]
 };
 
+// The observation contract between the kitchen and the network (kitchen/observation_contract.h).
+// Every Learner checks its network's frame-independent widths at construction: location
+// floats (kLocFloats), oracle features (kOracleFloats) and a category one-hot that holds
+// every object type. Throws std::invalid_argument naming the field that disagrees.
+void check_network_inputs(const nets::ModelConfig& net);
+// The same, and the network's shapes against the frames it will be fed (a run checks its
+// network against its environment's replay layout): ego side, object slots, patch side.
+void check_observation_contract(const nets::ModelConfig& net, const ReplayLayout& frames);
+
 class Learner {
  public:
   Learner(const nets::ModelConfig& net, const AgentSpec& spec, const LearnerConfig& cfg,

@@ -23,6 +23,7 @@
 
 #include "arena/arena.h"
 #include "engine/rng.h"
+#include "kitchen/observation_contract.h"
 
 namespace agent {
 
@@ -33,16 +34,17 @@ inline constexpr std::uint32_t kSilFrames = 50000;
 // kitchen shows far fewer per frame). Past it the oldest frames are evicted early and
 // Replay::evicted_early counts them, so a crowded run holds fewer than `frames` frames.
 inline constexpr std::uint32_t kObjectsPerFrameBudget = 10;
-inline constexpr int kLocFloats = 6;
-inline constexpr int kOracleFloats = 14;
+// A frame's location and per-object oracle widths: the kitchen's observation contract.
+inline constexpr int kLocFloats = kitchen::kLocSize;
+inline constexpr int kOracleFloats = kitchen::kOracleFeatures;
 
 // What a frame holds; pointers are views (into an observation or into replay storage).
 struct FrameView {
   const std::uint8_t* ego = nullptr;      // [ego_bytes]
-  const float* loc = nullptr;             // [6]
+  const float* loc = nullptr;             // [kLocFloats]
   int count = 0;                          // objects present, <= max_objects
   const std::uint8_t* patches = nullptr;  // [count, patch_bytes] (record stride in replay)
-  const float* oracle = nullptr;          // [count, 14]
+  const float* oracle = nullptr;          // [count, kOracleFloats]
   int patch_stride = 0;                   // bytes between consecutive patches
   int oracle_stride = 0;                  // bytes between consecutive oracle rows
 };
@@ -50,11 +52,11 @@ struct FrameView {
 // Written to run checkpoints as raw bytes, so it has no implicit padding (the padding
 // after `oracle` was indeterminate and made resume fail under ASan).
 struct ReplayLayout {
-  int ego_bytes = 84 * 84;
+  int ego_bytes = kitchen::kEgoSize * kitchen::kEgoSize;
   int patch_bytes = 32 * 32;  // 0 when the agent does not see pixels of objects
-  bool oracle = false;        // store the 14 ground-truth features per object
+  bool oracle = false;        // store the kOracleFloats ground-truth features per object
   std::uint8_t reserved[3] = {};
-  int max_objects = 20;
+  int max_objects = kitchen::kMaxVisible;
 };
 static_assert(sizeof(ReplayLayout) == 16, "ReplayLayout must stay free of implicit padding");
 inline bool operator==(const ReplayLayout& a, const ReplayLayout& b) {
@@ -69,13 +71,13 @@ enum : std::uint8_t {
 
 struct Replay {
   ReplayLayout layout;
-  int record_bytes = 0;  // patch_bytes + 14 floats when oracle
+  int record_bytes = 0;  // patch_bytes + kOracleFloats floats when oracle
   std::uint32_t frames = 0;
   std::uint64_t records = 0;
   arena::Arena mem;
   // per frame slot
   std::uint8_t* ego = nullptr;         // [frames, ego_bytes]
-  float* loc = nullptr;                // [frames, 6]
+  float* loc = nullptr;                // [frames, kLocFloats]
   std::uint64_t* obj_start = nullptr;  // [frames] monotonic record index
   std::uint8_t* obj_count = nullptr;   // [frames]
   std::uint8_t* act_type = nullptr;    // [frames] kitchen::ActionType of the transition

@@ -38,6 +38,7 @@ void build_run(Run& run, const TrainConfig& config) {
   env_init(run.env, run.task, c.patch);
   env_init(run.eval_env, run.task, c.patch);
   const ReplayLayout layout = env_layout(run.env, uses_pixels(run.spec), !uses_pixels(run.spec));
+  check_observation_contract(run.learner->online.cfg, layout);
   replay_init(run.main, layout, c.replay_frames,
               static_cast<std::uint64_t>(c.replay_frames) * kObjectsPerFrameBudget, "replay");
   replay_init(run.sil, layout, c.sil_frames,

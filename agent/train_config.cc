@@ -7,6 +7,7 @@
 #include "agent/agents.h"
 #include "agent/protocol.h"
 #include "kitchen/model.h"
+#include "kitchen/observation_contract.h"
 
 namespace agent {
 
@@ -33,9 +34,18 @@ int default_update_every(const std::string& preset) {
   return preset == "compact" ? 8 : 4;
 }
 
+nets::ModelConfig with_observation_contract(nets::ModelConfig c) {
+  c.ego_size = kitchen::kEgoSize;
+  c.loc_in = kitchen::kLocSize;
+  c.max_objects = kitchen::kMaxVisible;
+  c.oracle_features = kitchen::kOracleFeatures;
+  c.oracle_categories = kitchen::kOracleCategorySlots;
+  return c;
+}
+
 nets::ModelConfig net_config(const std::string& preset) {
   if (preset == "tiny") {
-    nets::ModelConfig c;
+    nets::ModelConfig c = with_observation_contract({});
     c.preset = "tiny";
     c.ego.convs.push_back({4, 8, 8, 0});  // 84 -> 10
     c.ego.fc_out = 16;
@@ -48,7 +58,7 @@ nets::ModelConfig net_config(const std::string& preset) {
     c.d_k = 8;
     return c;
   }
-  return nets::config_by_name(preset.c_str());
+  return with_observation_contract(nets::config_by_name(preset.c_str()));
 }
 
 void validate(const TrainConfig& c) {

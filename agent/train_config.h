@@ -82,8 +82,12 @@ struct TrainConfig {
 // DQN's ratio) for `paper` and `tiny`.
 int default_update_every(const std::string& preset);
 
+// `c` with its observation fields (ego side, location floats, object slots, oracle features
+// and category slots) set from the kitchen's observation contract.
+nets::ModelConfig with_observation_contract(nets::ModelConfig c);
 // Networks of a preset name: "paper" and "compact" (nets), and "tiny" (tests and smoke
-// runs only: the same code at a fraction of the cost; never reported as a result).
+// runs only: the same code at a fraction of the cost; never reported as a result), with
+// the observation contract's shapes.
 nets::ModelConfig net_config(const std::string& preset);
 
 // Throws std::invalid_argument (one line) for unknown task / agent / preset / protocol or

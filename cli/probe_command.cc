@@ -14,6 +14,7 @@
 #include "agent/dataset.h"
 #include "agent/probe.h"
 #include "agent/serialize.h"
+#include "agent/train_config.h"
 #include "cli/commands.h"
 #include "nets/models.h"
 
@@ -55,7 +56,7 @@ void run_probe_command(const ProbeOptions& o) {
   for (const std::string& preset : o.random_init) {
     nets::ModelConfig cfg;
     try {
-      cfg = nets::config_by_name(preset.c_str());
+      cfg = agent::with_observation_contract(nets::config_by_name(preset.c_str()));
     } catch (const std::invalid_argument& e) {
       throw Error("--random-init: unknown preset '" + preset + "' (expected paper|compact)");
     }

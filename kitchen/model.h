@@ -18,17 +18,14 @@
 #include "engine/math.h"
 #include "engine/shape.h"
 #include "kitchen/catalog.h"
+#include "kitchen/observation_contract.h"
 
 namespace kitchen {
 
 // Objects per kitchen: the largest task (slice-apple-potato-lettuce: 26 fixtures + 11 small
 // objects + 22 slice slots = 59) plus headroom; build_model throws arena::CapacityError past it.
 inline constexpr int kMaxObjects = 80;
-// Visible objects offered to the agent per step (the paper: up to 20); extra ones are dropped
-// in the documented order (docs/kitchen.md "Visibility").
-inline constexpr int kMaxVisible = 20;
-// Per-object ground-truth features (the paper's 14; encoding in step.h oracle_features).
-inline constexpr int kOracleFeatures = 14;
+// kMaxVisible and kOracleFeatures: kitchen/observation_contract.h.
 inline constexpr std::uint16_t kNone = 0xFFFF;  // "no object" (parent, held)
 
 // clang-format off

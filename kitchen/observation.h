@@ -20,14 +20,14 @@
 
 #include "kitchen/data.h"
 #include "kitchen/model.h"
+#include "kitchen/observation_contract.h"
 #include "kitchen/render.h"
 
 namespace kitchen {
 
-inline constexpr int kEgoSize = 84;     // the paper's 84x84 egocentric input
+// kEgoSize, kLocSize, kMaxVisible, kOracleFeatures: kitchen/observation_contract.h.
 inline constexpr int kPatchSmall = 32;  // the paper's default object patch
 inline constexpr int kPatchLarge = 64;  // the paper's option for slice/salad tasks
-inline constexpr int kLocSize = 6;      // x, y, z, pitch, yaw, roll
 
 struct Box {
   std::int16_t x0, y0, x1, y1;  // pixel rectangle in the 300x300 frame, x1/y1 exclusive

@@ -133,24 +133,25 @@ void refresh_visible_geometric(const Model& m, Data& d) {
 void oracle_features(const Model& m, const Data& d, int id, float* out) {
   for (int k = 0; k < kOracleFeatures; ++k) out[k] = 0.0f;
   if (id < 0 || id >= m.num_objects) return;
-  out[0] = static_cast<float>(d.type[id]);
-  out[1] = d.parent[id] != kNone ? 1.0f : 0.0f;
+  out[oracle::kCategory] = static_cast<float>(d.type[id]);
+  out[oracle::kInsideOf] = d.parent[id] != kNone ? 1.0f : 0.0f;
   bool contains = false;
   for (int j = 0; j < m.num_objects && !contains; ++j) contains = d.active[j] && d.parent[j] == id;
-  out[2] = contains ? 1.0f : 0.0f;
-  out[3] = eye_distance(m, d, id);
+  out[oracle::kContains] = contains ? 1.0f : 0.0f;
+  out[oracle::kDistance] = eye_distance(m, d, id);
   bool vis = false;
   for (std::uint16_t v : d.visible) vis |= v == id;
-  out[4] = vis ? 1.0f : 0.0f;
-  out[5] = d.toggled[id];
-  out[6] = d.broken[id];
-  out[7] = d.filled[id];
-  out[8] = d.dirty[id];
-  out[9] = d.cooked[id];
-  out[10] = d.sliced[id];
-  out[11] = d.open[id];
-  out[12] = d.held[id];
-  out[13] = d.temperature[id] == 1 ? 1.0f : (d.temperature[id] == 2 ? -1.0f : 0.0f);
+  out[oracle::kVisible] = vis ? 1.0f : 0.0f;
+  out[oracle::kToggled] = d.toggled[id];
+  out[oracle::kBroken] = d.broken[id];
+  out[oracle::kFilledWithLiquid] = d.filled[id];
+  out[oracle::kDirty] = d.dirty[id];
+  out[oracle::kCooked] = d.cooked[id];
+  out[oracle::kSliced] = d.sliced[id];
+  out[oracle::kOpen] = d.open[id];
+  out[oracle::kPickedUp] = d.held[id];
+  out[oracle::kTemperature] =
+      d.temperature[id] == 1 ? 1.0f : (d.temperature[id] == 2 ? -1.0f : 0.0f);
 }
 
 }  // namespace kitchen

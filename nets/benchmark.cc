@@ -79,9 +79,9 @@ BenchResult run_update_bench(const BenchOptions& o) {
   Model m(cfg, 1);
   const int B = o.batch, N = o.objects;
   engine::Rng rng = engine::Rng::from_seed(2);
-  std::vector<float> ego(static_cast<std::size_t>(B) * cfg.ego_size * cfg.ego_size), loc(B * 6),
-      patches(static_cast<std::size_t>(B) * N * cfg.patch * cfg.patch), mask(B * N, 1.0f),
-      dqi(B * N * cfg.n_int), dqn(B * cfg.n_nav);
+  std::vector<float> ego(static_cast<std::size_t>(B) * cfg.ego_size * cfg.ego_size),
+      loc(B * cfg.loc_in), patches(static_cast<std::size_t>(B) * N * cfg.patch * cfg.patch),
+      mask(B * N, 1.0f), dqi(B * N * cfg.n_int), dqn(B * cfg.n_nav);
   const int present = o.present < 0 ? N : std::min(o.present, N);
   for (int b = 0; b < B; ++b)
     for (int j = 0; j < present; ++j) mask[b * N + j] = 1.0f;

@@ -89,7 +89,7 @@ std::size_t scratch_floats(const Model& m) {
                               static_cast<std::int64_t>(kConvColumnFloats),
                               static_cast<std::int64_t>(c.hout) * c.wout * c.k * c.k * c.cin)));
   }
-  enc += BN * (m.cfg.oracle_hidden + kOracleEncoded + m.d_o);
+  enc += BN * (m.cfg.oracle_hidden + oracle_encoded(m.cfg) + m.d_o);
   enc += BN * (m.obj_in_floats + m.d_o + 1);  // gathered inputs, scattered Z, row index
   t += enc + B * (m.cfg.ego.fc_out + 2 * m.cfg.loc_hidden + m.d_ctx);
   t += BN * (3 * m.cfg.d_k + N + m.d_o) + B * (m.cfg.d_k + N + m.d_o);
@@ -180,15 +180,15 @@ float* encode_objects_into(Model& m, const float* objects, int rows, float** act
   // The category is an index, so it goes in one-hot: as a raw number "toaster" would be a
   // magnitude the MLP has to carve into categories. An index outside the table (or NaN)
   // encodes as no category. kOracleCategory keeps the one-hot only.
-  float* x = alloc(m.scratch, static_cast<std::size_t>(rows) * kOracleEncoded);
-  std::memset(x, 0, sizeof(float) * rows * kOracleEncoded);
+  const int F = m.cfg.oracle_features, C = m.cfg.oracle_categories, W = oracle_encoded(m.cfg);
+  float* x = alloc(m.scratch, static_cast<std::size_t>(rows) * W);
+  std::memset(x, 0, sizeof(float) * rows * W);
   const bool all = m.cfg.objects == ObjectInput::kOracle;
   for (int r = 0; r < rows; ++r) {
-    const float* in = objects + static_cast<std::size_t>(r) * kOracleFeatures;
-    float* out = x + static_cast<std::size_t>(r) * kOracleEncoded;
-    if (in[0] >= 0.0f && in[0] < static_cast<float>(kOracleCategories))
-      out[static_cast<int>(in[0])] = 1.0f;
-    if (all) std::memcpy(out + kOracleCategories, in + 1, sizeof(float) * (kOracleFeatures - 1));
+    const float* in = objects + static_cast<std::size_t>(r) * F;
+    float* out = x + static_cast<std::size_t>(r) * W;
+    if (in[0] >= 0.0f && in[0] < static_cast<float>(C)) out[static_cast<int>(in[0])] = 1.0f;
+    if (all) std::memcpy(out + C, in + 1, sizeof(float) * (F - 1));
   }
   if (obj_in_out != nullptr) *obj_in_out = x;
   float* h = alloc(m.scratch, static_cast<std::size_t>(rows) * m.oracle_fc[0].out);
@@ -220,15 +220,17 @@ int gather_present(Model& m, const float* objects, const float* mask, int rows, 
 Model::Model(const ModelConfig& c, std::uint64_t seed) : cfg(c) {
   engine::pin_eigen_cache_sizes();
   if (cfg.max_objects < 1 || cfg.max_batch < 1) throw std::invalid_argument("nets: bad capacity");
+  if (cfg.ego_size < 1 || cfg.loc_in < 1 || cfg.oracle_features < 1 || cfg.oracle_categories < 1)
+    throw std::invalid_argument("nets: bad observation shape");
   Params& p = params;
   build_encoder(p, cfg.ego, cfg.ego_size, ego_conv, &n_ego_conv, &ego_fc, "ego");
   if (cfg.objects == ObjectInput::kPixels) {
     build_encoder(p, cfg.obj, cfg.patch, obj_conv, &n_obj_conv, &obj_fc, "obj");
     obj_in_floats = cfg.patch * cfg.patch;
   } else {
-    oracle_fc[0] = make_linear(p, kOracleEncoded, cfg.oracle_hidden, "oracle.0");
+    oracle_fc[0] = make_linear(p, oracle_encoded(cfg), cfg.oracle_hidden, "oracle.0");
     oracle_fc[1] = make_linear(p, cfg.oracle_hidden, cfg.obj.fc_out, "oracle.1");
-    obj_in_floats = kOracleFeatures;
+    obj_in_floats = cfg.oracle_features;
   }
   d_o = cfg.obj.fc_out;
   loc_fc[0] = make_linear(p, cfg.loc_in, cfg.loc_hidden, "loc.0");
@@ -528,6 +530,8 @@ FlopCount count_flops(const Model& m, int B) {
   return f;
 }
 
+// oracle_features and oracle_categories are not hashed: agent/ fixes them to the kitchen's
+// observation contract, and leaving them out keeps the hash of every stored checkpoint.
 std::uint64_t hash_config(const ModelConfig& c) {
   engine::Hasher h;
   h.add(c.preset, std::strlen(c.preset));

@@ -13,8 +13,9 @@
 //   nets::clip_grad_norm(model.params, 0.076f);  nets::adam_step(model.params, adam, acfg);
 //
 // Shapes (row-major, N = cfg.max_objects, P = cfg.patch):
-//   ego [B, 84, 84] grayscale in [0,1];  loc [B, 6];  patches [B, N, P, P];
-//   oracle [B, N, 14] (only for the oracle inputs);  mask [B, N] (1 = object present).
+//   ego [B, E, E] grayscale in [0,1];  loc [B, L];  patches [B, N, P, P];
+//   oracle [B, N, F] (only for the oracle inputs);  mask [B, N] (1 = object present);
+//   E = cfg.ego_size, L = cfg.loc_in, F = cfg.oracle_features.
 // Every call uses the fixed shape [B <= max_batch, N]. Absent objects are not encoded
 // (their z is 0), never attended to, and their rows of dq_int are ignored by backward;
 // their Q_int rows are computed but meaningless.
@@ -38,13 +39,6 @@ inline constexpr int kMaxObjectsDefault = 20;
 inline constexpr int kMaxBatchDefault = 50;
 // Convolutions per encoder: the paper's encoders have 3.
 inline constexpr std::size_t kMaxConvs = 4;
-// Oracle features per object (paper appendix: 14 ground-truth features).
-inline constexpr int kOracleFeatures = 14;
-// Feature 0 is a category index; the oracle encoder sees it one-hot over this many
-// categories (room for the kitchen's 31 object types, static_assert in agent/learner.cc)
-// followed by the other 13 features: its input width.
-inline constexpr int kOracleCategories = 32;
-inline constexpr int kOracleEncoded = kOracleCategories + kOracleFeatures - 1;
 
 enum class Variant { kAttention, kNoAttention, kMeanPool };
 enum class ObjectInput { kPixels, kOracle, kOracleCategory };
@@ -64,20 +58,31 @@ struct ModelConfig {
   ObjectInput objects = ObjectInput::kPixels;
   int max_batch = kMaxBatchDefault;
   int max_objects = kMaxObjectsDefault;
-  int ego_size = 84;  // ego frame side (84x84 grayscale)
-  int patch = 32;     // object patch side (32, or 64)
+  // The observation's shape. The defaults are the kitchen's (kitchen/observation_contract.h);
+  // agent/ sets these fields from there (agent::net_config) and agent::Learner refuses a
+  // configuration that disagrees, so nets/ itself never includes kitchen/.
+  int ego_size = 84;           // ego frame side (84x84 grayscale)
+  int loc_in = 6;              // location floats
+  int oracle_features = 14;    // ground-truth features per object; feature 0 is the category
+  int oracle_categories = 32;  // one-hot width the category index is encoded over
+  int patch = 32;              // object patch side (32, or 64)
   EncoderSpec ego, obj;
-  int loc_in = 6, loc_hidden = 256, loc_out = 256;  // f_enc^loc MLP(6-256-256)
-  int oracle_hidden = 256;                          // oracle encoder MLP(14-256-d_o)
-  int q_hidden = 256;                               // Q heads: two hidden layers
-  int n_int = 8, n_nav = 8;                         // interaction / navigation actions
-  int d_k = 64;                                     // attention key/query width
+  int loc_hidden = 256, loc_out = 256;  // f_enc^loc MLP(loc_in-256-256)
+  int oracle_hidden = 256;              // oracle encoder MLP(encoded-256-d_o)
+  int q_hidden = 256;                   // Q heads: two hidden layers
+  int n_int = 8, n_nav = 8;             // interaction / navigation actions
+  int d_k = 64;                         // attention key/query width
 };
 
 ModelConfig paper_config();    // the appendix table (see docs/nets.md for the reading)
 ModelConfig compact_config();  // ~10x fewer FLOPs per update (measured in docs/nets.md)
 // "paper" | "compact" -> config; unknown name throws std::invalid_argument.
 ModelConfig config_by_name(const char* preset);
+
+// The oracle encoder's input width: the category one-hot followed by the other features.
+inline int oracle_encoded(const ModelConfig& c) {
+  return c.oracle_categories + c.oracle_features - 1;
+}
 
 struct Batch {
   const float* ego = nullptr;

@@ -4,9 +4,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
+#include "agent/env.h"
+#include "agent/train_config.h"
 #include "arena/alloc_counter.h"
+#include "kitchen/observation.h"
 #include "tests/agent/tiny_config.h"
 
 namespace {
@@ -304,3 +309,58 @@ INSTANTIATE_TEST_SUITE_P(Agents, LearnerPerAgent,
                                            "dqn-avg", "load-noattn", "oracle-category"));
 
 }  // namespace
+
+// The observation contract: a network whose input widths disagree with the kitchen's
+// observation is refused when the Learner is built, naming the field; the presets agree.
+TEST(Learner, RefusesANetworkThatDisagreesWithTheObservation) {
+  for (const char* preset : {"tiny", "compact", "paper"}) {
+    const nets::ModelConfig net = agent::net_config(preset);
+    EXPECT_NO_THROW(agent::check_network_inputs(net)) << preset;
+    EXPECT_EQ(net.ego_size, kitchen::kEgoSize) << preset;
+    EXPECT_EQ(net.loc_in, kitchen::kLocSize) << preset;
+    EXPECT_EQ(net.max_objects, kitchen::kMaxVisible) << preset;
+    EXPECT_EQ(net.oracle_features, kitchen::kOracleFeatures) << preset;
+  }
+  auto refused = [](nets::ModelConfig net, const char* field) {
+    try {
+      agent::Learner L(net, spec("oracle"), fast_config(), 1);
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+      return true;
+    }
+    return false;
+  };
+  nets::ModelConfig loc = tiny_net();
+  loc.loc_in = kitchen::kLocSize + 1;
+  EXPECT_TRUE(refused(loc, "loc_in"));
+  nets::ModelConfig features = tiny_net();
+  features.oracle_features = kitchen::kOracleFeatures - 1;
+  EXPECT_TRUE(refused(features, "oracle_features"));
+  nets::ModelConfig categories = tiny_net();
+  categories.oracle_categories = kitchen::kObjectCategories - 1;
+  EXPECT_TRUE(refused(categories, "oracle_categories"));
+  EXPECT_FALSE(refused(tiny_net(), ""));
+}
+
+// A run's network against the frames of its environment: ego side, object slots, patches.
+TEST(Learner, ObservationContractComparesTheNetworkWithItsFrames) {
+  agent::Env env;
+  agent::env_init(env, kitchen::TaskId::FillCup, kitchen::kPatchSmall);
+  const agent::ReplayLayout pixels = agent::env_layout(env, true, false);
+  const agent::ReplayLayout oracle = agent::env_layout(env, false, true);
+  nets::ModelConfig net = agent::net_config("tiny");
+  EXPECT_NO_THROW(agent::check_observation_contract(net, pixels));
+  nets::ModelConfig ego = net;
+  ego.ego_size = kitchen::kEgoSize - 1;
+  EXPECT_THROW(agent::check_observation_contract(ego, pixels), std::invalid_argument);
+  nets::ModelConfig slots = net;
+  slots.max_objects = kitchen::kMaxVisible - 1;
+  EXPECT_THROW(agent::check_observation_contract(slots, pixels), std::invalid_argument);
+  nets::ModelConfig patch = net;
+  patch.patch = kitchen::kPatchLarge;
+  EXPECT_THROW(agent::check_observation_contract(patch, pixels), std::invalid_argument);
+  nets::ModelConfig reads_oracle = net;
+  reads_oracle.objects = nets::ObjectInput::kOracle;
+  EXPECT_NO_THROW(agent::check_observation_contract(reads_oracle, oracle));
+  EXPECT_THROW(agent::check_observation_contract(reads_oracle, pixels), std::invalid_argument);
+}

@@ -50,9 +50,9 @@ Inputs make_inputs(const nets::ModelConfig& c, int B, std::uint64_t seed) {
   Inputs in;
   const int N = c.max_objects;
   in.ego.resize(B * c.ego_size * c.ego_size);
-  in.loc.resize(B * 6);
+  in.loc.resize(B * c.loc_in);
   in.patches.resize(B * N * c.patch * c.patch);
-  in.oracle.resize(B * N * nets::kOracleFeatures);
+  in.oracle.resize(B * N * c.oracle_features);
   in.mask.resize(B * N);
   in.r_int.resize(B * N * c.n_int);
   in.r_nav.resize(B * c.n_nav);
@@ -180,8 +180,10 @@ TEST(Model, OracleCategoryIsOneHot) {
   for (const nets::ObjectInput o :
        {nets::ObjectInput::kOracle, nets::ObjectInput::kOracleCategory}) {
     nets::Model m(tiny(nets::Variant::kAttention, o), 22);
-    ASSERT_EQ(m.oracle_fc[0].in, nets::kOracleEncoded);
-    const int B = 2, rows = B * m.cfg.max_objects, F = nets::kOracleFeatures;
+    const int W = nets::oracle_encoded(m.cfg);
+    ASSERT_EQ(m.oracle_fc[0].in, W);
+    ASSERT_EQ(W, m.cfg.oracle_categories + m.cfg.oracle_features - 1);
+    const int B = 2, rows = B * m.cfg.max_objects, F = m.cfg.oracle_features;
     ASSERT_EQ(rows, 8);
     std::vector<float> objects(rows * F);
     engine::Rng rng = engine::Rng::from_seed(23);
@@ -204,8 +206,7 @@ TEST(Model, OracleCategoryIsOneHot) {
     EXPECT_EQ(row(z, 2), row(z, 4));  // NaN: no category, and no NaN downstream
     for (float v : z) EXPECT_TRUE(std::isfinite(v));
     float* w = nets::value(m.params, m.oracle_fc[0].w);  // [out, in]
-    for (int i = 0; i < m.oracle_fc[0].out; ++i)
-      std::swap(w[i * nets::kOracleEncoded + 3], w[i * nets::kOracleEncoded + 5]);
+    for (int i = 0; i < m.oracle_fc[0].out; ++i) std::swap(w[i * W + 3], w[i * W + 5]);
     const std::vector<float> swapped = encode();
     EXPECT_EQ(row(swapped, 0), row(z, 1));
     EXPECT_EQ(row(swapped, 1), row(z, 0));
