@@ -1,7 +1,8 @@
 // `loadkit solve`: runs the scripted solvers (kitchen/solver.h) over tasks and spawns.
 //
-//   loadkit solve --task all --spawns all      # one line per task, then "solved N/648"
+//   loadkit solve --task all --spawns all      # one line per task, then "solved N/M"
 //   loadkit solve --task cook-potato --spawns 40
+//   loadkit solve --list-tasks                 # the task table's slugs, one per line
 //
 // Exit status 0 only when every requested episode is solved.
 #include <cstdio>
@@ -22,9 +23,15 @@ struct SolveOptions {
   std::string spawns = "all";
   std::uint64_t seed = 1;
   bool verbose = false;
+  bool list_tasks = false;
 };
 
 void run_solve(const SolveOptions& o) {
+  if (o.list_tasks) {
+    for (int t = 0; t < kitchen::kNumTasks; ++t)
+      std::printf("%s\n", kitchen::task_slug(static_cast<kitchen::TaskId>(t)));
+    return;
+  }
   std::vector<kitchen::TaskId> tasks;
   if (o.task == "all") {
     for (int t = 0; t < kitchen::kNumTasks; ++t) tasks.push_back(static_cast<kitchen::TaskId>(t));
@@ -83,6 +90,7 @@ void add_solve_command(CLI::App& app) {
   c->add_option("--spawns", o->spawns, "Spawn index 0..80 or 'all'")->capture_default_str();
   c->add_option("--seed", o->seed, "Episode seed")->capture_default_str();
   c->add_flag("--verbose", o->verbose, "Print each failed episode");
+  c->add_flag("--list-tasks", o->list_tasks, "Print every task's slug, one per line, and exit");
   c->callback([o] { run_solve(*o); });
 }
 

@@ -16,8 +16,10 @@
 #include "kitchen/catalog.h"
 #include "kitchen/observation.h"
 #include "kitchen/render.h"
+#include "kitchen/rules.h"
 #include "kitchen/step.h"
 #include "kitchen/trace.h"
+#include "kitchen/visibility.h"
 
 namespace {
 

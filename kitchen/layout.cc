@@ -208,21 +208,15 @@ void build_fixtures(Builder& b) {
   }
 }
 
-// Interactable fixture types per task (the paper's appendix "Task Details").
-bool fixture_interactable(TaskId task, ObjectType t) {
+// Interactable fixture types: those of every task plus the task's own (its TaskDef row,
+// from the paper's appendix "Task Details").
+bool fixture_interactable(const TaskDef& task, ObjectType t) {
   using T = ObjectType;
-  const bool common =
-      t == T::DiningTable || t == T::Microwave || t == T::CoffeeMachine || t == T::Fridge;
-  switch (task) {
-    case TaskId::CookPotato:
-      return common || t == T::StoveBurner || t == T::StoveKnob;
-    case TaskId::FillCup:
-      return common || t == T::CounterTop || t == T::Faucet || t == T::Sink || t == T::SinkBasin;
-    case TaskId::ToastBread:
-      return common || t == T::CounterTop || t == T::Toaster;
-    default:
-      return common || t == T::CounterTop;
-  }
+  if (t == T::DiningTable || t == T::Microwave || t == T::CoffeeMachine || t == T::Fridge)
+    return true;
+  for (int k = 0; k < task.fixtures.count; ++k)
+    if (task.fixtures.types[k] == t) return true;
+  return false;
 }
 
 void add_slices(Builder& b, int id) {
@@ -250,10 +244,11 @@ Model build_model(TaskId task, const KitchenConfig& cfg) {
   m.task = task;
   m.cfg = cfg;
   m.dining_table = m.plate = m.sink_basin = m.toaster = m.pot = m.fridge = m.microwave = kNone;
+  const TaskDef& def = task_def(task);
   Builder b{m};
   build_fixtures(b);
   for (int i = 0; i < kNumFixtures; ++i)
-    m.objects[i].interactable = fixture_interactable(task, m.objects[i].type);
+    m.objects[i].interactable = fixture_interactable(def, m.objects[i].type);
   m.dining_table = kTable;
   m.sink_basin = kBasin;
   m.toaster = kToaster;
@@ -266,7 +261,7 @@ Model build_model(TaskId task, const KitchenConfig& cfg) {
   auto place = [&](T type, float x, float floor_y, float z) {
     return b.add_small(type, x, floor_y, z);
   };
-  const TaskObjects objs = task_objects(task);
+  const TaskObjects& objs = def.objects;
   int sliceable[kMaxObjects];
   int num_sliceable = 0;
   int bread_count = 0;
@@ -277,7 +272,7 @@ Model build_model(TaskId task, const KitchenConfig& cfg) {
       case T::Bread:
         if (bread_count++ == 0) {
           id = place(type, -2.0f, counter, 2.2f);
-        } else if (task == TaskId::ToastBread) {
+        } else if (def.layout & kLayoutPreslicedLoaf) {
           id = place(type, 2.2f, counter, -0.15f);  // the pre-sliced loaf, next to the toaster
           m.objects[id].sliced0 = true;
         } else {
@@ -294,13 +289,13 @@ Model build_model(TaskId task, const KitchenConfig& cfg) {
         id = place(type, 1.45f, counter, 2.1f);
         break;
       case T::Plate:
-        id = task == TaskId::MakeSalad ? place(type, -1.85f, table, 0.35f)
-                                       : place(type, 2.1f, counter, 2.15f);
+        id = (def.layout & kLayoutSaladTable) ? place(type, -1.85f, table, 0.35f)
+                                              : place(type, 2.1f, counter, 2.15f);
         m.plate = static_cast<std::uint16_t>(id);
         break;
       case T::Apple:
-        id = task == TaskId::ApplePlateTable ? place(type, 1.75f, counter, 2.15f)
-                                             : place(type, -1.6f, table, 0.45f);
+        id = (def.layout & kLayoutAppleOnCounter) ? place(type, 1.75f, counter, 2.15f)
+                                                  : place(type, -1.6f, table, 0.45f);
         break;
       case T::Egg:
         id = place(type, 2.1f, floor_of(m, kFridge), 1.2f);
@@ -315,11 +310,11 @@ Model build_model(TaskId task, const KitchenConfig& cfg) {
         break;
       case T::Tomato:
         id = place(type, -1.6f, table, -0.15f);
-        m.objects[id].sliced0 = task == TaskId::MakeSalad;
+        m.objects[id].sliced0 = (def.layout & kLayoutSaladTable) != 0;
         break;
       case T::Lettuce:
         id = place(type, -1.6f, table, -0.45f);
-        m.objects[id].sliced0 = task == TaskId::MakeSalad;
+        m.objects[id].sliced0 = (def.layout & kLayoutSaladTable) != 0;
         break;
       case T::Potato:
         id = place(type, -1.6f, table, 0.15f);

@@ -28,24 +28,24 @@ inline constexpr int kMaxObjects = 80;
 // kMaxVisible and kOracleFeatures: kitchen/observation_contract.h.
 inline constexpr std::uint16_t kNone = 0xFFFF;  // "no object" (parent, held)
 
+// The tasks, in id order; their definitions (slug, objects, predicate, solver script) are
+// the rows of kitchen/tasks.cc's table (kitchen/tasks.h).
 // clang-format off
-#define LK_TASKS(X)                                                      \
-  X(SliceBread, "slice-bread")                                           \
-  X(SliceLettuceTomato, "slice-lettuce-tomato")                          \
-  X(SliceApplePotatoLettuce, "slice-apple-potato-lettuce")               \
-  X(CookPotato, "cook-potato")                                           \
-  X(FillCup, "fill-cup")                                                 \
-  X(ToastBread, "toast-bread")                                           \
-  X(ApplePlateTable, "apple-plate-table")                                \
-  X(MakeSalad, "make-salad")
+#define LK_TASKS(X) \
+  X(SliceBread) X(SliceLettuceTomato) X(SliceApplePotatoLettuce) X(CookPotato) X(FillCup) \
+  X(ToastBread) X(ApplePlateTable) X(MakeSalad)
 // clang-format on
 enum class TaskId : std::uint8_t {
-#define LK_X(name, slug) name,
+#define LK_X(name) name,
   LK_TASKS(LK_X)
 #undef LK_X
 };
-inline constexpr int kNumTasks = 8;
+#define LK_X(name) +1
+inline constexpr int kNumTasks = 0 LK_TASKS(LK_X);
+#undef LK_X
+// The task's slug ("cook-potato"); "?" for an id past the table.
 const char* task_slug(TaskId t);
+// Slug -> id; false for an unknown slug.
 bool parse_task(const std::string& slug, TaskId* out);
 // "slice-bread, slice-lettuce-tomato, ..." for error messages.
 std::string task_list();

@@ -2,11 +2,12 @@
 
 #include <chrono>
 #include <cstring>
-#include <memory>
 #include <stdexcept>
 
 #include "engine/image.h"
+#include "kitchen/rules.h"
 #include "kitchen/step.h"
+#include "kitchen/visibility.h"
 
 namespace kitchen {
 namespace {

@@ -1,7 +1,7 @@
 // The observation contract: the sizes of what the agent sees, defined once.
 //
 //   float f[kitchen::kOracleFeatures];
-//   kitchen::oracle_features(m, d, id, f);                  // kitchen/step.h
+//   kitchen::oracle_features(m, d, id, f);                  // kitchen/visibility.h
 //   f[kitchen::oracle::kCooked] ...                         // named feature indices
 //   nets::ModelConfig c = agent::net_config("compact");     // shapes taken from here
 //
@@ -22,7 +22,7 @@ inline constexpr int kLocSize = 6;   // x, y, z, pitch, yaw, roll
 // in the documented order (docs/kitchen.md "Visibility").
 inline constexpr int kMaxVisible = 20;
 
-// Per-object ground-truth features (the paper's 14), in this order; encoding in step.h
+// Per-object ground-truth features (the paper's 14), in this order; encoding in visibility.h
 // oracle_features and docs/kitchen.md "Oracle features".
 namespace oracle {
 enum Feature : int {

@@ -7,6 +7,7 @@
 #include "engine/detmath.h"
 #include "kitchen/appearance.h"
 #include "kitchen/step.h"
+#include "kitchen/visibility.h"
 
 namespace kitchen {
 namespace {

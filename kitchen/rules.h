@@ -1,4 +1,5 @@
-// The world rules behind step(): placement, slicing, containment and effects over time.
+// The world rules behind step(): placement, slicing, containment and effects over time,
+// and the queries on the object tree they use.
 //
 //   if (kitchen::place_held(m, d, receptacle)) ...   // Put: free pose found, object released
 //   kitchen::apply_slice(m, d, id);                  // id's slices appear, id keeps its end
@@ -38,5 +39,18 @@ void apply_slice(const Model& m, Data& d, int id);
 void move_with_contents(const Model& m, Data& d, int id, engine::Vec3 delta);
 // One step of heat, cooking, chilling, warming back, cleaning and filling.
 void apply_time_rules(const Model& m, Data& d);
+
+// The current collision shape of object id (a sliced object keeps only its end piece).
+const engine::Compound& object_shape(const Model& m, const Data& d, int id);
+// True when id is inside a closed openable receptacle (at any depth).
+bool inside_closed(const Model& m, const Data& d, int id);
+// True when `anc` is id's parent, grandparent, ...
+bool is_ancestor(const Data& d, int anc, int id);
+// True when id is carried: some ancestor of it is held.
+bool held_ancestor(const Data& d, int id);
+// Recomputes d.aabb[id] from the current pose and shape.
+void refresh_bounds(const Model& m, Data& d, int id);
+// Recomputes d.parent for every object from geometry (docs/kitchen.md "Containment").
+void update_containment(const Model& m, Data& d);
 
 }  // namespace kitchen

@@ -2,6 +2,7 @@
 #include "kitchen/scenarios.h"
 
 #include "kitchen/step.h"
+#include "kitchen/visibility.h"
 
 namespace kitchen {
 

@@ -4,6 +4,8 @@
 #include <cstring>
 
 #include "kitchen/step.h"
+#include "kitchen/tasks.h"
+#include "kitchen/visibility.h"
 
 namespace kitchen {
 
@@ -136,6 +138,38 @@ bool act_on(const Model& m, Data& d, int id, ActionType a, const SolveHook* hook
   return r.action_ok;
 }
 
+namespace {
+
+// The object a script stage acts on, or -1 (go_to then fails); *why is set when the
+// stage cannot even name its target.
+int script_target(const Model& m, const Data& d, const ScriptStep& s, const char** why) {
+  switch (s.target) {
+    case ScriptTarget::Type:
+      return find(m, d, s.type);
+    case ScriptTarget::Pot:
+      return m.pot;
+    case ScriptTarget::Plate:
+      return m.plate;
+    case ScriptTarget::SinkBasin:
+      return m.sink_basin;
+    case ScriptTarget::Toaster:
+      return m.toaster;
+    case ScriptTarget::DiningTable:
+      return m.dining_table;
+    case ScriptTarget::KnobUnderPot: {
+      const int burner = d.parent[m.pot];
+      if (burner == kNone || d.type[burner] != T::StoveBurner) {
+        *why = "pot is not on a burner";
+        return -1;
+      }
+      return m.objects[burner].link;
+    }
+  }
+  return -1;
+}
+
+}  // namespace
+
 SolveResult solve(const Model& m, Data& d, const SolveHook* hook) {
   SolveResult res{false, 0, ""};
   auto fail = [&](const char* why) {
@@ -144,84 +178,25 @@ SolveResult solve(const Model& m, Data& d, const SolveHook* hook) {
     res.failure = res.success ? "" : why;
     return res;
   };
-  auto need = [&](bool ok, const char* why) {
-    if (!ok && !d.success) res.failure = why;
-    return ok || d.success;
-  };
-  // wait for effects over time (heat): LookDown/LookUp never change the world
-  auto wait = [&]() {
-    for (int k = 0; k < 2 * 20 && !d.done; ++k)
-      hooked_step(
-          m, d,
-          make_action(d.agent_pitch + 1 < kNumPitches ? ActionType::LookDown : ActionType::LookUp),
-          hook);
-  };
-  auto pickup = [&](T t, const char* why) {
-    return need(act_on(m, d, find(m, d, t), ActionType::Pickup, hook), why);
-  };
-  const int knife = find(m, d, T::Knife);
-  switch (m.task) {
-    case TaskId::SliceBread:
-      if (!pickup(T::Knife, "pickup knife")) return fail(res.failure);
-      act_on(m, d, find(m, d, T::Bread), ActionType::Slice, hook);
-      break;
-    case TaskId::SliceLettuceTomato:
-      if (!pickup(T::Knife, "pickup knife")) return fail(res.failure);
-      if (!need(act_on(m, d, find(m, d, T::Lettuce), ActionType::Slice, hook), "slice lettuce"))
-        return fail(res.failure);
-      act_on(m, d, find(m, d, T::Tomato), ActionType::Slice, hook);
-      break;
-    case TaskId::SliceApplePotatoLettuce:
-      if (!pickup(T::Knife, "pickup knife")) return fail(res.failure);
-      if (!need(act_on(m, d, find(m, d, T::Lettuce), ActionType::Slice, hook), "slice lettuce"))
-        return fail(res.failure);
-      if (!need(act_on(m, d, find(m, d, T::Apple), ActionType::Slice, hook), "slice apple"))
-        return fail(res.failure);
-      act_on(m, d, find(m, d, T::Potato), ActionType::Slice, hook);
-      break;
-    case TaskId::CookPotato: {
-      if (!pickup(T::Potato, "pickup potato")) return fail(res.failure);
-      if (!need(act_on(m, d, m.pot, ActionType::Put, hook), "put potato in pot"))
-        return fail(res.failure);
-      const int burner = d.parent[m.pot];
-      if (burner == kNone || d.type[burner] != T::StoveBurner)
-        return fail("pot is not on a burner");
-      if (!need(act_on(m, d, m.objects[burner].link, ActionType::ToggleOn, hook), "turn on knob"))
-        return fail(res.failure);
-      wait();
-      break;
+  const TaskScript& script = task_def(m.task).script;
+  for (int k = 0; k < script.count; ++k) {
+    const ScriptStep& s = script.steps[k];
+    if (s.wait) {
+      // effects over time (heat): LookDown/LookUp never change the world
+      for (int w = 0; w < 2 * 20 && !d.done; ++w)
+        hooked_step(m, d,
+                    make_action(d.agent_pitch + 1 < kNumPitches ? ActionType::LookDown
+                                                                : ActionType::LookUp),
+                    hook);
+      continue;
     }
-    case TaskId::FillCup:
-      if (!pickup(T::Cup, "pickup cup")) return fail(res.failure);
-      if (!need(act_on(m, d, m.sink_basin, ActionType::Put, hook), "put cup in sink"))
-        return fail(res.failure);
-      act_on(m, d, find(m, d, T::Cup), ActionType::Fill, hook);
-      break;
-    case TaskId::ToastBread:
-      if (!pickup(T::BreadSliced, "pickup bread slice")) return fail(res.failure);
-      if (!need(act_on(m, d, m.toaster, ActionType::Put, hook), "put slice in toaster"))
-        return fail(res.failure);
-      if (!need(act_on(m, d, m.toaster, ActionType::ToggleOn, hook), "turn on toaster"))
-        return fail(res.failure);
-      wait();
-      break;
-    case TaskId::ApplePlateTable:
-      if (!pickup(T::Apple, "pickup apple")) return fail(res.failure);
-      if (!need(act_on(m, d, m.plate, ActionType::Put, hook), "put apple on plate"))
-        return fail(res.failure);
-      if (!need(act_on(m, d, m.plate, ActionType::Pickup, hook), "pickup plate"))
-        return fail(res.failure);
-      act_on(m, d, m.dining_table, ActionType::Put, hook);
-      break;
-    case TaskId::MakeSalad:
-      if (!pickup(T::TomatoSliced, "pickup tomato slice")) return fail(res.failure);
-      if (!need(act_on(m, d, m.plate, ActionType::Put, hook), "put tomato slice on plate"))
-        return fail(res.failure);
-      if (!pickup(T::LettuceSliced, "pickup lettuce slice")) return fail(res.failure);
-      act_on(m, d, m.plate, ActionType::Put, hook);
-      break;
+    const char* why = nullptr;
+    const int id = script_target(m, d, s, &why);
+    if (why != nullptr) return fail(why);
+    const bool ok = act_on(m, d, id, s.action, hook);
+    // a required stage that fails ends the script, unless the task is already done
+    if (s.required != nullptr && !ok && !d.success) return fail(s.required);
   }
-  (void)knife;
   return fail("task predicate not reached");
 }
 

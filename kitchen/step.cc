@@ -4,6 +4,8 @@
 #include <stdexcept>
 
 #include "kitchen/rules.h"
+#include "kitchen/tasks.h"
+#include "kitchen/visibility.h"
 
 namespace kitchen {
 

@@ -5,6 +5,7 @@
 
 #include "kitchen/rules.h"
 #include "kitchen/step.h"
+#include "kitchen/visibility.h"
 
 namespace kitchen {
 

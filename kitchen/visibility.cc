@@ -1,8 +1,10 @@
 // Camera, geometric visibility and the oracle features (docs/kitchen.md "Visibility").
+#include "kitchen/visibility.h"
+
 #include <algorithm>
 #include <cmath>
 
-#include "kitchen/step.h"
+#include "kitchen/rules.h"
 
 namespace kitchen {
 

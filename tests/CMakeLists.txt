@@ -23,11 +23,12 @@ add_test(NAME cli.help_lists_version COMMAND ${PROJECT_BINARY_DIR}/loadkit --hel
 set_tests_properties(cli.help_lists_version PROPERTIES PASS_REGULAR_EXPRESSION "version" LABELS cli)
 
 # The kitchen through the CLI: every task solvable from every spawn, the step bench runs
-# allocation-free, and an unknown task is refused.
+# allocation-free, and an unknown task is refused. The tasks come from the task table
+# (`loadkit solve --list-tasks`), never from a list typed here.
 add_test(NAME cli.solve_all_tasks_all_spawns
-         COMMAND ${PROJECT_BINARY_DIR}/loadkit solve --task all --spawns all)
+         COMMAND sh -c "set -e; L='${PROJECT_BINARY_DIR}/loadkit'; n=$($L solve --list-tasks | wc -l); test $n -gt 0; $L solve --task all --spawns all > cli_solve.out; cat cli_solve.out; test $(grep -cE ' solved ([1-9][0-9]*)/\\1 ' cli_solve.out) -eq $n; tail -n 1 cli_solve.out | grep -qE '^solved ([1-9][0-9]*)/\\1$'; echo solve-all-ok $n tasks")
 set_tests_properties(cli.solve_all_tasks_all_spawns PROPERTIES
-  PASS_REGULAR_EXPRESSION "solved 648/648" LABELS cli)
+  PASS_REGULAR_EXPRESSION "solve-all-ok [1-9][0-9]* tasks" LABELS cli)
 add_test(NAME cli.bench_env_has_no_allocations
          COMMAND ${PROJECT_BINARY_DIR}/loadkit bench env --json --steps 20000)
 set_tests_properties(cli.bench_env_has_no_allocations PROPERTIES
@@ -43,7 +44,7 @@ set_tests_properties(cli.record_then_replay_has_no_divergence PROPERTIES
   PASS_REGULAR_EXPRESSION "replayed 300 steps, 0 divergences" LABELS cli)
 # The scripted solver recorded on every task replays with no divergence and succeeds.
 add_test(NAME cli.record_scripted_every_task_replays
-         COMMAND sh -c "set -e; for t in slice-bread slice-lettuce-tomato slice-apple-potato-lettuce cook-potato fill-cup toast-bread apple-plate-table make-salad; do '${PROJECT_BINARY_DIR}/loadkit' record --task $t --seed 5 --policy scripted --out cli_scripted.trace | grep -q 'scripted solver: success'; '${PROJECT_BINARY_DIR}/loadkit' replay cli_scripted.trace | grep -q ', 0 divergences'; done; echo scripted-every-task-ok"
+         COMMAND sh -c "set -e; for t in $('${PROJECT_BINARY_DIR}/loadkit' solve --list-tasks); do '${PROJECT_BINARY_DIR}/loadkit' record --task $t --seed 5 --policy scripted --out cli_scripted.trace | grep -q 'scripted solver: success'; '${PROJECT_BINARY_DIR}/loadkit' replay cli_scripted.trace | grep -q ', 0 divergences'; done; echo scripted-every-task-ok"
          WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
 set_tests_properties(cli.record_scripted_every_task_replays PROPERTIES
   PASS_REGULAR_EXPRESSION "scripted-every-task-ok" LABELS cli)

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "engine/collision.h"
+#include "kitchen/rules.h"
 #include "kitchen/scenarios.h"
 #include "kitchen/step.h"
 

@@ -7,7 +7,9 @@
 
 #include "arena/alloc_counter.h"
 #include "kitchen/render.h"
+#include "kitchen/rules.h"
 #include "kitchen/step.h"
+#include "kitchen/visibility.h"
 
 namespace {
 

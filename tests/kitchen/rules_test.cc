@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "kitchen/step.h"
+#include "kitchen/visibility.h"
 #include "kitchen_test_util.h"
 
 namespace kitchen {

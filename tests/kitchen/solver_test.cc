@@ -22,7 +22,7 @@ TEST(Solver, SolvesAllTasksFromAllSpawns) {
       solved += r.success;
     }
   }
-  EXPECT_EQ(solved, 648);
+  EXPECT_EQ(solved, kNumTasks * kNumSpawns);
 }
 
 TEST(Solver, SolvedEpisodesAreReproducible) {

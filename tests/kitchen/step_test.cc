@@ -8,6 +8,7 @@
 #include "arena/heap_redirect.h"
 #include "engine/collision.h"
 #include "kitchen/scenarios.h"
+#include "kitchen/visibility.h"
 #include "kitchen_test_util.h"
 
 namespace kitchen {

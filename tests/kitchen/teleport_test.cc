@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include "kitchen/rules.h"
 #include "kitchen/step.h"
+#include "kitchen/visibility.h"
 
 namespace kitchen {
 namespace {

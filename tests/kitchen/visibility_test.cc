@@ -1,7 +1,10 @@
 // kitchen/visibility.cc: camera convention, the geometric visible list (filters, order,
 // cap), and the oracle features.
+#include "kitchen/visibility.h"
+
 #include <gtest/gtest.h>
 
+#include "kitchen/rules.h"
 #include "kitchen/step.h"
 #include "kitchen_test_util.h"
 
