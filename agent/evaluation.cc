@@ -46,12 +46,15 @@ EvalResult run_eval(Learner& L, Env& env, std::uint64_t frames, std::uint64_t ep
 }
 
 EvalResult evaluate_checkpoint(const std::string& checkpoint, std::uint64_t episodes,
-                               std::uint64_t seed, float epsilon) {
+                               std::uint64_t seed, float epsilon, int threads) {
   if (episodes < 1 || episodes > 1000000)
     throw std::invalid_argument("episodes must be in [1, 1000000]");
   if (!(epsilon >= 0.0f && epsilon <= 1.0f))
     throw std::invalid_argument("epsilon must lie in [0, 1]");
   const std::unique_ptr<CheckpointAgent> p = load_checkpoint_agent(checkpoint);
+  std::unique_ptr<nets::ThreadPool> pool;  // results do not depend on it (docs/nets.md)
+  if (threads > 1) pool = std::make_unique<nets::ThreadPool>(threads);
+  set_pool(*p->learner, pool.get());
   Env env;
   env_init(env, p->task, p->cfg.patch);
   return run_eval(*p->learner, env, 0, episodes, seed, epsilon);

@@ -32,6 +32,6 @@ EvalResult run_eval(Learner& L, Env& env, std::uint64_t frames, std::uint64_t ep
 // (`loadkit eval`). Throws std::invalid_argument for episodes outside [1, 1000000] or
 // epsilon outside [0, 1], FormatError (one line) for a file that is not a checkpoint.
 EvalResult evaluate_checkpoint(const std::string& checkpoint, std::uint64_t episodes,
-                               std::uint64_t seed, float epsilon);
+                               std::uint64_t seed, float epsilon, int threads = 1);
 
 }  // namespace agent

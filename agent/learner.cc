@@ -365,6 +365,13 @@ UpdateStats update(Learner& L, const Replay& main, const Replay& sil) {
   return st;
 }
 
+void set_pool(Learner& L, nets::ThreadPool* pool) {
+  L.online.pool = pool;
+  L.target.pool = pool;
+  if (L.head != nullptr) L.head->pool = pool;
+  if (L.cobra != nullptr) L.cobra->pool = pool;
+}
+
 std::uint64_t weights_hash(const Learner& L) {
   std::uint64_t h =
       engine::hash_combine(nets::hash_values(L.online.params), nets::hash_values(L.target.params));

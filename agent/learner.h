@@ -143,6 +143,10 @@ inline int act(Learner& L, const FrameView& f, float epsilon, engine::Rng& rng) 
 // One gradient step on a batch drawn from main and sil (needs main.valid + sil.valid > 0).
 UpdateStats update(Learner& L, const Replay& main, const Replay& sil);
 
+// Runs the learner's products on pool (not owned; nullptr: the calling thread). The
+// results are bit-identical for any thread count (docs/nets.md "Threads").
+void set_pool(Learner& L, nets::ThreadPool* pool);
+
 // Hash of everything the learner will compute with: weights, moments, target, head, rng.
 std::uint64_t learner_hash(const Learner& L);
 std::uint64_t weights_hash(const Learner& L);  // online + target (+ head) weights

@@ -27,6 +27,14 @@ std::unique_ptr<Learner> make_learner(const TrainConfig& c) {
   return std::make_unique<Learner>(net, spec, lc, c.seed);
 }
 
+void use_threads(Run& run, int threads) {
+  set_pool(*run.learner, nullptr);
+  run.pool.reset();
+  if (threads > 1) run.pool = std::make_unique<nets::ThreadPool>(threads);
+  set_pool(*run.learner, run.pool.get());
+  run.cfg.threads = threads;
+}
+
 void build_run(Run& run, const TrainConfig& config) {
   TrainConfig c = config;
   if (c.update_every == 0) c.update_every = default_update_every(c.preset);
@@ -35,6 +43,7 @@ void build_run(Run& run, const TrainConfig& config) {
   parse_agent(c.agent, &run.spec);
   kitchen::parse_task(c.task, &run.task);
   run.learner = make_learner(c);
+  use_threads(run, c.threads);
   env_init(run.env, run.task, c.patch);
   env_init(run.eval_env, run.task, c.patch);
   const ReplayLayout layout = env_layout(run.env, uses_pixels(run.spec), !uses_pixels(run.spec));

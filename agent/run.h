@@ -54,6 +54,7 @@ struct Run {
   AgentSpec spec{};
   kitchen::TaskId task{};
   Env env, eval_env;
+  std::unique_ptr<nets::ThreadPool> pool;  // the learner's threads (none for one thread)
   std::unique_ptr<Learner> learner;
   Replay main, sil;
   TrainState st;
@@ -69,6 +70,8 @@ std::unique_ptr<Learner> make_learner(const TrainConfig& c);
 // Resolves update_every 0 to the preset's default, validates (std::invalid_argument) and
 // allocates everything; the loop state starts at step 0 with the seed's generators.
 void build_run(Run& run, const TrainConfig& config);
+// Runs the learner's products on `threads` threads (a pool owned by the run; 1: none).
+void use_threads(Run& run, int threads);
 // Resets the training kitchen with the next episode seed and opens its replay episode.
 void start_episode(Run& run);
 

@@ -188,10 +188,11 @@ TrainResult train(const TrainConfig& c) {
 }
 
 TrainResult resume(const std::string& run_dir, const std::function<void(std::uint64_t)>& on_step,
-                   std::uint64_t steps, bool progress) {
+                   std::uint64_t steps, bool progress, int threads) {
   Run run;
   LoadedRun loaded;
   load_run(run, run_dir, progress, loaded);
+  use_threads(run, threads);
   run.cfg.on_step = on_step;
   if (steps != 0) {
     if (steps < run.st.step)

@@ -38,9 +38,10 @@ TrainResult train(const TrainConfig& c);
 // given (a longer budget, e.g. train 250K then resume to 500K; epsilon then anneals over
 // the new budget, so the run differs from one trained with that budget from the start).
 // `progress` as TrainConfig::progress (it is not part of the checkpoint).
+// `threads` as TrainConfig::threads.
 TrainResult resume(const std::string& run_dir,
                    const std::function<void(std::uint64_t)>& on_step = {}, std::uint64_t steps = 0,
-                   bool progress = true);
+                   bool progress = true, int threads = 1);
 
 // Makes SIGINT and SIGTERM stop train() and resume() cleanly: the loop finishes the env
 // step (or evaluation) it is in, writes checkpoint.bin at that step - between metrics

@@ -8,6 +8,7 @@
 #include "agent/protocol.h"
 #include "kitchen/model.h"
 #include "kitchen/observation_contract.h"
+#include "nets/thread_pool.h"
 
 namespace agent {
 
@@ -77,6 +78,9 @@ void validate(const TrainConfig& c) {
                                 protocol_list() + ")");
   if (c.steps == 0 || c.eval_every == 0)
     throw std::invalid_argument("steps and eval-every must be > 0");
+  if (c.threads < 1 || c.threads > nets::kMaxThreads)
+    throw std::invalid_argument("threads must be in [1, " + std::to_string(nets::kMaxThreads) +
+                                "]");
   // 0 = the preset's default_update_every (resolved when the run is built)
   if (c.update_every < 0) throw std::invalid_argument("update-every must be >= 1");
   if (c.patch != 32 && c.patch != 64) throw std::invalid_argument("patch must be 32 or 64");

@@ -45,6 +45,7 @@ struct TrainConfig {
   int patch = 32;                        // object patch side (32; 64 for slice/salad)
   std::string out;                       // run directory ("" = no files: tests)
   bool progress = true;                  // progress bar / periodic lines on stderr
+  int threads = 1;  // learner threads (not recorded: the results are the same for any count)
   // test hook: called after every env step with the step count (e.g. to SIGKILL)
   std::function<void(std::uint64_t)> on_step;
 };

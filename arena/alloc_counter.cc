@@ -106,5 +106,26 @@ std::uint64_t AllocGuard::bytes() const {
 std::uint64_t counted_allocations() {
   return t_count;
 }
+std::uint64_t counted_bytes() {
+  return t_bytes;
+}
+
+bool counting() {
+  return t_depth > 0;
+}
+CountScope::CountScope() {
+  static const bool installed = install_hooks();
+  (void)installed;
+  ++t_depth;
+}
+CountScope::~CountScope() {
+  --t_depth;
+}
+void add_counted(std::uint64_t allocations, std::uint64_t bytes) {
+  if (t_depth > 0) {
+    t_count += allocations;
+    t_bytes += bytes;
+  }
+}
 
 }  // namespace arena

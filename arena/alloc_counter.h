@@ -33,5 +33,20 @@ class AllocGuard {
 
 // Totals on this thread since start (counted only while some guard is alive).
 std::uint64_t counted_allocations();
+std::uint64_t counted_bytes();
+
+// For thread pools, so that a guard on the calling thread sees its workers' allocations:
+// the caller asks counting() when it hands out work, each worker counts inside a
+// CountScope (no change to Eigen's malloc permission, which is process-wide), and the
+// caller adds the workers' totals to its own with add_counted() when the work is done.
+bool counting();
+class CountScope {
+ public:
+  CountScope();
+  ~CountScope();
+  CountScope(const CountScope&) = delete;
+  CountScope& operator=(const CountScope&) = delete;
+};
+void add_counted(std::uint64_t allocations, std::uint64_t bytes);
 
 }  // namespace arena

@@ -32,6 +32,7 @@ void add_bench_nets_command(CLI::App& bench) {
     std::string variant = "aodqn";
     int batch = 50, objects = 20, present = -1, updates = 5;
     bool no_sgemm = false;
+    int threads = nets::default_threads();
   };
   auto o = std::make_shared<Opts>();
   cmd->add_flag("--json", o->json, "Print one JSON object");
@@ -42,6 +43,8 @@ void add_bench_nets_command(CLI::App& bench) {
   cmd->add_option("--present", o->present, "Objects present per state (default: all)");
   cmd->add_option("--updates", o->updates, "Timed updates after one warm-up");
   cmd->add_flag("--no-sgemm", o->no_sgemm, "Skip the SGEMM reference measurement");
+  cmd->add_option("--threads", o->threads, "Threads (default: the machine's cores)")
+      ->check(CLI::Range(1, nets::kMaxThreads));
   cmd->callback([o] {
     if (o->preset != "paper" && o->preset != "compact")
       throw Error("unknown preset '" + o->preset + "' (expected paper|compact)");
@@ -58,12 +61,14 @@ void add_bench_nets_command(CLI::App& bench) {
     b.present = o->present;
     b.updates = o->updates;
     b.measure_sgemm = !o->no_sgemm;
+    b.threads = o->threads;
     const nets::BenchResult r = nets::run_update_bench(b);
     if (o->json) {
       std::printf("%s\n", nets::to_json(r).c_str());
     } else {
-      std::printf("preset %s, batch %d x %d objects, %llu parameters\n", r.preset.c_str(), r.batch,
-                  r.objects, static_cast<unsigned long long>(r.params));
+      std::printf("preset %s, batch %d x %d objects, %llu parameters, %d threads\n",
+                  r.preset.c_str(), r.batch, r.objects, static_cast<unsigned long long>(r.params),
+                  r.threads);
       std::printf("ms_per_update %.3f (forward %.3f), %.2f GFLOP/s, allocs_per_update %.1f\n",
                   r.ms_per_update, r.ms_forward, r.gflops, r.allocs_per_update);
       std::printf("conv layers %.3f ms (%.0f%% of update), %.2f GFLOP/s = %.0f%% of SGEMM %.2f\n",

@@ -48,22 +48,25 @@ void add_bench_train_command(CLI::App& bench) {
     if (o->json) {
       std::printf(
           "{\"bench\": \"train\", \"agent\": \"%s\", \"preset\": \"%s\", \"task\": \"%s\", "
-          "\"update_every\": %d, \"steps\": %llu, \"updates\": %llu, \"env_steps_per_sec\": %.2f, "
+          "\"threads\": %d, \"update_every\": %d, \"steps\": %llu, \"updates\": %llu, "
+          "\"env_steps_per_sec\": %.2f, "
           "\"ms_per_update\": %.3f, \"allocs_per_update\": %.3f, \"allocs_per_step\": %.3f, "
           "\"peak_rss_mb\": %.1f, \"aux_loss\": %.4f, \"aux_capped_fraction\": %.4f, \"td_loss\": "
           "%.5f, \"grad_norm\": %.4f, \"sil_frames\": %llu, \"from_sil_per_update\": %.3f, "
           "\"bound_lifts_per_update\": %.3f}\n",
-          o->c.agent.c_str(), o->c.preset.c_str(), o->c.task.c_str(), b.update_every,
+          o->c.agent.c_str(), o->c.preset.c_str(), o->c.task.c_str(), o->c.threads, b.update_every,
           static_cast<unsigned long long>(b.steps), static_cast<unsigned long long>(b.updates),
           b.env_steps_per_sec, b.ms_per_update, b.allocs_per_update, b.allocs_per_step, rss_mb,
           b.aux_loss, b.aux_capped, b.td_loss, b.grad_norm,
           static_cast<unsigned long long>(b.sil_frames), b.from_sil, b.bound_lifts);
     } else {
       std::printf(
-          "%s/%s on %s: %.1f env steps/s with an update every %d steps, %.2f ms/update, "
+          "%s/%s on %s, %d threads: %.1f env steps/s with an update every %d steps, %.2f "
+          "ms/update, "
           "%.2f allocs/update, %.2f allocs/step, peak RSS %.0f MB\n",
-          o->c.agent.c_str(), o->c.preset.c_str(), o->c.task.c_str(), b.env_steps_per_sec,
-          b.update_every, b.ms_per_update, b.allocs_per_update, b.allocs_per_step, rss_mb);
+          o->c.agent.c_str(), o->c.preset.c_str(), o->c.task.c_str(), o->c.threads,
+          b.env_steps_per_sec, b.update_every, b.ms_per_update, b.allocs_per_update,
+          b.allocs_per_step, rss_mb);
     }
   });
 }

@@ -9,6 +9,7 @@
 
 #include "agent/evaluation.h"
 #include "cli/commands.h"
+#include "nets/thread_pool.h"
 
 namespace cli {
 
@@ -19,6 +20,7 @@ void add_eval_command(CLI::App& app) {
     std::uint64_t episodes = 20, seed = 12345;
     float epsilon = 0.1f;
     bool json = false;
+    int threads = nets::default_threads();
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--checkpoint", o->checkpoint, "A run's checkpoint.bin")->required();
@@ -28,10 +30,13 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "Evaluation seed");
   cmd->add_option("--epsilon", o->epsilon, "Exploration during evaluation (paper: 0.1)")
       ->check(CLI::Range(0.0f, 1.0f));
+  cmd->add_option("--threads", o->threads,
+                  "Network threads (default: the machine's cores; the results are the same)")
+      ->check(CLI::Range(1, nets::kMaxThreads));
   cmd->add_flag("--json", o->json, "Print one JSON object");
   cmd->callback([o] {
     const agent::EvalResult r =
-        agent::evaluate_checkpoint(o->checkpoint, o->episodes, o->seed, o->epsilon);
+        agent::evaluate_checkpoint(o->checkpoint, o->episodes, o->seed, o->epsilon, o->threads);
     if (o->json)
       std::printf(
           "{\"episodes\": %llu, \"successes\": %llu, \"success_rate\": %.4f, "

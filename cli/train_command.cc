@@ -47,7 +47,7 @@ void add_train_command(CLI::App& app) {
       // --steps with --resume: continue to a longer (or the same) budget
       const std::uint64_t steps = cmd->get_option("--steps")->count() > 0 ? o->c.steps : 0;
       try {
-        r = agent::resume(o->resume, {}, steps, o->c.progress);
+        r = agent::resume(o->resume, {}, steps, o->c.progress, o->c.threads);
       } catch (const std::invalid_argument& e) {
         throw Error(e.what());
       }

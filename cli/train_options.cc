@@ -5,6 +5,7 @@
 #include "agent/protocol.h"
 #include "agent/train_config.h"
 #include "cli/commands.h"
+#include "nets/thread_pool.h"
 
 namespace cli {
 
@@ -36,6 +37,10 @@ void add_train_config_options(CLI::App* cmd, agent::TrainConfig& c) {
   cmd->add_option("--replay", c.replay_frames, "Replay buffer frames (paper: 150000)");
   cmd->add_option("--sil", c.sil_frames, "SIL buffer frames (paper: 50000)");
   cmd->add_option("--patch", c.patch, "Object patch side: 32 or 64");
+  c.threads = nets::default_threads();
+  cmd->add_option("--threads", c.threads,
+                  "Learner threads (default: the machine's cores; the results are the same)")
+      ->check(CLI::Range(1, nets::kMaxThreads));
 }
 
 void apply_train_protocol(CLI::App* cmd, agent::TrainConfig& c) {

@@ -14,10 +14,11 @@ namespace nets {
 
 namespace {
 
-// CPU time of this thread: on a shared machine it moves far less with the load than wall time.
+// CPU time of the process (every pool thread; the same as the thread's with one): on a shared
+// machine it moves far less with the load than wall time.
 double cpu_ms() {
   timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
@@ -57,11 +58,12 @@ double time_convs(Model& m, int B, int reps) {
       x.assign(static_cast<std::size_t>(rows) * in_size(c), 0.5f);
       y.assign(static_cast<std::size_t>(rows) * out_size(c), 0.25f);
       dx.assign(x.size(), 0.0f);
-      forward(m.params, c, x.data(), rows, y.data(), m.scratch);  // warm-up
+      forward(m.params, c, x.data(), rows, y.data(), m.scratch, Act::kNone, m.pool);  // warm-up
       const double t0 = now_ms();
       for (int r = 0; r < reps; ++r) {
-        forward(m.params, c, x.data(), rows, y.data(), m.scratch);
-        backward(m.params, c, x.data(), y.data(), rows, i > 0 ? dx.data() : nullptr, m.scratch);
+        forward(m.params, c, x.data(), rows, y.data(), m.scratch, Act::kNone, m.pool);
+        backward(m.params, c, x.data(), y.data(), rows, i > 0 ? dx.data() : nullptr, m.scratch,
+                 m.pool);
       }
       total += (now_ms() - t0) / reps;
     }
@@ -77,6 +79,8 @@ BenchResult run_update_bench(const BenchOptions& o) {
   cfg.max_batch = o.batch;
   cfg.max_objects = o.objects;
   Model m(cfg, 1);
+  ThreadPool pool(o.threads);
+  m.pool = &pool;
   const int B = o.batch, N = o.objects;
   engine::Rng rng = engine::Rng::from_seed(2);
   std::vector<float> ego(static_cast<std::size_t>(B) * cfg.ego_size * cfg.ego_size),
@@ -107,6 +111,7 @@ BenchResult run_update_bench(const BenchOptions& o) {
   r.objects = N;
   r.present = present;
   r.updates = o.updates;
+  r.threads = o.threads;
   for (const ParamInfo& t : m.params.tensors) r.params += t.ref.size;
   {
     arena::AllocGuard guard;
@@ -140,14 +145,15 @@ std::string to_json(const BenchResult& r) {
   char buf[1024];
   std::snprintf(buf, sizeof buf,
                 "{\"bench\": \"nets\", \"preset\": \"%s\", \"batch\": %d, \"objects\": %d, "
-                "\"present\": %d, \"updates\": %d, \"params\": %llu, \"ms_per_update\": %.3f, "
+                "\"present\": %d, \"updates\": %d, \"threads\": %d, \"params\": %llu, "
+                "\"ms_per_update\": %.3f, "
                 "\"cpu_ms_per_update\": %.3f, "
                 "\"ms_forward\": %.3f, \"gflop_per_update\": %.4f, \"gflops\": %.3f, "
                 "\"allocs_per_update\": %.3f, \"scratch_high_water\": %llu, "
                 "\"scratch_capacity\": %llu, \"conv_ms_per_update\": %.3f, "
                 "\"conv_gflops\": %.3f, \"conv_share_of_update\": %.3f, "
                 "\"sgemm_gflops\": %.3f, \"conv_fraction_of_sgemm\": %.3f}",
-                r.preset.c_str(), r.batch, r.objects, r.present, r.updates,
+                r.preset.c_str(), r.batch, r.objects, r.present, r.updates, r.threads,
                 static_cast<unsigned long long>(r.params), r.ms_per_update, r.cpu_ms_per_update,
                 r.ms_forward, r.gflop_per_update, r.gflops, r.allocs_per_update,
                 static_cast<unsigned long long>(r.scratch_high_water),

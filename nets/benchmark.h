@@ -25,14 +25,15 @@ struct BenchOptions {
   int present = -1;  // objects present per state (mask); -1: all of them
   int updates = 5;
   bool measure_sgemm = true;
+  int threads = 1;  // a nets::ThreadPool of this many threads runs the products
 };
 
 struct BenchResult {
   std::string preset;
-  int batch = 0, objects = 0, present = 0, updates = 0;
+  int batch = 0, objects = 0, present = 0, updates = 0, threads = 1;
   std::uint64_t params = 0;
   double ms_per_update = 0, ms_forward = 0;  // wall clock
-  double cpu_ms_per_update = 0;              // this thread's CPU time
+  double cpu_ms_per_update = 0;              // CPU time (of every thread of the process)
   double gflop_per_update = 0, gflops = 0;
   double allocs_per_update = 0;
   std::uint64_t scratch_high_water = 0, scratch_capacity = 0;

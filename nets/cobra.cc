@@ -25,10 +25,9 @@ int side(const Decoder& d, int i) {
 }  // conv i works at this side
 
 void dec_forward(const Params& p, const Decoder& d, const float* z, int n, DecTape& t,
-                 arena::Arena& s) {
+                 arena::Arena& s, ThreadPool* pool) {
   t.h = alloc(s, static_cast<std::size_t>(n) * d.fc.out);
-  forward(p, d.fc, z, n, t.h);
-  leaky_relu(t.h, static_cast<std::int64_t>(n) * d.fc.out);
+  forward(p, d.fc, z, n, t.h, Act::kLeaky, pool);
   const float* cur = t.h;
   for (int i = 0; i < 3; ++i) {
     const Conv2d& c = d.conv[i];
@@ -36,15 +35,14 @@ void dec_forward(const Params& p, const Decoder& d, const float* z, int n, DecTa
     t.up[i] = alloc(s, static_cast<std::size_t>(n) * in_size(c));
     upsample2x(cur, n, hs, hs, c.cin, t.up[i]);
     t.act[i] = alloc(s, static_cast<std::size_t>(n) * out_size(c));
-    forward(p, c, t.up[i], n, t.act[i], s);
-    if (i < 2) leaky_relu(t.act[i], static_cast<std::int64_t>(n) * out_size(c));
+    forward(p, c, t.up[i], n, t.act[i], s, i < 2 ? Act::kLeaky : Act::kNone, pool);
     cur = t.act[i];
   }
 }
 
 // dout [n, P*P] -> dz [n, d_o] (written); decoder parameter gradients added.
 void dec_backward(Params& p, const Decoder& d, const float* z, const DecTape& t, const float* dout,
-                  int n, float* dz, arena::Arena& s) {
+                  int n, float* dz, arena::Arena& s, ThreadPool* pool) {
   arena::Mark mark(s);
   float* g = alloc(s, static_cast<std::size_t>(n) * out_size(d.conv[2]));
   std::memcpy(g, dout, sizeof(float) * n * out_size(d.conv[2]));
@@ -52,14 +50,14 @@ void dec_backward(Params& p, const Decoder& d, const float* z, const DecTape& t,
     const Conv2d& c = d.conv[i];
     if (i < 2) leaky_relu_backward(t.act[i], g, static_cast<std::int64_t>(n) * out_size(c));
     float* dup = alloc(s, static_cast<std::size_t>(n) * in_size(c));
-    backward(p, c, t.up[i], g, n, dup, s);
+    backward(p, c, t.up[i], g, n, dup, s, pool);
     const int hs = side(d, i) / 2;
     float* dprev = alloc(s, static_cast<std::size_t>(n) * hs * hs * c.cin);
     upsample2x_backward(dup, n, hs, hs, c.cin, dprev);
     g = dprev;
   }
   leaky_relu_backward(t.h, g, static_cast<std::int64_t>(n) * d.fc.out);
-  backward(p, d.fc, z, g, n, dz, false);
+  backward(p, d.fc, z, g, n, dz, false, pool);
 }
 
 double dotf(const float* a, const float* b, int d) {
@@ -136,14 +134,14 @@ double cobra_loss(CobraHead& hd, const CobraBatch& in, float scale, float* dz, C
                 in.patches + static_cast<std::size_t>(obj[r]) * PP, sizeof(float) * PP);
   }
   float* lv = alloc(s, static_cast<std::size_t>(R) * d);
-  forward(p, hd.logvar, mu, R, lv);
+  forward(p, hd.logvar, mu, R, lv, Act::kNone, hd.pool);
   float* eps = alloc(s, static_cast<std::size_t>(R) * d);
   float* zs = alloc(s, static_cast<std::size_t>(R) * d);
   reparameterize(mu, lv, static_cast<std::int64_t>(R) * d, hd.rng, eps, zs);
 
   // reconstruction: mean over objects of the per-patch squared error
   DecTape rt;
-  dec_forward(p, hd.dec, zs, R, rt, s);
+  dec_forward(p, hd.dec, zs, R, rt, s, hd.pool);
   float* drec = alloc(s, static_cast<std::size_t>(R) * PP);
   L.recon = mse(rt.act[2], target, static_cast<std::int64_t>(R) * PP, drec, scale * PP) * PP;
 
@@ -195,8 +193,8 @@ double cobra_loss(CobraHead& hd, const CobraBatch& in, float scale, float* dz, C
     float* u = alloc(s, static_cast<std::size_t>(nb) * da);
     float* v = alloc(s, static_cast<std::size_t>(nb) * da);
     float* za = alloc(s, static_cast<std::size_t>(nb) * da);
-    forward(p, hd.w_o, zc, nb, u);
-    forward(p, hd.w_b, onehot, nb, v);
+    forward(p, hd.w_o, zc, nb, u, Act::kNone, hd.pool);
+    forward(p, hd.w_b, onehot, nb, v, Act::kNone, hd.pool);
     hadamard(u, v, static_cast<std::int64_t>(nb) * da, za);
     const int xin = d + da;
     float* x = alloc(s, static_cast<std::size_t>(Rp) * xin);
@@ -206,21 +204,20 @@ double cobra_loss(CobraHead& hd, const CobraBatch& in, float scale, float* dz, C
     }
     float* h = alloc(s, static_cast<std::size_t>(Rp) * hd.cfg.hidden);
     float* zp = alloc(s, static_cast<std::size_t>(Rp) * d);
-    forward(p, hd.pred[0], x, Rp, h);
-    leaky_relu(h, static_cast<std::int64_t>(Rp) * hd.cfg.hidden);
-    forward(p, hd.pred[1], h, Rp, zp);
+    forward(p, hd.pred[0], x, Rp, h, Act::kLeaky, hd.pool);
+    forward(p, hd.pred[1], h, Rp, zp, Act::kNone, hd.pool);
     DecTape pt;
-    dec_forward(p, hd.dec, zp, Rp, pt, s);
+    dec_forward(p, hd.dec, zp, Rp, pt, s, hd.pool);
     float* dpred = alloc(s, static_cast<std::size_t>(Rp) * PP);
     L.pred = mse(pt.act[2], ptarget, static_cast<std::int64_t>(Rp) * PP, dpred, scale * PP) * PP;
     // backward of the prediction branch
     float* dzp = alloc(s, static_cast<std::size_t>(Rp) * d);
-    dec_backward(p, hd.dec, zp, pt, dpred, Rp, dzp, s);
+    dec_backward(p, hd.dec, zp, pt, dpred, Rp, dzp, s, hd.pool);
     float* dh = alloc(s, static_cast<std::size_t>(Rp) * hd.cfg.hidden);
-    backward(p, hd.pred[1], h, dzp, Rp, dh, false);
+    backward(p, hd.pred[1], h, dzp, Rp, dh, false, hd.pool);
     leaky_relu_backward(h, dh, static_cast<std::int64_t>(Rp) * hd.cfg.hidden);
     float* dx = alloc(s, static_cast<std::size_t>(Rp) * xin);
-    backward(p, hd.pred[0], x, dh, Rp, dx, false);
+    backward(p, hd.pred[0], x, dh, Rp, dx, false, hd.pool);
     float* dza = LK_ALLOC_ZEROED(s, float, static_cast<std::size_t>(nb) * da);
     for (int k = 0; k < Rp; ++k) {
       float* g = dzs + static_cast<std::size_t>(prow[k]) * d;
@@ -231,8 +228,8 @@ double cobra_loss(CobraHead& hd, const CobraBatch& in, float scale, float* dz, C
     float* dv = LK_ALLOC_ZEROED(s, float, static_cast<std::size_t>(nb) * da);
     hadamard_backward(u, v, dza, static_cast<std::int64_t>(nb) * da, du, dv);
     float* dzc = alloc(s, static_cast<std::size_t>(nb) * d);
-    backward(p, hd.w_o, zc, du, nb, dzc, false);
-    backward(p, hd.w_b, onehot, dv, nb, nullptr, false);
+    backward(p, hd.w_o, zc, du, nb, dzc, false, hd.pool);
+    backward(p, hd.w_b, onehot, dv, nb, nullptr, false, hd.pool);
     for (int b = 0; b < B; ++b) {
       if (sample_of[b] < 0) continue;
       float* g = dz + (static_cast<std::size_t>(b) * N + in.chosen[b]) * d;
@@ -243,7 +240,7 @@ double cobra_loss(CobraHead& hd, const CobraBatch& in, float scale, float* dz, C
   // backward of the reconstruction, the reparameterization and the KL
   {
     float* dzr = alloc(s, static_cast<std::size_t>(R) * d);
-    dec_backward(p, hd.dec, zs, rt, drec, R, dzr, s);
+    dec_backward(p, hd.dec, zs, rt, drec, R, dzr, s, hd.pool);
     for (std::size_t i = 0; i < static_cast<std::size_t>(R) * d; ++i) dzs[i] += dzr[i];
   }
   float* dmu = LK_ALLOC_ZEROED(s, float, static_cast<std::size_t>(R) * d);
@@ -252,7 +249,7 @@ double cobra_loss(CobraHead& hd, const CobraBatch& in, float scale, float* dz, C
   L.kl = kl_unit_gaussian(mu, lv, static_cast<std::int64_t>(R) * d, dmu, dlv,
                           scale * hd.cfg.beta_kl / R) /
          R;
-  backward(p, hd.logvar, mu, dlv, R, dmu, true);
+  backward(p, hd.logvar, mu, dlv, R, dmu, true, hd.pool);
   for (int r = 0; r < R; ++r) {
     float* g = dz + static_cast<std::size_t>(obj[r]) * d;
     for (int t = 0; t < d; ++t) g[t] += dmu[r * d + t];

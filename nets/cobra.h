@@ -51,6 +51,7 @@ class CobraHead {
   engine::Rng rng;
   Linear logvar, w_o, w_b, pred[2];
   Decoder dec;
+  ThreadPool* pool = nullptr;  // as Model::pool: not owned, the same bits for any threads
 };
 
 struct CobraBatch {

@@ -1,16 +1,14 @@
 #include "nets/layers.h"
 
-// Eigen's GEMM packs blocks of its operands into buffers it allocates per product: on the
-// stack (alloca) up to EIGEN_STACK_ALLOCATION_LIMIT bytes (2 MB, set for every file in
-// CMakeLists.txt), on the heap past it. Every product here goes through the chunked
-// helpers below, which keep each block under ~1.1 MB, so no product touches the heap
-// (tests/nets/models_test.cc proves it with AllocGuard).
+// Every large product goes through nets/gemm.h (chunked: no heap; split over the pool
+// without changing bits). The small per-state products of attention stay here.
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 
 #include "engine/detmath.h"
+#include "nets/gemm.h"
 
 namespace nets {
 
@@ -22,126 +20,78 @@ using MMap = Eigen::Map<MatR, Eigen::Unaligned>;
 using CVec = Eigen::Map<const Eigen::VectorXf, Eigen::Unaligned>;
 using MVec = Eigen::Map<Eigen::VectorXf, Eigen::Unaligned>;
 
-// im2col for NHWC images [n0..n0+cn) -> cols [cn*hout*wout, k*k*cin], zero padding.
-void im2col(const Conv2d& c, const float* x, int cn, float* cols) {
+// One im2col row: output position (oy, ox) of an NHWC image -> k*k*cin values, zero padding.
+void im2col_row(const Conv2d& c, const float* img, int oy, int ox, float* out) {
   const int kc = c.k * c.cin;
-  const std::int64_t row_len = static_cast<std::int64_t>(c.k) * kc;
-  float* out = cols;
-  for (int i = 0; i < cn; ++i) {
-    const float* img = x + static_cast<std::int64_t>(i) * c.hin * c.win * c.cin;
-    for (int oy = 0; oy < c.hout; ++oy) {
-      for (int ox = 0; ox < c.wout; ++ox) {
-        const int iy0 = oy * c.stride - c.pad, ix0 = ox * c.stride - c.pad;
-        for (int ky = 0; ky < c.k; ++ky) {
-          float* dst = out + ky * kc;
-          const int iy = iy0 + ky;
-          if (iy < 0 || iy >= c.hin) {
-            std::memset(dst, 0, sizeof(float) * kc);
-            continue;
-          }
-          if (ix0 >= 0 && ix0 + c.k <= c.win) {
-            std::memcpy(dst, img + (static_cast<std::int64_t>(iy) * c.win + ix0) * c.cin,
-                        sizeof(float) * kc);
-            continue;
-          }
-          for (int kx = 0; kx < c.k; ++kx) {
-            const int ix = ix0 + kx;
-            if (ix < 0 || ix >= c.win)
-              std::memset(dst + kx * c.cin, 0, sizeof(float) * c.cin);
-            else
-              std::memcpy(dst + kx * c.cin,
-                          img + (static_cast<std::int64_t>(iy) * c.win + ix) * c.cin,
-                          sizeof(float) * c.cin);
-          }
-        }
-        out += row_len;
-      }
+  const int iy0 = oy * c.stride - c.pad, ix0 = ox * c.stride - c.pad;
+  for (int ky = 0; ky < c.k; ++ky) {
+    float* dst = out + ky * kc;
+    const int iy = iy0 + ky;
+    if (iy < 0 || iy >= c.hin) {
+      std::memset(dst, 0, sizeof(float) * kc);
+      continue;
+    }
+    if (ix0 >= 0 && ix0 + c.k <= c.win) {
+      std::memcpy(dst, img + (static_cast<std::int64_t>(iy) * c.win + ix0) * c.cin,
+                  sizeof(float) * kc);
+      continue;
+    }
+    for (int kx = 0; kx < c.k; ++kx) {
+      const int ix = ix0 + kx;
+      if (ix < 0 || ix >= c.win)
+        std::memset(dst + kx * c.cin, 0, sizeof(float) * c.cin);
+      else
+        std::memcpy(dst + kx * c.cin, img + (static_cast<std::int64_t>(iy) * c.win + ix) * c.cin,
+                    sizeof(float) * c.cin);
     }
   }
 }
 
-// col2im: adds cols back into dx (which the caller zeroed).
-void col2im(const Conv2d& c, const float* cols, int cn, float* dx) {
+// im2col rows [r0, r1) of a chunk of NHWC images x (row r = image r / pos, position r % pos)
+// into cols [rows, k*k*cin] (row r at cols + r * k*k*cin).
+void im2col_rows(const Conv2d& c, const float* x, std::int64_t r0, std::int64_t r1, float* cols) {
+  const std::int64_t pos = static_cast<std::int64_t>(c.hout) * c.wout;
+  const std::int64_t row_len = static_cast<std::int64_t>(c.k) * c.k * c.cin;
+  for (std::int64_t r = r0; r < r1; ++r) {
+    const std::int64_t i = r / pos, q = r % pos;
+    im2col_row(c, x + i * in_size(c), static_cast<int>(q / c.wout), static_cast<int>(q % c.wout),
+               cols + r * row_len);
+  }
+}
+
+// col2im of one image: dx_img = sum of its columns' entries (written, not accumulated).
+void col2im_image(const Conv2d& c, const float* cols, float* img) {
   const int kc = c.k * c.cin;
   const std::int64_t row_len = static_cast<std::int64_t>(c.k) * kc;
+  std::memset(img, 0, sizeof(float) * in_size(c));
   const float* src = cols;
-  for (int i = 0; i < cn; ++i) {
-    float* img = dx + static_cast<std::int64_t>(i) * c.hin * c.win * c.cin;
-    for (int oy = 0; oy < c.hout; ++oy) {
-      for (int ox = 0; ox < c.wout; ++ox) {
-        const int iy0 = oy * c.stride - c.pad, ix0 = ox * c.stride - c.pad;
-        for (int ky = 0; ky < c.k; ++ky) {
-          const int iy = iy0 + ky;
-          if (iy < 0 || iy >= c.hin) continue;
-          const float* s = src + ky * kc;
-          for (int kx = 0; kx < c.k; ++kx) {
-            const int ix = ix0 + kx;
-            if (ix < 0 || ix >= c.win) continue;
-            float* d = img + (static_cast<std::int64_t>(iy) * c.win + ix) * c.cin;
-            const float* sk = s + kx * c.cin;
-            for (int ch = 0; ch < c.cin; ++ch) d[ch] += sk[ch];
-          }
+  for (int oy = 0; oy < c.hout; ++oy) {
+    for (int ox = 0; ox < c.wout; ++ox) {
+      const int iy0 = oy * c.stride - c.pad, ix0 = ox * c.stride - c.pad;
+      for (int ky = 0; ky < c.k; ++ky) {
+        const int iy = iy0 + ky;
+        if (iy < 0 || iy >= c.hin) continue;
+        const float* s = src + ky * kc;
+        for (int kx = 0; kx < c.k; ++kx) {
+          const int ix = ix0 + kx;
+          if (ix < 0 || ix >= c.win) continue;
+          float* d = img + (static_cast<std::int64_t>(iy) * c.win + ix) * c.cin;
+          const float* sk = s + kx * c.cin;
+          for (int ch = 0; ch < c.cin; ++ch) d[ch] += sk[ch];
         }
-        src += row_len;
       }
+      src += row_len;
     }
   }
 }
 
-// Rows (and columns) per GEMM call: Eigen packs a whole mc x kc panel of the left operand
-// and kc x nc of the right; chunks of 512 bound them to 512 x ~288 floats (~0.6 MB) each.
-constexpr std::int64_t kGemmChunk = 512;
-
-// Y[m, n] (+)= X[m, k] * W[n, k]^T, chunked over rows of X.
-void gemm_xwt(const float* x, const float* w, float* y, std::int64_t m, std::int64_t k,
-              std::int64_t n, bool accumulate) {
-  CMap W(w, n, k);
-  for (std::int64_t i0 = 0; i0 < m; i0 += kGemmChunk) {
-    const std::int64_t rows = std::min(kGemmChunk, m - i0);
-    CMap X(x + i0 * k, rows, k);
-    MMap Y(y + i0 * n, rows, n);
-    for (std::int64_t j0 = 0; j0 < n; j0 += kGemmChunk) {
-      const std::int64_t cols = std::min(kGemmChunk, n - j0);
-      if (accumulate)
-        Y.middleCols(j0, cols).noalias() += X * W.middleRows(j0, cols).transpose();
-      else
-        Y.middleCols(j0, cols).noalias() = X * W.middleRows(j0, cols).transpose();
-    }
-  }
+// Y rows [r0, r1) = bias, then the activation after the product is added (one pass).
+void set_bias_rows(float* y, const float* b, std::int64_t n, std::int64_t r0, std::int64_t r1) {
+  MMap Y(y + r0 * n, r1 - r0, n);
+  Y.rowwise() = CVec(b, n).transpose();
 }
-
-// DX[m, k] (+)= DY[m, n] * W[n, k], chunked over rows of DY and columns of W.
-void gemm_dyw(const float* dy, const float* w, float* dx, std::int64_t m, std::int64_t n,
-              std::int64_t k, bool accumulate) {
-  CMap W(w, n, k);
-  for (std::int64_t i0 = 0; i0 < m; i0 += kGemmChunk) {
-    const std::int64_t rows = std::min(kGemmChunk, m - i0);
-    CMap DY(dy + i0 * n, rows, n);
-    MMap DX(dx + i0 * k, rows, k);
-    for (std::int64_t j0 = 0; j0 < k; j0 += kGemmChunk) {
-      const std::int64_t cols = std::min(kGemmChunk, k - j0);
-      if (accumulate)
-        DX.middleCols(j0, cols).noalias() += DY * W.middleCols(j0, cols);
-      else
-        DX.middleCols(j0, cols).noalias() = DY * W.middleCols(j0, cols);
-    }
-  }
-}
-
-// DW[n, k] += DY[m, n]^T * X[m, k], chunked over both output dimensions.
-void gemm_dytx(const float* dy, const float* x, float* dw, std::int64_t m, std::int64_t n,
-               std::int64_t k) {
-  CMap DY(dy, m, n);
-  CMap X(x, m, k);
-  MMap DW(dw, n, k);
-  for (std::int64_t i0 = 0; i0 < n; i0 += kGemmChunk) {
-    const std::int64_t rows = std::min(kGemmChunk, n - i0);
-    for (std::int64_t j0 = 0; j0 < k; j0 += kGemmChunk) {
-      const std::int64_t cols = std::min(kGemmChunk, k - j0);
-      DW.block(i0, j0, rows, cols).noalias() +=
-          DY.middleCols(i0, rows).transpose() * X.middleCols(j0, cols);
-    }
-  }
+void activate_rows(Act act, float* y, std::int64_t n, std::int64_t r0, std::int64_t r1) {
+  if (act == Act::kLeaky) leaky_relu(y + r0 * n, (r1 - r0) * n);
 }
 
 int images_per_chunk(const Conv2d& c) {
@@ -169,20 +119,44 @@ void init(Params& p, const Linear& l, engine::Rng& rng) {
   init_uniform(p, l.b, bound, rng);
 }
 
-void forward(const Params& p, const Linear& l, const float* x, int rows, float* y) {
-  MMap Y(y, rows, l.out);
-  CVec b(value(p, l.b), l.out);
-  Y.rowwise() = b.transpose();
-  gemm_xwt(x, value(p, l.w), y, rows, l.in, l.out, true);
+void forward(const Params& p, const Linear& l, const float* x, int rows, float* y, Act act,
+             ThreadPool* pool) {
+  const float* w = value(p, l.w);
+  const float* b = value(p, l.b);
+  const RowSplit s = split_rows(rows, static_cast<double>(l.in) * l.out, pool_threads(pool));
+  parallel_for(pool, s.tasks(), [&](int t, int) {
+    std::int64_t r0, r1;
+    s.range(t, &r0, &r1);
+    set_bias_rows(y, b, l.out, r0, r1);
+    gemm_xwt_rows(x, w, y, l.in, l.out, r0, r1, true);
+    activate_rows(act, y, l.out, r0, r1);
+  });
 }
 
 void backward(Params& p, const Linear& l, const float* x, const float* dy, int rows, float* dx,
-              bool accumulate) {
-  CMap DY(dy, rows, l.out);
-  MVec db(grad(p, l.b), l.out);
-  gemm_dytx(dy, x, grad(p, l.w), rows, l.out, l.in);
-  db.noalias() += DY.colwise().sum().transpose();
-  if (dx != nullptr) gemm_dyw(dy, value(p, l.w), dx, rows, l.out, l.in, accumulate);
+              bool accumulate, ThreadPool* pool) {
+  // one region: the weight gradient split by its rows, the bias gradient (a reduction over
+  // the batch) as one task, the input gradient split by its rows
+  const int threads = pool_threads(pool);
+  const RowSplit sw = split_rows(l.out, static_cast<double>(rows) * l.in, threads, kMinGradRows);
+  const RowSplit sx =
+      split_rows(dx != nullptr ? rows : 0, static_cast<double>(l.out) * l.in, threads);
+  float* gw = grad(p, l.w);
+  float* gb = grad(p, l.b);
+  const float* w = value(p, l.w);
+  const int nw = sw.tasks();
+  parallel_for(pool, nw + 1 + sx.tasks(), [&](int t, int) {
+    std::int64_t r0, r1;
+    if (t < nw) {
+      sw.range(t, &r0, &r1);
+      gemm_dytx_rows(dy, x, gw, rows, l.out, l.in, r0, r1);
+    } else if (t == nw) {
+      sum_rows(dy, rows, l.out, gb);
+    } else {
+      sx.range(t - nw - 1, &r0, &r1);
+      gemm_dyw_rows(dy, w, dx, l.out, l.in, r0, r1, accumulate);
+    }
+  });
 }
 
 // ---- Conv2d ----
@@ -218,45 +192,81 @@ std::int64_t out_size(const Conv2d& c) {
 }
 
 void forward(const Params& p, const Conv2d& c, const float* x, int n, float* y,
-             arena::Arena& scratch) {
+             arena::Arena& scratch, Act act, ThreadPool* pool) {
   const int kk = c.k * c.k * c.cin;
   const int pos = c.hout * c.wout;
   const int chunk = images_per_chunk(c);
-  CVec b(value(p, c.b), c.cout);
+  const float* w = value(p, c.w);
+  const float* b = value(p, c.b);
   arena::Mark mark(scratch);
   float* cols = LK_ALLOC(scratch, float, static_cast<std::size_t>(std::min(chunk, n)) * pos * kk);
   for (int i0 = 0; i0 < n; i0 += chunk) {
     const int cn = std::min(chunk, n - i0);
-    im2col(c, x + i0 * in_size(c), cn, cols);
-    MMap Y(y + i0 * out_size(c), static_cast<std::int64_t>(cn) * pos, c.cout);
-    Y.rowwise() = b.transpose();
-    gemm_xwt(cols, value(p, c.w), Y.data(), static_cast<std::int64_t>(cn) * pos, kk, c.cout, true);
+    const float* xc = x + i0 * in_size(c);
+    float* yc = y + i0 * out_size(c);
+    // each task builds the columns of its own rows and multiplies them while they are hot
+    const RowSplit s = split_rows(static_cast<std::int64_t>(cn) * pos,
+                                  static_cast<double>(kk) * c.cout, pool_threads(pool));
+    parallel_for(pool, s.tasks(), [&](int t, int) {
+      std::int64_t r0, r1;
+      s.range(t, &r0, &r1);
+      im2col_rows(c, xc, r0, r1, cols);
+      set_bias_rows(yc, b, c.cout, r0, r1);
+      gemm_xwt_rows(cols, w, yc, kk, c.cout, r0, r1, true);
+      activate_rows(act, yc, c.cout, r0, r1);
+    });
   }
 }
 
 void backward(Params& p, const Conv2d& c, const float* x, const float* dy, int n, float* dx,
-              arena::Arena& scratch) {
+              arena::Arena& scratch, ThreadPool* pool) {
   const int kk = c.k * c.k * c.cin;
   const int pos = c.hout * c.wout;
   const int chunk = images_per_chunk(c);
-  MMap DW(grad(p, c.w), c.cout, kk);
-  MVec db(grad(p, c.b), c.cout);
+  const int threads = pool_threads(pool);
+  float* gw = grad(p, c.w);
+  float* gb = grad(p, c.b);
+  const float* w = value(p, c.w);
   arena::Mark mark(scratch);
   const std::size_t cap = static_cast<std::size_t>(std::min(chunk, n)) * pos * kk;
   float* cols = LK_ALLOC(scratch, float, cap);
   float* dcols = dx != nullptr ? LK_ALLOC(scratch, float, cap) : nullptr;
-  if (dx != nullptr) std::memset(dx, 0, sizeof(float) * n * in_size(c));
   for (int i0 = 0; i0 < n; i0 += chunk) {
     const int cn = std::min(chunk, n - i0);
     const std::int64_t rows = static_cast<std::int64_t>(cn) * pos;
-    im2col(c, x + i0 * in_size(c), cn, cols);
-    CMap DY(dy + i0 * out_size(c), rows, c.cout);
-    gemm_dytx(DY.data(), cols, DW.data(), rows, c.cout, kk);
-    db.noalias() += DY.colwise().sum().transpose();
-    if (dx != nullptr) {
-      gemm_dyw(DY.data(), value(p, c.w), dcols, rows, c.cout, kk, false);
-      col2im(c, dcols, cn, dx + i0 * in_size(c));
-    }
+    const float* dyc = dy + i0 * out_size(c);
+    // the columns of the whole chunk (the weight gradient sums over all of them)
+    const RowSplit sc = split_rows(rows, static_cast<double>(kk) * c.cout, threads);
+    parallel_for(pool, sc.tasks(), [&](int t, int) {
+      std::int64_t r0, r1;
+      sc.range(t, &r0, &r1);
+      im2col_rows(c, x + i0 * in_size(c), r0, r1, cols);
+    });
+    // weight gradient by its rows, bias gradient as one task, column gradient by its rows
+    const RowSplit sw = split_rows(c.cout, static_cast<double>(rows) * kk, threads, kMinGradRows);
+    const RowSplit sx =
+        split_rows(dx != nullptr ? rows : 0, static_cast<double>(c.cout) * kk, threads);
+    const int nw = sw.tasks();
+    parallel_for(pool, nw + 1 + sx.tasks(), [&](int t, int) {
+      std::int64_t r0, r1;
+      if (t < nw) {
+        sw.range(t, &r0, &r1);
+        gemm_dytx_rows(dyc, cols, gw, rows, c.cout, kk, r0, r1);
+      } else if (t == nw) {
+        sum_rows(dyc, rows, c.cout, gb);
+      } else {
+        sx.range(t - nw - 1, &r0, &r1);
+        gemm_dyw_rows(dyc, w, dcols, c.cout, kk, r0, r1, false);
+      }
+    });
+    if (dx == nullptr) continue;
+    // col2im image by image (an image's gradient depends on its own columns only)
+    const int parts = std::min(threads, cn);
+    parallel_for(pool, parts, [&](int t, int) {
+      for (int i = t * cn / parts; i < (t + 1) * cn / parts; ++i)
+        col2im_image(c, dcols + static_cast<std::int64_t>(i) * pos * kk,
+                     dx + (i0 + static_cast<std::int64_t>(i)) * in_size(c));
+    });
   }
 }
 
@@ -295,9 +305,10 @@ void upsample2x_backward(const float* dy, int n, int h, int w, int c, float* dx)
 // ---- attention ----
 
 void attention_forward(const float* q, const float* k, const float* v, const float* mask, int B,
-                       int nq, int nk, int dk, int dv, float* probs, float* out) {
+                       int nq, int nk, int dk, int dv, float* probs, float* out, ThreadPool* pool) {
   const float scale = 1.0f / std::sqrt(static_cast<float>(dk));
-  for (int b = 0; b < B; ++b) {
+  // one task per batch element: each writes only its own probabilities and outputs
+  parallel_for(pool, B, [&](int b, int) {
     CMap Q(q + static_cast<std::int64_t>(b) * nq * dk, nq, dk);
     CMap K(k + static_cast<std::int64_t>(b) * nk * dk, nk, dk);
     CMap V(v + static_cast<std::int64_t>(b) * nk * dv, nk, dv);
@@ -327,16 +338,19 @@ void attention_forward(const float* q, const float* k, const float* v, const flo
       for (int j = 0; j < nk; ++j) P(i, j) = static_cast<float>(P(i, j) * inv);
     }
     O.noalias() = P * V;
-  }
+  });
 }
 
 void attention_backward(const float* q, const float* k, const float* v, const float* probs,
                         const float* dout, int B, int nq, int nk, int dk, int dv, float* dq,
-                        float* dkey, float* dv_, arena::Arena& scratch) {
+                        float* dkey, float* dv_, arena::Arena& scratch, ThreadPool* pool) {
   const float scale = 1.0f / std::sqrt(static_cast<float>(dk));
   arena::Mark mark(scratch);
-  float* ds = LK_ALLOC(scratch, float, static_cast<std::size_t>(nq) * nk);
-  for (int b = 0; b < B; ++b) {
+  // dS scratch per thread, each slot on its own 64-byte boundary like a single one
+  const std::size_t slot = (static_cast<std::size_t>(nq) * nk + 15) & ~std::size_t{15};
+  float* ds_all = LK_ALLOC(scratch, float, slot* pool_threads(pool));
+  parallel_for(pool, B, [&](int b, int thread) {
+    float* ds = ds_all + slot * thread;
     CMap Q(q + static_cast<std::int64_t>(b) * nq * dk, nq, dk);
     CMap K(k + static_cast<std::int64_t>(b) * nk * dk, nk, dk);
     CMap V(v + static_cast<std::int64_t>(b) * nk * dv, nk, dv);
@@ -363,7 +377,7 @@ void attention_backward(const float* q, const float* k, const float* v, const fl
       MMap DK(dkey + static_cast<std::int64_t>(b) * nk * dk, nk, dk);
       DK.noalias() = DS.transpose() * Q;
     }
-  }
+  });
 }
 
 // ---- pooling, products, concat ----

@@ -22,6 +22,7 @@
 #include "arena/arena.h"
 #include "engine/rng.h"
 #include "nets/params.h"
+#include "nets/thread_pool.h"
 
 namespace nets {
 
@@ -33,15 +34,23 @@ inline constexpr float kLeakySlope = 0.01f;
 // A single image larger than this is still processed alone (its columns may exceed it).
 inline constexpr std::size_t kConvColumnFloats = 1u << 20;
 
+// Activation fused into a layer's forward pass (applied to each block of output rows right
+// after its product, while it is in cache; the same bits as a separate leaky_relu pass).
+enum class Act { kNone, kLeaky };
+
+// Every forward/backward below takes an optional ThreadPool: the work is split so that the
+// results are bit-identical for any thread count (nets/gemm.h, docs/nets.md "Threads").
+
 struct Linear {
   int in = 0, out = 0;
   ParamRef w, b;  // w [out, in], b [out]
 };
 Linear make_linear(Params& p, int in, int out, const char* name);
 void init(Params& p, const Linear& l, engine::Rng& rng);
-void forward(const Params& p, const Linear& l, const float* x, int rows, float* y);
+void forward(const Params& p, const Linear& l, const float* x, int rows, float* y,
+             Act act = Act::kNone, ThreadPool* pool = nullptr);
 void backward(Params& p, const Linear& l, const float* x, const float* dy, int rows, float* dx,
-              bool accumulate);
+              bool accumulate, ThreadPool* pool = nullptr);
 
 struct Conv2d {
   int cin = 0, cout = 0, k = 0, stride = 1, pad = 0;
@@ -54,9 +63,9 @@ void init(Params& p, const Conv2d& c, engine::Rng& rng);
 std::int64_t in_size(const Conv2d& c);   // floats per image in
 std::int64_t out_size(const Conv2d& c);  // floats per image out
 void forward(const Params& p, const Conv2d& c, const float* x, int n, float* y,
-             arena::Arena& scratch);
+             arena::Arena& scratch, Act act = Act::kNone, ThreadPool* pool = nullptr);
 void backward(Params& p, const Conv2d& c, const float* x, const float* dy, int n, float* dx,
-              arena::Arena& scratch);
+              arena::Arena& scratch, ThreadPool* pool = nullptr);
 
 // In place. Backward uses the output's sign, which equals the input's for a positive slope.
 void leaky_relu(float* x, std::int64_t n);
@@ -74,11 +83,12 @@ void upsample2x_backward(const float* dy, int n, int h, int w, int c, float* dx)
 // Eq. 1 of the paper is Q = Z W^q, K = Z W^k, V = Z; eq. 3 is nq = 1 with Q = W^q z_ctx.
 // exp is engine::detmath (double), the row sums are in double.
 void attention_forward(const float* q, const float* k, const float* v, const float* mask, int B,
-                       int nq, int nk, int dk, int dv, float* probs, float* out);
+                       int nq, int nk, int dk, int dv, float* probs, float* out,
+                       ThreadPool* pool = nullptr);
 // Gradients are written (not accumulated) to dq, dk, dv; any of them may be nullptr.
 void attention_backward(const float* q, const float* k, const float* v, const float* probs,
                         const float* dout, int B, int nq, int nk, int dk, int dv, float* dq,
-                        float* dkey, float* dv_, arena::Arena& scratch);
+                        float* dkey, float* dv_, arena::Arena& scratch, ThreadPool* pool = nullptr);
 
 // Mean of the present rows: x [B, n, d], mask [B, n] -> y [B, d] (zero if none present).
 void masked_mean(const float* x, const float* mask, int B, int n, int d, float* y);

@@ -96,7 +96,9 @@ std::size_t scratch_floats(const Model& m) {
   t += BN * (m.d_int_in + 2 * m.cfg.q_hidden + m.cfg.n_int);
   t += B * (m.d_nav_in + 2 * m.cfg.q_hidden + m.cfg.n_nav);
   const std::size_t slack = 256 * (arena::kAlign / sizeof(float));
-  return t * 5 / 2 + enc + 2 * cols + BN * 4 * (m.cfg.d_k + m.d_o) + slack;
+  // attention backward's dS, one slot per pool thread (any pool attached later)
+  const std::size_t ds = static_cast<std::size_t>(kMaxThreads) * ((N * N + 15) & ~std::size_t{15});
+  return t * 5 / 2 + enc + 2 * cols + BN * 4 * (m.cfg.d_k + m.d_o) + ds + slack;
 }
 
 float* alloc(arena::Arena& a, std::size_t n) {
@@ -105,59 +107,55 @@ float* alloc(arena::Arena& a, std::size_t n) {
 
 // conv stack + fc, each followed by LeakyReLU; acts[i] = conv i output, returns the code.
 float* encode_pixels(const Params& p, const Conv2d* convs, int n, const Linear& fc, const float* x,
-                     int rows, float** acts, arena::Arena& scratch) {
+                     int rows, float** acts, arena::Arena& scratch, ThreadPool* pool) {
   const float* cur = x;
   for (int i = 0; i < n; ++i) {
     float* y = alloc(scratch, static_cast<std::size_t>(rows) * out_size(convs[i]));
-    forward(p, convs[i], cur, rows, y, scratch);
-    leaky_relu(y, static_cast<std::int64_t>(rows) * out_size(convs[i]));
+    forward(p, convs[i], cur, rows, y, scratch, Act::kLeaky, pool);
     if (acts != nullptr) acts[i] = y;
     cur = y;
   }
   float* z = alloc(scratch, static_cast<std::size_t>(rows) * fc.out);
-  forward(p, fc, cur, rows, z);
-  leaky_relu(z, static_cast<std::int64_t>(rows) * fc.out);
+  forward(p, fc, cur, rows, z, Act::kLeaky, pool);
   return z;
 }
 
 void backward_pixels(Params& p, const Conv2d* convs, int n, const Linear& fc, const float* x,
-                     float* const* acts, const float* z, float* dz, int rows,
-                     arena::Arena& scratch) {
+                     float* const* acts, const float* z, float* dz, int rows, arena::Arena& scratch,
+                     ThreadPool* pool) {
   leaky_relu_backward(z, dz, static_cast<std::int64_t>(rows) * fc.out);
   const float* last_in = n > 0 ? acts[n - 1] : x;
   float* d = n > 0 ? alloc(scratch, static_cast<std::size_t>(rows) * fc.in) : nullptr;
-  backward(p, fc, last_in, dz, rows, d, false);
+  backward(p, fc, last_in, dz, rows, d, false, pool);
   for (int i = n - 1; i >= 0; --i) {
     leaky_relu_backward(acts[i], d, static_cast<std::int64_t>(rows) * out_size(convs[i]));
     float* dx =
         i > 0 ? alloc(scratch, static_cast<std::size_t>(rows) * in_size(convs[i])) : nullptr;
-    backward(p, convs[i], i > 0 ? acts[i - 1] : x, d, rows, dx, scratch);
+    backward(p, convs[i], i > 0 ? acts[i - 1] : x, d, rows, dx, scratch, pool);
     d = dx;
   }
 }
 
 // three-layer Q head: fc0-LR-fc1-LR-fc2
 void head_forward(const Params& p, const Linear* fc, const float* x, int rows, float** h, float* q,
-                  arena::Arena& scratch) {
+                  arena::Arena& scratch, ThreadPool* pool) {
   h[0] = alloc(scratch, static_cast<std::size_t>(rows) * fc[0].out);
-  forward(p, fc[0], x, rows, h[0]);
-  leaky_relu(h[0], static_cast<std::int64_t>(rows) * fc[0].out);
+  forward(p, fc[0], x, rows, h[0], Act::kLeaky, pool);
   h[1] = alloc(scratch, static_cast<std::size_t>(rows) * fc[1].out);
-  forward(p, fc[1], h[0], rows, h[1]);
-  leaky_relu(h[1], static_cast<std::int64_t>(rows) * fc[1].out);
-  forward(p, fc[2], h[1], rows, q);
+  forward(p, fc[1], h[0], rows, h[1], Act::kLeaky, pool);
+  forward(p, fc[2], h[1], rows, q, Act::kNone, pool);
 }
 
 float* head_backward(Params& p, const Linear* fc, const float* x, float* const* h, const float* dq,
-                     int rows, arena::Arena& scratch) {
+                     int rows, arena::Arena& scratch, ThreadPool* pool) {
   float* d1 = alloc(scratch, static_cast<std::size_t>(rows) * fc[1].out);
-  backward(p, fc[2], h[1], dq, rows, d1, false);
+  backward(p, fc[2], h[1], dq, rows, d1, false, pool);
   leaky_relu_backward(h[1], d1, static_cast<std::int64_t>(rows) * fc[1].out);
   float* d0 = alloc(scratch, static_cast<std::size_t>(rows) * fc[0].out);
-  backward(p, fc[1], h[0], d1, rows, d0, false);
+  backward(p, fc[1], h[0], d1, rows, d0, false, pool);
   leaky_relu_backward(h[0], d0, static_cast<std::int64_t>(rows) * fc[0].out);
   float* dx = alloc(scratch, static_cast<std::size_t>(rows) * fc[0].in);
-  backward(p, fc[0], x, d0, rows, dx, false);
+  backward(p, fc[0], x, d0, rows, dx, false, pool);
   return dx;
 }
 
@@ -176,7 +174,7 @@ float* encode_objects_into(Model& m, const float* objects, int rows, float** act
                            float** obj_in_out) {
   if (m.cfg.objects == ObjectInput::kPixels)
     return encode_pixels(m.params, m.obj_conv, m.n_obj_conv, m.obj_fc, objects, rows, acts,
-                         m.scratch);
+                         m.scratch, m.pool);
   // The category is an index, so it goes in one-hot: as a raw number "toaster" would be a
   // magnitude the MLP has to carve into categories. An index outside the table (or NaN)
   // encodes as no category. kOracleCategory keeps the one-hot only.
@@ -192,12 +190,10 @@ float* encode_objects_into(Model& m, const float* objects, int rows, float** act
   }
   if (obj_in_out != nullptr) *obj_in_out = x;
   float* h = alloc(m.scratch, static_cast<std::size_t>(rows) * m.oracle_fc[0].out);
-  forward(m.params, m.oracle_fc[0], x, rows, h);
-  leaky_relu(h, static_cast<std::int64_t>(rows) * m.oracle_fc[0].out);
+  forward(m.params, m.oracle_fc[0], x, rows, h, Act::kLeaky, m.pool);
   if (acts != nullptr) acts[0] = h;
   float* z = alloc(m.scratch, static_cast<std::size_t>(rows) * m.oracle_fc[1].out);
-  forward(m.params, m.oracle_fc[1], h, rows, z);
-  leaky_relu(z, static_cast<std::int64_t>(rows) * m.oracle_fc[1].out);
+  forward(m.params, m.oracle_fc[1], h, rows, z, Act::kLeaky, m.pool);
   return z;
 }
 
@@ -292,13 +288,12 @@ QOut forward(Model& m, const Batch& in) {
   arena::Arena& s = m.scratch;
 
   // context: [f_enc^ego(ego), f_enc^loc(loc)]
-  t.z_ego = encode_pixels(p, m.ego_conv, m.n_ego_conv, m.ego_fc, in.ego, B, t.ego_act, s);
+  ThreadPool* pool = m.pool;
+  t.z_ego = encode_pixels(p, m.ego_conv, m.n_ego_conv, m.ego_fc, in.ego, B, t.ego_act, s, pool);
   t.loc_act[0] = alloc(s, static_cast<std::size_t>(B) * m.loc_fc[0].out);
-  forward(p, m.loc_fc[0], in.loc, B, t.loc_act[0]);
-  leaky_relu(t.loc_act[0], static_cast<std::int64_t>(B) * m.loc_fc[0].out);
+  forward(p, m.loc_fc[0], in.loc, B, t.loc_act[0], Act::kLeaky, pool);
   t.loc_act[1] = alloc(s, static_cast<std::size_t>(B) * m.loc_fc[1].out);
-  forward(p, m.loc_fc[1], t.loc_act[0], B, t.loc_act[1]);
-  leaky_relu(t.loc_act[1], static_cast<std::int64_t>(B) * m.loc_fc[1].out);
+  forward(p, m.loc_fc[1], t.loc_act[0], B, t.loc_act[1], Act::kLeaky, pool);
   t.ctx = alloc(s, static_cast<std::size_t>(B) * m.d_ctx);
   {
     const float* parts[2] = {t.z_ego, t.loc_act[1]};
@@ -325,18 +320,18 @@ QOut forward(Model& m, const Batch& in) {
   if (m.cfg.variant == Variant::kAttention) {
     t.q1 = alloc(s, static_cast<std::size_t>(BN) * dk);
     t.k1 = alloc(s, static_cast<std::size_t>(BN) * dk);
-    forward(p, m.wq1, t.z, BN, t.q1);
-    forward(p, m.wk1, t.z, BN, t.k1);
+    forward(p, m.wq1, t.z, BN, t.q1, Act::kNone, pool);
+    forward(p, m.wk1, t.z, BN, t.k1, Act::kNone, pool);
     t.p1 = alloc(s, static_cast<std::size_t>(BN) * N);
     t.a1 = alloc(s, static_cast<std::size_t>(BN) * d_o);
-    attention_forward(t.q1, t.k1, t.z, in.mask, B, N, N, dk, d_o, t.p1, t.a1);
+    attention_forward(t.q1, t.k1, t.z, in.mask, B, N, N, dk, d_o, t.p1, t.a1, pool);
     t.q2 = alloc(s, static_cast<std::size_t>(B) * dk);
     t.k2 = alloc(s, static_cast<std::size_t>(BN) * dk);
-    forward(p, m.wq2, t.ctx, B, t.q2);
-    forward(p, m.wk2, t.z, BN, t.k2);
+    forward(p, m.wq2, t.ctx, B, t.q2, Act::kNone, pool);
+    forward(p, m.wk2, t.z, BN, t.k2, Act::kNone, pool);
     t.p2 = alloc(s, static_cast<std::size_t>(B) * N);
     t.a2 = alloc(s, static_cast<std::size_t>(B) * d_o);
-    attention_forward(t.q2, t.k2, t.z, in.mask, B, 1, N, dk, d_o, t.p2, t.a2);
+    attention_forward(t.q2, t.k2, t.z, in.mask, B, 1, N, dk, d_o, t.p2, t.a2, pool);
   } else if (m.cfg.variant == Variant::kMeanPool) {
     t.a2 = alloc(s, static_cast<std::size_t>(B) * d_o);
     masked_mean(t.z, in.mask, B, N, d_o, t.a2);
@@ -359,7 +354,7 @@ QOut forward(Model& m, const Batch& in) {
     std::memcpy(row, t.ctx + static_cast<std::size_t>(r / N) * m.d_ctx, sizeof(float) * m.d_ctx);
   }
   t.q_int = alloc(s, static_cast<std::size_t>(BN) * m.cfg.n_int);
-  head_forward(p, m.q_int_fc, t.int_in, BN, t.int_h, t.q_int, s);
+  head_forward(p, m.q_int_fc, t.int_in, BN, t.int_h, t.q_int, s, pool);
 
   // Q_nav = f_nav([z_ctx, A(z_ctx, Z)])  (eq. 3)
   t.nav_in = alloc(s, static_cast<std::size_t>(B) * m.d_nav_in);
@@ -371,7 +366,7 @@ QOut forward(Model& m, const Batch& in) {
     std::memcpy(t.nav_in, t.ctx, sizeof(float) * B * m.d_ctx);
   }
   t.q_nav = alloc(s, static_cast<std::size_t>(B) * m.cfg.n_nav);
-  head_forward(p, m.q_nav_fc, t.nav_in, B, t.nav_h, t.q_nav, s);
+  head_forward(p, m.q_nav_fc, t.nav_in, B, t.nav_h, t.q_nav, s, pool);
   return QOut{t.q_int, t.q_nav};
 }
 
@@ -389,8 +384,9 @@ void backward(Model& m, const float* dq_int, const float* dq_nav, const ExtraGra
   for (int r = 0; r < BN; ++r)
     for (int a = 0; a < n_int; ++a)
       dqi[r * n_int + a] = t.mask[r] != 0.0f ? dq_int[r * n_int + a] : 0.0f;
-  const float* dint = head_backward(p, m.q_int_fc, t.int_in, t.int_h, dqi, BN, s);
-  const float* dnav = head_backward(p, m.q_nav_fc, t.nav_in, t.nav_h, dq_nav, B, s);
+  ThreadPool* pool = m.pool;
+  const float* dint = head_backward(p, m.q_int_fc, t.int_in, t.int_h, dqi, BN, s, pool);
+  const float* dnav = head_backward(p, m.q_nav_fc, t.nav_in, t.nav_h, dq_nav, B, s, pool);
 
   float* dz = LK_ALLOC_ZEROED(s, float, static_cast<std::size_t>(BN) * d_o);
   float* dctx = LK_ALLOC_ZEROED(s, float, static_cast<std::size_t>(B) * m.d_ctx);
@@ -423,15 +419,15 @@ void backward(Model& m, const float* dq_int, const float* dq_nav, const ExtraGra
     float* dkey = alloc(s, static_cast<std::size_t>(BN) * dk);
     float* dv = alloc(s, static_cast<std::size_t>(BN) * d_o);
     // eq. 3: query from the context
-    attention_backward(t.q2, t.k2, t.z, t.p2, da2, B, 1, N, dk, d_o, dq, dkey, dv, s);
+    attention_backward(t.q2, t.k2, t.z, t.p2, da2, B, 1, N, dk, d_o, dq, dkey, dv, s, pool);
     add(dz, dv, static_cast<std::size_t>(BN) * d_o);
-    backward(p, m.wk2, t.z, dkey, BN, dz, true);
-    backward(p, m.wq2, t.ctx, dq, B, dctx, true);
+    backward(p, m.wk2, t.z, dkey, BN, dz, true, pool);
+    backward(p, m.wq2, t.ctx, dq, B, dctx, true, pool);
     // eq. 1: queries from the objects
-    attention_backward(t.q1, t.k1, t.z, t.p1, da1, B, N, N, dk, d_o, dq, dkey, dv, s);
+    attention_backward(t.q1, t.k1, t.z, t.p1, da1, B, N, N, dk, d_o, dq, dkey, dv, s, pool);
     add(dz, dv, static_cast<std::size_t>(BN) * d_o);
-    backward(p, m.wq1, t.z, dq, BN, dz, true);
-    backward(p, m.wk1, t.z, dkey, BN, dz, true);
+    backward(p, m.wq1, t.z, dq, BN, dz, true, pool);
+    backward(p, m.wk1, t.z, dkey, BN, dz, true, pool);
   } else if (m.cfg.variant == Variant::kMeanPool) {
     for (int r = 0; r < BN; ++r)
       add(da2 + static_cast<std::size_t>(r / N) * d_o, da1 + static_cast<std::size_t>(r) * d_o,
@@ -448,13 +444,13 @@ void backward(Model& m, const float* dq_int, const float* dq_nav, const ExtraGra
                   dz + static_cast<std::size_t>(t.present[k]) * d_o, sizeof(float) * d_o);
     if (m.cfg.objects == ObjectInput::kPixels) {
       backward_pixels(p, m.obj_conv, m.n_obj_conv, m.obj_fc, t.obj_in, t.obj_act, t.z_present, dzp,
-                      R, s);
+                      R, s, pool);
     } else {
       leaky_relu_backward(t.z_present, dzp, static_cast<std::int64_t>(R) * d_o);
       float* dh = alloc(s, static_cast<std::size_t>(R) * m.oracle_fc[0].out);
-      backward(p, m.oracle_fc[1], t.obj_act[0], dzp, R, dh, false);
+      backward(p, m.oracle_fc[1], t.obj_act[0], dzp, R, dh, false, pool);
       leaky_relu_backward(t.obj_act[0], dh, static_cast<std::int64_t>(R) * m.oracle_fc[0].out);
-      backward(p, m.oracle_fc[0], t.obj_in, dh, R, nullptr, false);
+      backward(p, m.oracle_fc[0], t.obj_in, dh, R, nullptr, false, pool);
     }
   }
 
@@ -467,12 +463,13 @@ void backward(Model& m, const float* dq_int, const float* dq_nav, const ExtraGra
     const int widths[2] = {de, dl};
     split_rows_grad(dctx, parts, widths, 2, B, false);
   }
-  backward_pixels(p, m.ego_conv, m.n_ego_conv, m.ego_fc, t.ego_in, t.ego_act, t.z_ego, dego, B, s);
+  backward_pixels(p, m.ego_conv, m.n_ego_conv, m.ego_fc, t.ego_in, t.ego_act, t.z_ego, dego, B, s,
+                  pool);
   leaky_relu_backward(t.loc_act[1], dloc, static_cast<std::int64_t>(B) * dl);
   float* dl0 = alloc(s, static_cast<std::size_t>(B) * m.loc_fc[0].out);
-  backward(p, m.loc_fc[1], t.loc_act[0], dloc, B, dl0, false);
+  backward(p, m.loc_fc[1], t.loc_act[0], dloc, B, dl0, false, pool);
   leaky_relu_backward(t.loc_act[0], dl0, static_cast<std::int64_t>(B) * m.loc_fc[0].out);
-  backward(p, m.loc_fc[0], t.loc_in, dl0, B, nullptr, false);
+  backward(p, m.loc_fc[0], t.loc_in, dl0, B, nullptr, false, pool);
 }
 
 void encode_objects(Model& m, const float* objects, const float* mask, int B, float* z) {

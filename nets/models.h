@@ -11,6 +11,7 @@
 //   nets::zero_grad(model.params);
 //   nets::backward(model, dq_int, dq_nav);            // grads into model.params.g
 //   nets::clip_grad_norm(model.params, 0.076f);  nets::adam_step(model.params, adam, acfg);
+//   model.pool = &pool;                               // optional nets::ThreadPool: same bits
 //
 // Shapes (row-major, N = cfg.max_objects, P = cfg.patch):
 //   ego [B, E, E] grayscale in [0,1];  loc [B, L];  patches [B, N, P, P];
@@ -155,6 +156,9 @@ class Model {
 
   int d_o = 0, d_ctx = 0, d_int_in = 0, d_nav_in = 0, obj_in_floats = 0;
   Tape tape;
+  // Threads for this model's products (not owned; nullptr = the calling thread). Results
+  // do not depend on it (docs/nets.md "Threads"), so it is not part of the configuration.
+  ThreadPool* pool = nullptr;
 };
 
 QOut forward(Model& m, const Batch& in);

@@ -119,8 +119,8 @@ double object_model_loss(ObjectModel& om, const ObjectModelBatch& in, float scal
   float* u = alloc(s, static_cast<std::size_t>(nb) * da);
   float* v = alloc(s, static_cast<std::size_t>(nb) * da);
   float* za = alloc(s, static_cast<std::size_t>(nb) * da);
-  forward(p, om.w_o, zc, nb, u);
-  forward(p, om.w_b, onehot, nb, v);
+  forward(p, om.w_o, zc, nb, u, Act::kNone, om.pool);
+  forward(p, om.w_b, onehot, nb, v, Act::kNone, om.pool);
   hadamard(u, v, static_cast<std::int64_t>(nb) * da, za);
 
   // model rows: present objects of interaction samples; label = next-step encoding of the
@@ -174,9 +174,8 @@ double object_model_loss(ObjectModel& om, const ObjectModelBatch& in, float scal
   // D = f_model(x) = fc1(LR(fc0(x)))  (eq. 6), then the classification loss (eq. 5)
   float* h = alloc(s, static_cast<std::size_t>(R) * om.cfg.hidden);
   float* D = alloc(s, static_cast<std::size_t>(R) * d);
-  forward(p, om.fc[0], x, R, h);
-  leaky_relu(h, static_cast<std::int64_t>(R) * om.cfg.hidden);
-  forward(p, om.fc[1], h, R, D);
+  forward(p, om.fc[0], x, R, h, Act::kLeaky, om.pool);
+  forward(p, om.fc[1], h, R, D, Act::kNone, om.pool);
   float* dD = alloc(s, static_cast<std::size_t>(R) * d);
   long capped = 0;
   const double loss = contrastive_loss(D, cands, R, K1, d, om.cfg.temperature, om.cfg.cap, scale,
@@ -186,10 +185,10 @@ double object_model_loss(ObjectModel& om, const ObjectModelBatch& in, float scal
   // backward into the head and the DQN's z / attention
   Params& pg = om.params;
   float* dh = alloc(s, static_cast<std::size_t>(R) * om.cfg.hidden);
-  backward(pg, om.fc[1], h, dD, R, dh, false);
+  backward(pg, om.fc[1], h, dD, R, dh, false, om.pool);
   leaky_relu_backward(h, dh, static_cast<std::int64_t>(R) * om.cfg.hidden);
   float* dx = alloc(s, static_cast<std::size_t>(R) * in_w);
-  backward(pg, om.fc[0], x, dh, R, dx, false);
+  backward(pg, om.fc[0], x, dh, R, dx, false, om.pool);
   float* dza = LK_ALLOC_ZEROED(s, float, static_cast<std::size_t>(nb) * da);
   for (int r = 0; r < R; ++r) {
     const int bi = row_of[r], b = bi / N;
@@ -207,8 +206,8 @@ double object_model_loss(ObjectModel& om, const ObjectModelBatch& in, float scal
   float* dv = LK_ALLOC_ZEROED(s, float, static_cast<std::size_t>(nb) * da);
   hadamard_backward(u, v, dza, static_cast<std::int64_t>(nb) * da, du, dv);
   float* dzc = alloc(s, static_cast<std::size_t>(nb) * d);
-  backward(pg, om.w_o, zc, du, nb, dzc, false);
-  backward(pg, om.w_b, onehot, dv, nb, nullptr, false);
+  backward(pg, om.w_o, zc, du, nb, dzc, false, om.pool);
+  backward(pg, om.w_b, onehot, dv, nb, nullptr, false, om.pool);
   for (int b = 0; b < B; ++b) {
     if (sample_of[b] < 0) continue;
     float* dzi = dz + (static_cast<std::size_t>(b) * N + in.chosen[b]) * d;

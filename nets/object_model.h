@@ -54,6 +54,7 @@ class ObjectModel {
   Linear w_o, w_b, fc[2];
   // diagnostics of the last object_model_loss: share of its logits above the cap
   double capped_fraction = 0;
+  ThreadPool* pool = nullptr;  // as Model::pool: not owned, the same bits for any threads
 };
 
 struct ObjectModelBatch {

@@ -12,6 +12,8 @@
 #include "agent/train_config.h"
 #include "arena/alloc_counter.h"
 #include "kitchen/observation.h"
+#include "nets/gemm.h"
+#include "nets/thread_pool.h"
 #include "tests/agent/tiny_config.h"
 
 namespace {
@@ -303,6 +305,102 @@ TEST_P(LearnerPerAgent, ActingAfterAnUpdateSeesTheSameNetwork) {
   agent::q_values(L, f.view(l), after.data());
   EXPECT_EQ(after, before) << GetParam();
 }
+
+// Every parameter bit after updates with 1, 2 and 3 threads, at the tiny network (every
+// product the split rules allow is split: threshold 0) and at the compact preset (the real
+// shapes, default threshold). A warmed-up update at 2 threads still makes no allocation on
+// any thread (the pool adds its workers' counts to the guard).
+void fill_replay(const agent::ReplayLayout& l, agent::Replay& main, agent::Replay& sil) {
+  agent::replay_init(main, l, 256, 256 * l.max_objects, "main");
+  agent::replay_init(sil, l, 64, 64 * l.max_objects, "sil");
+  engine::Rng env = engine::Rng::from_seed(4);
+  agent::replay_begin(main, agent_test::make_frame(l, 2, 0).view(l));
+  for (int t = 1; t < 120; ++t) {
+    const int count = 1 + static_cast<int>(env.below(static_cast<std::uint64_t>(l.max_objects)));
+    const FrameBuf f = agent_test::make_frame(l, count, t);
+    const kitchen::Action act =
+        agent::decode_action(static_cast<int>(env.below(agent::num_actions(1))));
+    agent::replay_step(main, act.type, act.target, t % 40 == 0 ? 1.0f : -0.04f, t % 40 == 0,
+                       f.view(l));
+    if (t % 40 == 0) agent::replay_begin(main, f.view(l));
+  }
+  agent::replay_copy_episode(main, 60, sil);
+}
+
+std::vector<std::uint8_t> every_parameter_byte(const agent::Learner& L) {
+  std::vector<std::uint8_t> out;
+  auto add = [&](const nets::Params& p) {
+    for (const float* a : {p.w, p.m, p.v}) {
+      const auto* b = reinterpret_cast<const std::uint8_t*>(a);
+      out.insert(out.end(), b, b + p.total * sizeof(float));
+    }
+  };
+  add(L.online.params);
+  add(L.target.params);
+  if (L.head != nullptr) add(L.head->params);
+  if (L.cobra != nullptr) add(L.cobra->params);
+  return out;
+}
+
+void expect_thread_invariant(const char* slug, const nets::ModelConfig& net, int updates) {
+  const agent::AgentSpec s = spec(slug);
+  agent::ReplayLayout l;
+  l.ego_bytes = net.ego_size * net.ego_size;
+  l.patch_bytes = agent::uses_pixels(s) ? net.patch * net.patch : 0;
+  l.oracle = !agent::uses_pixels(s);
+  l.max_objects = net.max_objects;
+  agent::Replay main, sil;
+  fill_replay(l, main, sil);
+  agent::LearnerConfig c = agent::learner_config_for(net);
+  c.adam.lr = 1e-3f;  // large steps: a one-ulp difference anywhere grows visibly
+  std::vector<std::uint8_t> first;
+  std::uint64_t first_hash = 0;
+  for (int threads : {1, 2, 3}) {
+    nets::ThreadPool pool(threads);
+    agent::Learner L(net, s, c, 11);
+    agent::set_pool(L, &pool);
+    agent::UpdateStats st;
+    for (int u = 0; u < updates; ++u) st = agent::update(L, main, sil);
+    if (threads == 2) {
+      arena::AllocGuard guard;
+      agent::update(L, main, sil);
+      EXPECT_EQ(guard.allocations(), 0u) << slug << " at 2 threads";
+    } else {
+      agent::update(L, main, sil);
+    }
+    if (threads > 1) {
+      EXPECT_GT(pool.worker_tasks(), 0u) << slug << ": nothing ran on a worker";
+    }
+    const std::vector<std::uint8_t> bytes = every_parameter_byte(L);
+    if (threads == 1) {
+      first = bytes;
+      first_hash = agent::learner_hash(L);
+      continue;
+    }
+    EXPECT_EQ(agent::learner_hash(L), first_hash) << slug << " at " << threads << " threads";
+    ASSERT_EQ(bytes.size(), first.size());
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < bytes.size(); ++i) differ += bytes[i] != first[i] ? 1 : 0;
+    EXPECT_EQ(differ, 0u) << slug << " at " << threads << " threads: parameter bytes differ";
+  }
+}
+
+class LearnerThreads : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(LearnerThreads, UpdatesAreBitIdenticalAtOneTwoAndThreeThreads) {
+  const double saved = nets::min_task_macs();
+  nets::set_min_task_macs(0);
+  nets::ModelConfig tiny = tiny_net();
+  expect_thread_invariant(GetParam(), tiny, 3);
+  nets::set_min_task_macs(saved);
+}
+
+TEST(LearnerThreads, CompactPresetUpdatesAreBitIdenticalAtOneTwoAndThreeThreads) {
+  expect_thread_invariant("load", nets::compact_config(), 1);
+}
+
+INSTANTIATE_TEST_SUITE_P(Agents, LearnerThreads,
+                         ::testing::Values("load", "cobra", "oracle", "dqn", "dqn-avg"));
 
 INSTANTIATE_TEST_SUITE_P(Agents, LearnerPerAgent,
                          ::testing::Values("aodqn", "load", "ocn", "cobra", "oracle", "dqn",

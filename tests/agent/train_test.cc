@@ -21,6 +21,7 @@
 #include "agent/slim_checkpoint.h"
 #include "arena/alloc_counter.h"
 #include "engine/fingerprint.h"
+#include "nets/gemm.h"
 #include "tests/agent/tiny_config.h"
 
 namespace {
@@ -75,6 +76,30 @@ TEST_P(TrainPerAgent, SameSeedGivesIdenticalMetricsAndWeights) {
 INSTANTIATE_TEST_SUITE_P(Agents, TrainPerAgent,
                          ::testing::Values("aodqn", "load", "ocn", "cobra", "oracle", "dqn",
                                            "dqn-avg", "load-noattn", "oracle-category"));
+
+// A tiny run of a few hundred steps at 1 and at 2 learner threads: the same final weights
+// and the same metrics.csv (every product the split rules allow is split: threshold 0).
+TEST(Train, TinyRunIsBitIdenticalAtOneAndTwoThreads) {
+  const double saved = nets::min_task_macs();
+  nets::set_min_task_macs(0);
+  std::uint64_t hashes[2];
+  std::string metrics[2];
+  for (int threads : {1, 2}) {
+    const std::string dir = fresh_dir("threads_" + std::to_string(threads));
+    agent::TrainConfig c = tiny_run("load", dir);
+    c.steps = 300;
+    c.eval_every = 150;
+    c.threads = threads;
+    const agent::TrainResult r = agent::train(c);
+    EXPECT_GT(r.updates, 100u);
+    hashes[threads - 1] = r.weights_hash;
+    metrics[threads - 1] = deterministic_metrics(dir);
+  }
+  nets::set_min_task_macs(saved);
+  EXPECT_EQ(hashes[0], hashes[1]);
+  EXPECT_EQ(metrics[0], metrics[1]);
+  EXPECT_EQ(std::count(metrics[0].begin(), metrics[0].end(), '\n'), 3) << metrics[0];
+}
 
 // The run uses a learning rate and target smoothing other than the defaults: the resumed
 // learner must take them from the checkpoint to end with the same weights.

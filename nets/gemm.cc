@@ -1,0 +1,144 @@
+#include "nets/gemm.h"
+
+// Eigen's GEMM packs blocks of its operands into buffers it allocates per product: on the
+// stack (alloca) up to EIGEN_STACK_ALLOCATION_LIMIT bytes (2 MB, set for every file in
+// CMakeLists.txt), on the heap past it. Every product here is at most kGemmChunk x
+// kGemmChunk outputs, which keeps each block under ~1.1 MB, so no product touches the heap
+// (tests/nets/models_test.cc proves it with AllocGuard, at 1 and 2 threads).
+#include <Eigen/Core>
+#include <algorithm>
+#include <atomic>
+
+namespace nets {
+
+namespace {
+
+using MatR = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using CMap = Eigen::Map<const MatR, Eigen::Unaligned>;
+using MMap = Eigen::Map<MatR, Eigen::Unaligned>;
+using MVec = Eigen::Map<Eigen::VectorXf, Eigen::Unaligned>;
+
+std::atomic<double> g_min_task_macs{kMinTaskMacs};
+
+int parts_of(std::int64_t rows, double macs_per_row, int threads, std::int64_t min_rows) {
+  if (threads <= 1) return 1;
+  std::int64_t p = std::min<std::int64_t>(threads, rows / min_rows);
+  const double min_macs = g_min_task_macs.load(std::memory_order_relaxed);
+  if (min_macs > 0)
+    p = std::min<std::int64_t>(p, static_cast<std::int64_t>(rows * macs_per_row / min_macs));
+  return static_cast<int>(std::max<std::int64_t>(p, 1));
+}
+
+}  // namespace
+
+void set_min_task_macs(double macs) {
+  g_min_task_macs.store(macs, std::memory_order_relaxed);
+}
+double min_task_macs() {
+  return g_min_task_macs.load(std::memory_order_relaxed);
+}
+
+RowSplit split_rows(std::int64_t m, double macs_per_row, int threads, std::int64_t min_rows) {
+  RowSplit s;
+  s.m = m;
+  s.blocks = static_cast<int>((m + kGemmChunk - 1) / kGemmChunk);
+  if (s.blocks == 0) return s;  // tasks() == 0
+  s.parts_full = parts_of(std::min(m, kGemmChunk), macs_per_row, threads, min_rows);
+  s.parts_last = parts_of(m - (s.blocks - 1) * kGemmChunk, macs_per_row, threads, min_rows);
+  return s;
+}
+
+void RowSplit::range(int task, std::int64_t* r0, std::int64_t* r1) const {
+  int b, j, p;
+  if (task < (blocks - 1) * parts_full) {
+    b = task / parts_full;
+    j = task % parts_full;
+    p = parts_full;
+  } else {
+    b = blocks - 1;
+    j = task - (blocks - 1) * parts_full;
+    p = parts_last;
+  }
+  const std::int64_t base = b * kGemmChunk, rows = std::min(kGemmChunk, m - base);
+  // boundaries at multiples of 4 from the block's start; the block's tail in its last part
+  *r0 = base + ((j * rows / p) & ~std::int64_t{3});
+  *r1 = j + 1 == p ? base + rows : base + (((j + 1) * rows / p) & ~std::int64_t{3});
+}
+
+void gemm_xwt_rows(const float* x, const float* w, float* y, std::int64_t k, std::int64_t n,
+                   std::int64_t r0, std::int64_t r1, bool accumulate) {
+  CMap W(w, n, k);
+  CMap X(x + r0 * k, r1 - r0, k);
+  MMap Y(y + r0 * n, r1 - r0, n);
+  for (std::int64_t j0 = 0; j0 < n; j0 += kGemmChunk) {
+    const std::int64_t cols = std::min(kGemmChunk, n - j0);
+    if (accumulate)
+      Y.middleCols(j0, cols).noalias() += X * W.middleRows(j0, cols).transpose();
+    else
+      Y.middleCols(j0, cols).noalias() = X * W.middleRows(j0, cols).transpose();
+  }
+}
+
+void gemm_dyw_rows(const float* dy, const float* w, float* dx, std::int64_t n, std::int64_t k,
+                   std::int64_t r0, std::int64_t r1, bool accumulate) {
+  CMap W(w, n, k);
+  CMap DY(dy + r0 * n, r1 - r0, n);
+  MMap DX(dx + r0 * k, r1 - r0, k);
+  for (std::int64_t j0 = 0; j0 < k; j0 += kGemmChunk) {
+    const std::int64_t cols = std::min(kGemmChunk, k - j0);
+    if (accumulate)
+      DX.middleCols(j0, cols).noalias() += DY * W.middleCols(j0, cols);
+    else
+      DX.middleCols(j0, cols).noalias() = DY * W.middleCols(j0, cols);
+  }
+}
+
+void gemm_dytx_rows(const float* dy, const float* x, float* dw, std::int64_t m, std::int64_t n,
+                    std::int64_t k, std::int64_t r0, std::int64_t r1) {
+  CMap DY(dy, m, n);
+  CMap X(x, m, k);
+  MMap DW(dw, n, k);
+  for (std::int64_t j0 = 0; j0 < k; j0 += kGemmChunk) {
+    const std::int64_t cols = std::min(kGemmChunk, k - j0);
+    DW.block(r0, j0, r1 - r0, cols).noalias() +=
+        DY.middleCols(r0, r1 - r0).transpose() * X.middleCols(j0, cols);
+  }
+}
+
+void gemm_xwt(ThreadPool* pool, const float* x, const float* w, float* y, std::int64_t m,
+              std::int64_t k, std::int64_t n, bool accumulate) {
+  const RowSplit s = split_rows(m, static_cast<double>(k) * n, pool_threads(pool));
+  parallel_for(pool, s.tasks(), [&](int t, int) {
+    std::int64_t r0, r1;
+    s.range(t, &r0, &r1);
+    gemm_xwt_rows(x, w, y, k, n, r0, r1, accumulate);
+  });
+}
+
+void gemm_dyw(ThreadPool* pool, const float* dy, const float* w, float* dx, std::int64_t m,
+              std::int64_t n, std::int64_t k, bool accumulate) {
+  const RowSplit s = split_rows(m, static_cast<double>(n) * k, pool_threads(pool));
+  parallel_for(pool, s.tasks(), [&](int t, int) {
+    std::int64_t r0, r1;
+    s.range(t, &r0, &r1);
+    gemm_dyw_rows(dy, w, dx, n, k, r0, r1, accumulate);
+  });
+}
+
+void gemm_dytx(ThreadPool* pool, const float* dy, const float* x, float* dw, std::int64_t m,
+               std::int64_t n, std::int64_t k) {
+  const RowSplit s = split_rows(n, static_cast<double>(m) * k, pool_threads(pool), kMinGradRows);
+  parallel_for(pool, s.tasks(), [&](int t, int) {
+    std::int64_t r0, r1;
+    s.range(t, &r0, &r1);
+    gemm_dytx_rows(dy, x, dw, m, n, k, r0, r1);
+  });
+}
+
+void sum_rows(const float* dy, std::int64_t m, std::int64_t n, float* db) {
+  CMap DY(dy, m, n);
+  MVec b(db, n);
+  b.noalias() += DY.colwise().sum().transpose();
+}
+
+}  // namespace nets

@@ -1,0 +1,165 @@
+#include "nets/thread_pool.h"
+
+#include <stdexcept>
+#include <string>
+
+#include "arena/alloc_counter.h"
+
+namespace nets {
+
+namespace {
+
+// Index of this thread inside the region it is running (-1 outside any region): a nested
+// parallel_for runs inline and keeps the thread's own scratch slot.
+thread_local int t_region_thread = -1;
+
+// Spins before a thread sleeps on a condition variable: a region of the learner lasts tens
+// to hundreds of microseconds and follows the previous one within microseconds, so a short
+// spin saves a futex wake-up per region; a longer one would burn a shared core.
+constexpr int kSpinIterations = 4000;
+
+// 8 MiB: Linux's default main-thread stack, on which the single-threaded learner runs.
+constexpr std::size_t kWorkerStackBytes = 8u << 20;
+
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+
+}  // namespace
+
+int default_threads() {
+  const unsigned n = std::thread::hardware_concurrency();
+  if (n == 0) return 1;
+  return n > static_cast<unsigned>(kMaxThreads) ? kMaxThreads : static_cast<int>(n);
+}
+
+ThreadPool::ThreadPool(int threads) : threads_(threads) {
+  if (threads < 1 || threads > kMaxThreads)
+    throw std::invalid_argument("threads " + std::to_string(threads) + " outside 1.." +
+                                std::to_string(kMaxThreads));
+  // Eigen packs GEMM panels on the stack (up to EIGEN_STACK_ALLOCATION_LIMIT, 2 MB, per
+  // product), so workers get a stack the size of the main thread's default.
+  pthread_attr_t attr;
+  pthread_attr_init(&attr);
+  pthread_attr_setstacksize(&attr, kWorkerStackBytes);
+  for (int i = 1; i < threads_; ++i) {
+    WorkerArg* a = &args_[i];
+    a->pool = this;
+    a->index = i;
+    if (pthread_create(&workers_[i], &attr, &ThreadPool::worker_entry, a) != 0) {
+      pthread_attr_destroy(&attr);
+      threads_ = i;  // join the ones that started
+      shutdown();
+      throw std::runtime_error("nets::ThreadPool: cannot start thread " + std::to_string(i));
+    }
+  }
+  pthread_attr_destroy(&attr);
+}
+
+void* ThreadPool::worker_entry(void* arg) {
+  WorkerArg* a = static_cast<WorkerArg*>(arg);
+  a->pool->worker_main(a->index);
+  return nullptr;
+}
+
+ThreadPool::~ThreadPool() {
+  shutdown();
+}
+
+void ThreadPool::shutdown() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stop_.store(true, std::memory_order_release);
+  }
+  wake_.notify_all();
+  for (int i = 1; i < threads_; ++i) pthread_join(workers_[i], nullptr);
+  threads_ = 1;
+}
+
+void ThreadPool::run_tasks(int thread) {
+  const int saved = t_region_thread;
+  t_region_thread = thread;
+  std::uint64_t ran = 0;
+  for (int t = next_.fetch_add(1, std::memory_order_relaxed); t < tasks_;
+       t = next_.fetch_add(1, std::memory_order_relaxed), ++ran)
+    fn_(ctx_, t, thread);
+  if (thread != 0 && ran > 0) worker_tasks_.fetch_add(ran, std::memory_order_relaxed);
+  t_region_thread = saved;
+}
+
+void ThreadPool::worker_main(int index) {
+  std::uint64_t seen = 0;
+  for (;;) {
+    // wait for a new region (or stop): spin a little, then sleep
+    std::uint64_t g = generation_.load(std::memory_order_acquire);
+    for (int i = 0; g == seen && i < kSpinIterations && !stop_.load(std::memory_order_acquire);
+         ++i) {
+      cpu_relax();
+      g = generation_.load(std::memory_order_acquire);
+    }
+    if (g == seen) {
+      std::unique_lock<std::mutex> lock(mu_);
+      wake_.wait(lock, [&] {
+        return stop_.load(std::memory_order_acquire) ||
+               generation_.load(std::memory_order_acquire) != seen;
+      });
+      g = generation_.load(std::memory_order_acquire);
+    }
+    if (stop_.load(std::memory_order_acquire)) return;
+    seen = g;
+    if (counting_) {
+      arena::CountScope scope;
+      const std::uint64_t n0 = arena::counted_allocations(), b0 = arena::counted_bytes();
+      run_tasks(index);
+      worker_allocs_.fetch_add(arena::counted_allocations() - n0, std::memory_order_relaxed);
+      worker_bytes_.fetch_add(arena::counted_bytes() - b0, std::memory_order_relaxed);
+    } else {
+      run_tasks(index);
+    }
+    // the last worker to finish wakes the caller if it went to sleep
+    if (finished_.fetch_add(1, std::memory_order_acq_rel) + 1 == threads_ - 1) {
+      std::lock_guard<std::mutex> lock(mu_);
+      done_cv_.notify_one();
+    }
+  }
+}
+
+void ThreadPool::run(int tasks, TaskFn fn, void* ctx) {
+  if (tasks <= 0) return;
+  if (threads_ == 1 || tasks == 1 || t_region_thread >= 0) {
+    const int thread = t_region_thread >= 0 ? t_region_thread : 0;
+    for (int t = 0; t < tasks; ++t) fn(ctx, t, thread);
+    return;
+  }
+  if (busy_.exchange(true, std::memory_order_acq_rel))
+    throw std::logic_error("nets::ThreadPool::run called by two threads at once");
+  tasks_ = tasks;
+  fn_ = fn;
+  ctx_ = ctx;
+  counting_ = arena::counting();
+  worker_allocs_.store(0, std::memory_order_relaxed);
+  worker_bytes_.store(0, std::memory_order_relaxed);
+  next_.store(0, std::memory_order_relaxed);
+  finished_.store(0, std::memory_order_relaxed);
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    generation_.fetch_add(1, std::memory_order_acq_rel);
+  }
+  wake_.notify_all();
+  run_tasks(0);
+  // wait for every worker to leave the region (they may still be picking up no task)
+  for (int i = 0; finished_.load(std::memory_order_acquire) != threads_ - 1 && i < kSpinIterations;
+       ++i)
+    cpu_relax();
+  if (finished_.load(std::memory_order_acquire) != threads_ - 1) {
+    std::unique_lock<std::mutex> lock(mu_);
+    done_cv_.wait(lock, [&] { return finished_.load(std::memory_order_acquire) == threads_ - 1; });
+  }
+  arena::add_counted(worker_allocs_.load(std::memory_order_relaxed),
+                     worker_bytes_.load(std::memory_order_relaxed));
+  busy_.store(false, std::memory_order_release);
+}
+
+}  // namespace nets
