@@ -16,7 +16,7 @@ thread_local int t_region_thread = -1;
 // Spins before a thread sleeps on a condition variable: a region of the learner lasts tens
 // to hundreds of microseconds and follows the previous one within microseconds, so a short
 // spin saves a futex wake-up per region; a longer one would burn a shared core.
-constexpr int kSpinIterations = 4000;
+constexpr int kSpinIterations = 2000;
 
 // 8 MiB: Linux's default main-thread stack, on which the single-threaded learner runs.
 constexpr std::size_t kWorkerStackBytes = 8u << 20;
@@ -78,51 +78,74 @@ void ThreadPool::shutdown() {
   threads_ = 1;
 }
 
-void ThreadPool::run_tasks(int thread) {
+namespace {
+
+constexpr std::uint64_t kTaskMask = (1u << 20) - 1;
+inline std::uint32_t gen_of(std::uint64_t s) {
+  return static_cast<std::uint32_t>(s >> 40);
+}
+inline int next_of(std::uint64_t s) {
+  return static_cast<int>((s >> 20) & kTaskMask);
+}
+inline int count_of(std::uint64_t s) {
+  return static_cast<int>(s & kTaskMask);
+}
+
+}  // namespace
+
+void ThreadPool::work(int thread, std::uint32_t gen) {
   const int saved = t_region_thread;
   t_region_thread = thread;
   std::uint64_t ran = 0;
-  for (int t = next_.fetch_add(1, std::memory_order_relaxed); t < tasks_;
-       t = next_.fetch_add(1, std::memory_order_relaxed), ++ran)
-    fn_(ctx_, t, thread);
+  for (;;) {
+    std::uint64_t s = state_.load(std::memory_order_acquire);
+    if (gen_of(s) != gen || next_of(s) >= count_of(s)) break;
+    if (!state_.compare_exchange_weak(s, s + (std::uint64_t{1} << kTaskBits),
+                                      std::memory_order_acq_rel, std::memory_order_relaxed))
+      continue;
+    const int task = next_of(s), count = count_of(s);
+    // the claim happens-after the caller's writes of the region; the region cannot end
+    // (and those fields change) before this task's done_ increment below
+    if (thread != 0 && counting_) {
+      arena::CountScope scope;
+      const std::uint64_t n0 = arena::counted_allocations(), b0 = arena::counted_bytes();
+      fn_(ctx_, task, thread);
+      worker_allocs_.fetch_add(arena::counted_allocations() - n0, std::memory_order_relaxed);
+      worker_bytes_.fetch_add(arena::counted_bytes() - b0, std::memory_order_relaxed);
+    } else {
+      fn_(ctx_, task, thread);
+    }
+    ++ran;
+    if (done_.fetch_add(1, std::memory_order_acq_rel) + 1 == count) {
+      std::lock_guard<std::mutex> lock(mu_);
+      done_cv_.notify_one();
+    }
+  }
   if (thread != 0 && ran > 0) worker_tasks_.fetch_add(ran, std::memory_order_relaxed);
   t_region_thread = saved;
 }
 
 void ThreadPool::worker_main(int index) {
-  std::uint64_t seen = 0;
+  std::uint32_t seen = 0;
   for (;;) {
     // wait for a new region (or stop): spin a little, then sleep
-    std::uint64_t g = generation_.load(std::memory_order_acquire);
-    for (int i = 0; g == seen && i < kSpinIterations && !stop_.load(std::memory_order_acquire);
+    std::uint32_t g = gen_of(state_.load(std::memory_order_acquire));
+    for (int i = 0; g == seen && i < kSpinIterations && !stop_.load(std::memory_order_relaxed);
          ++i) {
       cpu_relax();
-      g = generation_.load(std::memory_order_acquire);
+      g = gen_of(state_.load(std::memory_order_acquire));
     }
     if (g == seen) {
       std::unique_lock<std::mutex> lock(mu_);
       wake_.wait(lock, [&] {
         return stop_.load(std::memory_order_acquire) ||
-               generation_.load(std::memory_order_acquire) != seen;
+               gen_of(state_.load(std::memory_order_acquire)) != seen;
       });
-      g = generation_.load(std::memory_order_acquire);
+      g = gen_of(state_.load(std::memory_order_acquire));
     }
     if (stop_.load(std::memory_order_acquire)) return;
     seen = g;
-    if (counting_) {
-      arena::CountScope scope;
-      const std::uint64_t n0 = arena::counted_allocations(), b0 = arena::counted_bytes();
-      run_tasks(index);
-      worker_allocs_.fetch_add(arena::counted_allocations() - n0, std::memory_order_relaxed);
-      worker_bytes_.fetch_add(arena::counted_bytes() - b0, std::memory_order_relaxed);
-    } else {
-      run_tasks(index);
-    }
-    // the last worker to finish wakes the caller if it went to sleep
-    if (finished_.fetch_add(1, std::memory_order_acq_rel) + 1 == threads_ - 1) {
-      std::lock_guard<std::mutex> lock(mu_);
-      done_cv_.notify_one();
-    }
+    work(index, g);
   }
 }
 
@@ -133,29 +156,32 @@ void ThreadPool::run(int tasks, TaskFn fn, void* ctx) {
     for (int t = 0; t < tasks; ++t) fn(ctx, t, thread);
     return;
   }
+  if (tasks > kMaxRegionTasks)
+    throw std::logic_error("nets::ThreadPool::run: " + std::to_string(tasks) + " tasks (at most " +
+                           std::to_string(kMaxRegionTasks) + ")");
   if (busy_.exchange(true, std::memory_order_acq_rel))
     throw std::logic_error("nets::ThreadPool::run called by two threads at once");
-  tasks_ = tasks;
   fn_ = fn;
   ctx_ = ctx;
   counting_ = arena::counting();
   worker_allocs_.store(0, std::memory_order_relaxed);
   worker_bytes_.store(0, std::memory_order_relaxed);
-  next_.store(0, std::memory_order_relaxed);
-  finished_.store(0, std::memory_order_relaxed);
+  done_.store(0, std::memory_order_relaxed);
+  std::uint32_t gen;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    generation_.fetch_add(1, std::memory_order_acq_rel);
+    gen = (gen_of(state_.load(std::memory_order_relaxed)) + 1) & 0xffffffu;
+    state_.store((static_cast<std::uint64_t>(gen) << 40) | static_cast<std::uint64_t>(tasks),
+                 std::memory_order_release);
   }
   wake_.notify_all();
-  run_tasks(0);
-  // wait for every worker to leave the region (they may still be picking up no task)
-  for (int i = 0; finished_.load(std::memory_order_acquire) != threads_ - 1 && i < kSpinIterations;
-       ++i)
+  work(0, gen);
+  // wait until every task is done (a worker may still be finishing one)
+  for (int i = 0; done_.load(std::memory_order_acquire) != tasks && i < kSpinIterations; ++i)
     cpu_relax();
-  if (finished_.load(std::memory_order_acquire) != threads_ - 1) {
+  if (done_.load(std::memory_order_acquire) != tasks) {
     std::unique_lock<std::mutex> lock(mu_);
-    done_cv_.wait(lock, [&] { return finished_.load(std::memory_order_acquire) == threads_ - 1; });
+    done_cv_.wait(lock, [&] { return done_.load(std::memory_order_acquire) == tasks; });
   }
   arena::add_counted(worker_allocs_.load(std::memory_order_relaxed),
                      worker_bytes_.load(std::memory_order_relaxed));

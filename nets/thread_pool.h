@@ -41,7 +41,9 @@ class ThreadPool {
 
   int threads() const { return threads_; }
   // Runs fn(ctx, t, thread) for every t in [0, tasks) and returns when all are done.
+  // At most kMaxRegionTasks tasks (std::logic_error past it).
   void run(int tasks, TaskFn fn, void* ctx);
+  static constexpr int kMaxRegionTasks = (1 << 20) - 1;
   // Tasks the workers (not the caller) have run since construction: tests use it to check
   // that a comparison across thread counts did split work.
   std::uint64_t worker_tasks() const { return worker_tasks_.load(std::memory_order_relaxed); }
@@ -49,15 +51,22 @@ class ThreadPool {
  private:
   void worker_main(int index);
   static void* worker_entry(void* arg);
-  void run_tasks(int thread);
+  // Claims and runs tasks of region `gen` until none is left (thread: 0 = the caller).
+  void work(int thread, std::uint32_t gen);
   void shutdown();  // stops and joins the workers; idempotent
+
+  // One word says which region is open and which task is next, so that a worker the OS
+  // descheduled can never take a task of a region other than the one it read: gen (24
+  // bits) | next task (20 bits) | task count (20 bits). A region finishes when its tasks
+  // are done, not when every worker has looked at it, so a late worker never stalls it.
+  static constexpr int kTaskBits = 20;
+  std::atomic<std::uint64_t> state_{0};
+  std::atomic<int> done_{0};  // tasks of the open region finished
 
   int threads_ = 1;
   pthread_t workers_[kMaxThreads] = {};
   std::mutex mu_;
   std::condition_variable wake_, done_cv_;
-  std::atomic<std::uint64_t> generation_{0};
-  std::atomic<int> next_{0}, finished_{0};
   std::atomic<bool> busy_{false}, stop_{false};
   std::atomic<std::uint64_t> worker_allocs_{0}, worker_bytes_{0}, worker_tasks_{0};
   struct WorkerArg {
@@ -65,8 +74,8 @@ class ThreadPool {
     int index = 0;
   };
   WorkerArg args_[kMaxThreads];
+  // the open region (written by the caller before it publishes state_, read after a claim)
   bool counting_ = false;  // the caller had an AllocGuard alive when the region started
-  int tasks_ = 0;
   TaskFn fn_ = nullptr;
   void* ctx_ = nullptr;
 };
