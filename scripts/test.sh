@@ -18,6 +18,9 @@ scripts/build.sh build
 stamp "ctest (Release)"
 (cd build && ctest --output-on-failure --timeout 900)
 
+stamp "ThreadSanitizer: thread pool and split GEMMs"
+scripts/tsan_pool.sh build
+
 stamp "build (clang ASan+UBSan: unit tests + fuzz targets)"
 CC=clang-14 CXX=clang++-14 scripts/build.sh build-san -DLOADKIT_SANITIZE=ON -DLOADKIT_FUZZ=ON \
   -DLOADKIT_BUILD_TESTS=ON -DLOADKIT_BUILD_BENCH=OFF

@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# ThreadSanitizer on the learner's thread pool: builds the pool and the split GEMMs with
+# their tests (tests/nets/thread_pool_test.cc, tests/nets/gemm_test.cc) under clang-14
+# -fsanitize=thread and runs them; any data race fails. Needs a configured Release tree
+# for the generated build_info.h: scripts/tsan_pool.sh [RELEASE_BUILD_DIR] (default build).
+# A separate small binary because the ASan tree cannot also carry TSan.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+release="${1:-build}"
+out="${release}-tsan"
+mkdir -p "$out"
+clang++-14 -std=c++17 -O1 -g -fsanitize=thread -march=x86-64-v3 -ffp-contract=off \
+  -DLOADKIT_SANITIZE=1 -DEIGEN_RUNTIME_NO_MALLOC -DEIGEN_DONT_PARALLELIZE -DEIGEN_FAST_MATH=0 \
+  -DEIGEN_STACK_ALLOCATION_LIMIT=2097152 -I. -I"$release/generated" -isystem /usr/include/eigen3 \
+  nets/thread_pool.cc nets/gemm.cc arena/alloc_counter.cc engine/rng.cc engine/detmath.cc \
+  engine/fingerprint.cc engine/hash.cc tests/nets/thread_pool_test.cc tests/nets/gemm_test.cc \
+  -lgtest -lgtest_main -lpthread -o "$out/pool_tsan_tests"
+TSAN_OPTIONS="halt_on_error=1 abort_on_error=1" "$out/pool_tsan_tests"
