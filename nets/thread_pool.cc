@@ -96,7 +96,6 @@ inline int count_of(std::uint64_t s) {
 void ThreadPool::work(int thread, std::uint32_t gen) {
   const int saved = t_region_thread;
   t_region_thread = thread;
-  std::uint64_t ran = 0;
   for (;;) {
     std::uint64_t s = state_.load(std::memory_order_acquire);
     if (gen_of(s) != gen || next_of(s) >= count_of(s)) break;
@@ -115,13 +114,11 @@ void ThreadPool::work(int thread, std::uint32_t gen) {
     } else {
       fn_(ctx_, task, thread);
     }
-    ++ran;
     if (done_.fetch_add(1, std::memory_order_acq_rel) + 1 == count) {
       std::lock_guard<std::mutex> lock(mu_);
       done_cv_.notify_one();
     }
   }
-  if (thread != 0 && ran > 0) worker_tasks_.fetch_add(ran, std::memory_order_relaxed);
   t_region_thread = saved;
 }
 
@@ -161,6 +158,7 @@ void ThreadPool::run(int tasks, TaskFn fn, void* ctx) {
                            std::to_string(kMaxRegionTasks) + ")");
   if (busy_.exchange(true, std::memory_order_acq_rel))
     throw std::logic_error("nets::ThreadPool::run called by two threads at once");
+  ++parallel_regions_;
   fn_ = fn;
   ctx_ = ctx;
   counting_ = arena::counting();

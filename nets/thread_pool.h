@@ -44,9 +44,10 @@ class ThreadPool {
   // At most kMaxRegionTasks tasks (std::logic_error past it).
   void run(int tasks, TaskFn fn, void* ctx);
   static constexpr int kMaxRegionTasks = (1 << 20) - 1;
-  // Tasks the workers (not the caller) have run since construction: tests use it to check
-  // that a comparison across thread counts did split work.
-  std::uint64_t worker_tasks() const { return worker_tasks_.load(std::memory_order_relaxed); }
+  // Regions handed to the workers (two or more tasks) since construction: tests use it to
+  // check that a comparison across thread counts did split work. It does not depend on
+  // timing (which thread took which task does).
+  std::uint64_t parallel_regions() const { return parallel_regions_; }
 
  private:
   void worker_main(int index);
@@ -68,7 +69,8 @@ class ThreadPool {
   std::mutex mu_;
   std::condition_variable wake_, done_cv_;
   std::atomic<bool> busy_{false}, stop_{false};
-  std::atomic<std::uint64_t> worker_allocs_{0}, worker_bytes_{0}, worker_tasks_{0};
+  std::atomic<std::uint64_t> worker_allocs_{0}, worker_bytes_{0};
+  std::uint64_t parallel_regions_ = 0;  // written by the caller only
   struct WorkerArg {
     ThreadPool* pool = nullptr;
     int index = 0;

@@ -369,7 +369,7 @@ void expect_thread_invariant(const char* slug, const nets::ModelConfig& net, int
       agent::update(L, main, sil);
     }
     if (threads > 1) {
-      EXPECT_GT(pool.worker_tasks(), 0u) << slug << ": nothing ran on a worker";
+      EXPECT_GT(pool.parallel_regions(), 10u) << slug << ": no product was split";
     }
     const std::vector<std::uint8_t> bytes = every_parameter_byte(L);
     if (threads == 1) {

@@ -31,6 +31,8 @@ TEST(ThreadPool, RunsEveryTaskExactlyOnceForAnyThreadCount) {
         EXPECT_LT(who[t], threads);
       }
     }
+    // regions of 2, 7 and 100 tasks, 50 each, went to the workers (none with one thread)
+    EXPECT_EQ(pool.parallel_regions(), threads > 1 ? 150u : 0u);
   }
 }
 
