@@ -79,6 +79,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(CCD REQUIRED IMPORTED_TARGET ccd)
 find_package(PNG REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)  # JSON written or read by the product
 find_package(Threads REQUIRED)
 if(LOADKIT_BUILD_TESTS)
   find_package(GTest REQUIRED)

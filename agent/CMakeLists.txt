@@ -1,2 +1,2 @@
 loadkit_module(loadkit_agent agent)
-target_link_libraries(loadkit_agent PUBLIC loadkit_kitchen loadkit_nets)
+target_link_libraries(loadkit_agent PUBLIC loadkit_kitchen loadkit_nets nlohmann_json::nlohmann_json)

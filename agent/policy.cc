@@ -63,7 +63,7 @@ kitchen::Trace record_checkpoint(CheckpointAgent& p, std::uint64_t seed, int ste
 }
 
 std::vector<ExplainedStep> explain_episode(CheckpointAgent& p, std::uint64_t seed, int max_steps,
-                                           float epsilon) {
+                                           float epsilon, const ExplainHook* hook) {
   if (max_steps < 1 || max_steps > 1000000)
     throw std::invalid_argument("steps must be in [1, 1000000]");
   if (!(epsilon >= 0.0f && epsilon <= 1.0f))
@@ -91,11 +91,13 @@ std::vector<ExplainedStep> explain_episode(CheckpointAgent& p, std::uint64_t see
     e.q_action = q[a];
     e.target_id = a < kitchen::kNumNavActions ? -1 : env.obs->ids[e.action.target];
     if (e.target_id >= 0) e.target_type = env.model->objects[e.target_id].type;
+    if (hook != nullptr && hook->chose != nullptr) hook->chose(hook->ctx, env, e, q.data());
     const kitchen::StepResult r = env_step(env, e.action);
     e.ok = r.action_ok;
     e.failure = r.failure;
     e.reward = r.reward;
     e.success = r.success;
+    if (hook != nullptr && hook->stepped != nullptr) hook->stepped(hook->ctx, env, e);
     out.push_back(e);
     if (r.done) break;
   }

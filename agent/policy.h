@@ -62,11 +62,22 @@ struct ExplainedStep {
   bool success = false;  // the task was completed on this step
 };
 
+// Optional per-step hooks of explain_episode (`loadkit view` draws each step with them):
+// chose() right after the agent chose (env holds the frame acted on, the online network's
+// tape that frame's forward pass, q its Q values; e's outcome fields are not set yet),
+// stepped() right after env_step (e complete).
+struct Env;
+struct ExplainHook {
+  void (*chose)(void* ctx, const Env& env, const ExplainedStep& e, const float* q) = nullptr;
+  void (*stepped)(void* ctx, const Env& env, const ExplainedStep& e) = nullptr;
+  void* ctx = nullptr;
+};
+
 // Plays one episode from reset(seed) (the training kitchen, as evaluation does) for at most
 // `max_steps` steps, epsilon-greedily with the epsilon draws of an Rng of `seed`, and
 // returns every step with the online network's Q values. A function of (checkpoint, seed,
 // max_steps, epsilon).
 std::vector<ExplainedStep> explain_episode(CheckpointAgent& p, std::uint64_t seed, int max_steps,
-                                           float epsilon);
+                                           float epsilon, const ExplainHook* hook = nullptr);
 
 }  // namespace agent

@@ -55,6 +55,7 @@ void add_train_command(CLI::App& app);            // `loadkit train` (agent/trai
 void add_eval_command(CLI::App& app);             // `loadkit eval`
 void add_slim_command(CLI::App& app);             // `loadkit slim` (a small resumable copy)
 void add_explain_command(CLI::App& app);          // `loadkit explain` (Q values per step)
+void add_view_command(CLI::App& app);             // `loadkit view` (an episode as HTML)
 void add_report_command(CLI::App& app);           // `loadkit report`
 void add_dataset_command(CLI::App& app);          // `loadkit dataset` (agent/dataset.h)
 void add_probe_command(CLI::App& app);            // `loadkit probe` (agent/probe.h)

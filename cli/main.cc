@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   cli::add_eval_command(app);
   cli::add_slim_command(app);
   cli::add_explain_command(app);
+  cli::add_view_command(app);
   cli::add_report_command(app);
   cli::add_dataset_command(app);
   cli::add_probe_command(app);

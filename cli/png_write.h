@@ -1,8 +1,10 @@
-// PNG writing for the CLI (libpng), atomic: the file appears complete or not at all.
+// PNG for the CLI (libpng): files written atomically (the file appears complete or not at
+// all), or the encoded bytes in memory (images embedded in `loadkit view`'s page).
 //
 //   cli::write_png("out/frame.png", rgb, 300, 300, 3);   // channels: 1 gray, 3 RGB
+//   std::string png = cli::encode_png(rgb, 300, 300, 3);
 //
-// Writes NAME.tmp, then renames it to NAME. Throws cli::Error with a one-line message.
+// write_png writes NAME.tmp, then renames it to NAME. Both throw cli::Error with one line.
 #pragma once
 
 #include <cstdint>
@@ -10,6 +12,7 @@
 
 namespace cli {
 
+std::string encode_png(const std::uint8_t* pixels, int width, int height, int channels);
 void write_png(const std::string& path, const std::uint8_t* pixels, int width, int height,
                int channels);
 

@@ -202,6 +202,7 @@ TraceDiff diff_traces(const Trace& a, const Trace& b) {
     out.differs = true;
     out.step = static_cast<int>(k);
     const int nf = diff_fields(ra, rb, [](const char*, int) {});
+    out.first_field = first_field_name(ra, rb);
     out.report = "first difference at step " + std::to_string(k) + "\n" + what +
                  std::to_string(nf) + " differing Data element(s) (A = expected, B = got):\n" +
                  field_report(ra, rb, 40);

@@ -49,8 +49,9 @@ std::string field_value(const Data& d, const char* field, int index);
 struct TraceDiff {
   bool header_differs = false;  // task, config, seed or policy differ
   std::string header_report;
-  bool differs = false;  // some step differs
-  int step = -1;         // first differing step (0 = initial state)
+  bool differs = false;     // some step differs
+  int step = -1;            // first differing step (0 = initial state)
+  std::string first_field;  // its first differing Data element, e.g. "pose[31]" ("" if none)
   std::string report;
 };
 // Compares two traces step by step (actions, hashes) and reports the first differing step

@@ -781,6 +781,15 @@ bool read_logged_episode(const std::string& path, std::uint32_t index, TraceHead
                       " complete episodes)");
 }
 
+bool count_logged_episodes(const std::string& path, std::uint32_t* count, std::string* err) {
+  TraceHeader h;
+  LoggedEpisode probe;
+  bool found = false;
+  std::string why;
+  *count = scan_log(path, kCountAll, &h, &probe, &found, &why);
+  return why.empty() ? true : bad(err, why);
+}
+
 bool for_each_logged_episode(const std::string& path, std::uint32_t count, TraceHeader* h,
                              const std::function<void(const LoggedEpisode&)>& f, std::string* err) {
   if (count == 0) {

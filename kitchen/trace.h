@@ -217,6 +217,9 @@ struct LoggedEpisode {
 // Reads episode `index` (and the header). False + one line when missing or malformed.
 bool read_logged_episode(const std::string& path, std::uint32_t index, TraceHeader* h,
                          LoggedEpisode* out, std::string* err);
+// The number of complete records (a torn tail not counted). False + one line when the file
+// is not a readable episode log.
+bool count_logged_episodes(const std::string& path, std::uint32_t* count, std::string* err);
 // Reads the header and hands records 0 .. count-1 to f in order, in one pass (a training
 // run's replay is rebuilt from them). False + one line when the file is malformed or holds
 // fewer than `count` complete records.

@@ -17,7 +17,36 @@ double dotf(const float* a, const float* b, int d) {
   for (int t = 0; t < d; ++t) s += static_cast<double>(a[t]) * b[t];
   return s;
 }
+// z_a = W^o z_c (.) W^b onehot(b) (eq. 7) for nb rows; u, v: W^o z_c and W^b onehot(b).
+void interaction_code(const ObjectModel& om, const float* zc, const float* onehot, int nb, float* u,
+                      float* v, float* za) {
+  forward(om.params, om.w_o, zc, nb, u, Act::kNone, om.pool);
+  forward(om.params, om.w_b, onehot, nb, v, Act::kNone, om.pool);
+  hadamard(u, v, static_cast<std::int64_t>(nb) * om.cfg.d_a, za);
+}
+// D = f_model(x) = fc1(LR(fc0(x))) (eq. 6) for R rows; h: the hidden activations.
+void f_model(const ObjectModel& om, const float* x, int R, float* h, float* D) {
+  forward(om.params, om.fc[0], x, R, h, Act::kLeaky, om.pool);
+  forward(om.params, om.fc[1], h, R, D, Act::kNone, om.pool);
+}
 }  // namespace
+
+int next_step_label(const float* zi, const float* z_next, const float* mask_next, int N, int d) {
+  const double ni = std::sqrt(dotf(zi, zi, d));
+  int best = -1;
+  double best_cos = -INFINITY;
+  for (int j = 0; j < N; ++j) {
+    if (mask_next[j] == 0.0f) continue;
+    const float* zj = z_next + static_cast<std::size_t>(j) * d;
+    const double nj = std::sqrt(dotf(zj, zj, d));
+    const double c = dotf(zi, zj, d) / (ni * nj + 1e-12);
+    if (c > best_cos) {  // strict: ties keep the lowest index
+      best_cos = c;
+      best = j;
+    }
+  }
+  return best;
+}
 
 ObjectModel::ObjectModel(const Model& dqn, const ObjectModelConfig& c, std::uint64_t seed)
     : cfg(c) {
@@ -88,7 +117,6 @@ double object_model_loss(ObjectModel& om, const ObjectModelBatch& in, float scal
   if (dattn != nullptr) std::memset(dattn, 0, sizeof(float) * B * N * d);
   arena::Arena& s = om.scratch;
   arena::Mark mark(s);
-  const Params& p = om.params;
 
   // pool of present next-step objects (negatives are drawn from it)
   int* pool = LK_ALLOC(s, int, static_cast<std::size_t>(B) * N);
@@ -119,9 +147,7 @@ double object_model_loss(ObjectModel& om, const ObjectModelBatch& in, float scal
   float* u = alloc(s, static_cast<std::size_t>(nb) * da);
   float* v = alloc(s, static_cast<std::size_t>(nb) * da);
   float* za = alloc(s, static_cast<std::size_t>(nb) * da);
-  forward(p, om.w_o, zc, nb, u, Act::kNone, om.pool);
-  forward(p, om.w_b, onehot, nb, v, Act::kNone, om.pool);
-  hadamard(u, v, static_cast<std::int64_t>(nb) * da, za);
+  interaction_code(om, zc, onehot, nb, u, v, za);
 
   // model rows: present objects of interaction samples; label = next-step encoding of the
   // same state with the highest cosine similarity (eq. 4's argmax), K random negatives
@@ -135,19 +161,8 @@ double object_model_loss(ObjectModel& om, const ObjectModelBatch& in, float scal
     for (int i = 0; i < N; ++i) {
       if (in.mask[b * N + i] == 0.0f) continue;
       const float* zi = in.z + (static_cast<std::size_t>(b) * N + i) * d;
-      const double ni = std::sqrt(dotf(zi, zi, d));
-      int best = -1;
-      double best_cos = -INFINITY;
-      for (int j = 0; j < N; ++j) {
-        if (in.mask_next[b * N + j] == 0.0f) continue;
-        const float* zj = in.z_next + (static_cast<std::size_t>(b) * N + j) * d;
-        const double nj = std::sqrt(dotf(zj, zj, d));
-        const double c = dotf(zi, zj, d) / (ni * nj + 1e-12);
-        if (c > best_cos) {  // strict: ties keep the lowest index
-          best_cos = c;
-          best = j;
-        }
-      }
+      const int best = next_step_label(zi, in.z_next + static_cast<std::size_t>(b) * N * d,
+                                       in.mask_next + b * N, N, d);
       if (best < 0) continue;
       float* row = x + static_cast<std::size_t>(R) * in_w;
       std::memcpy(row, zi, sizeof(float) * d);
@@ -174,8 +189,7 @@ double object_model_loss(ObjectModel& om, const ObjectModelBatch& in, float scal
   // D = f_model(x) = fc1(LR(fc0(x)))  (eq. 6), then the classification loss (eq. 5)
   float* h = alloc(s, static_cast<std::size_t>(R) * om.cfg.hidden);
   float* D = alloc(s, static_cast<std::size_t>(R) * d);
-  forward(p, om.fc[0], x, R, h, Act::kLeaky, om.pool);
-  forward(p, om.fc[1], h, R, D, Act::kNone, om.pool);
+  f_model(om, x, R, h, D);
   float* dD = alloc(s, static_cast<std::size_t>(R) * d);
   long capped = 0;
   const double loss = contrastive_loss(D, cands, R, K1, d, om.cfg.temperature, om.cfg.cap, scale,
@@ -269,6 +283,40 @@ double ocn_loss(const float* z, const float* mask, const float* z_next, const fl
     }
   }
   return total / rows;
+}
+
+void object_model_predict(ObjectModel& om, const float* z, const float* attn, const float* mask,
+                          int chosen, int action, float* pred) {
+  const int N = om.n_objects, d = om.d_o, da = om.cfg.d_a, in_w = om.fc[0].in;
+  if (chosen < 0 || chosen >= N || mask[chosen] == 0.0f || action < 0 || action >= om.n_actions)
+    throw std::invalid_argument("object model: no interaction to predict");
+  std::memset(pred, 0, sizeof(float) * N * d);
+  arena::Arena& s = om.scratch;
+  arena::Mark mark(s);
+  float* onehot = LK_ALLOC_ZEROED(s, float, om.n_actions);
+  onehot[action] = 1.0f;
+  float* u = alloc(s, da);
+  float* v = alloc(s, da);
+  float* za = alloc(s, da);
+  interaction_code(om, z + static_cast<std::size_t>(chosen) * d, onehot, 1, u, v, za);
+  float* x = alloc(s, static_cast<std::size_t>(N) * in_w);
+  int* row_of = LK_ALLOC(s, int, N);
+  int R = 0;
+  for (int i = 0; i < N; ++i) {
+    if (mask[i] == 0.0f) continue;
+    float* row = x + static_cast<std::size_t>(R) * in_w;
+    std::memcpy(row, z + static_cast<std::size_t>(i) * d, sizeof(float) * d);
+    if (om.cfg.attention)
+      std::memcpy(row + d, attn + static_cast<std::size_t>(i) * d, sizeof(float) * d);
+    std::memcpy(row + in_w - da, za, sizeof(float) * da);
+    row_of[R++] = i;
+  }
+  float* h = alloc(s, static_cast<std::size_t>(R) * om.cfg.hidden);
+  float* D = alloc(s, static_cast<std::size_t>(R) * d);
+  f_model(om, x, R, h, D);
+  for (int r = 0; r < R; ++r)
+    std::memcpy(pred + static_cast<std::size_t>(row_of[r]) * d, D + static_cast<std::size_t>(r) * d,
+                sizeof(float) * d);
 }
 
 }  // namespace nets

@@ -75,6 +75,18 @@ struct ObjectModelBatch {
 double object_model_loss(ObjectModel& om, const ObjectModelBatch& in, float scale, float* dz,
                          float* dattn);
 
+// What the model predicts for one frame (no gradient, no rng draw; `loadkit view`):
+// D_i = f_model([z_i, A_i, z_a]) for every present object i, z_a coding the interaction
+// `action` on object `chosen` (eqs. 6-7). z, attn: [N, d_o] of the frame (attn unused
+// without attention), mask [N]; writes pred [N, d_o] (absent rows 0). Throws
+// std::invalid_argument when `chosen` is absent or `action` out of range.
+void object_model_predict(ObjectModel& om, const float* z, const float* attn, const float* mask,
+                          int chosen, int action, float* pred);
+// Eq. 4's label of an object encoding zi [d]: the index of the present next-step encoding
+// (z_next [N, d], mask_next [N]) with the highest cosine similarity (lowest index on ties),
+// -1 when none is present.
+int next_step_label(const float* zi, const float* z_next, const float* mask_next, int N, int d);
+
 // Softmax contrastive loss over candidate sets, candidate 0 the positive:
 //   loss = mean_r xent(cap_mode(pred_r . cand_{r,k} / tau, cap), target 0)
 // pred [R, d], cands [R, K1, d]. dpred (written, scaled) may be nullptr.

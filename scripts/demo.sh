@@ -99,3 +99,6 @@ echo "demo: report    $report/report.md"
 echo "demo: plot      $report/plot_${task}.png (evaluation, epsilon 0.1, network frozen)"
 echo "demo: plot      $report/plot_${task}_training.png (training episodes, while learning)"
 echo "demo: evaluate  ./build/loadkit eval --checkpoint $out/checkpoint.bin --episodes 20"
+# One evaluation episode of the trained agent, step by step in a browser (docs/viewer.md).
+./build/loadkit view "$out" --last-evaluation --out "$out/episode.html" > /dev/null
+echo "demo: viewer    $out/episode.html (its last evaluation episode; open it in a browser)"

@@ -11,6 +11,8 @@ packages=(
   libbenchmark-dev                   # bench
   libcli11-dev                       # cli: option parsing
   libpng-dev                         # PNG output (frames, plots)
+  nlohmann-json3-dev                 # JSON output and input (the viewer's page data)
+  chromium                           # tests: `loadkit view` pages in a real headless browser
   clang-14 libclang-rt-14-dev        # libFuzzer targets and sanitizers
   clang-format-14                    # style.clang_format test (.clang-format)
   python3 python3-torch python3-sklearn python3-numpy  # cross-checks against peers

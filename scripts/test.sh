@@ -36,8 +36,10 @@ stamp "ctest (ASan+UBSan, unit tests)"
 san_release_only='GoldenParams\.EveryAgentAfter200Updates|cli\.replay_episodes_across_resume'
 san_release_only+='|TrainEpisodeLog\.EvaluationEpisodesAndResumeToALongerBudget'
 san_release_only+='|Train\.SlimCheckpointRebuildsFromALogThatBeginsAfterStepZero'
+# The browser cases (label browser: `loadkit view` pages in headless Chromium) too: the page
+# generation runs under the sanitizers in the agent unit tests, the browser adds only time.
 (cd build-san && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --output-on-failure --timeout 900 -LE slow -E "$san_release_only")
+  ctest --output-on-failure --timeout 900 -LE 'slow|browser' -E "$san_release_only")
 
 # Short deterministic fuzz runs (seed 1, a fixed execution count per target, at most
 # LOADKIT_FUZZ_SECONDS each) from build-san's binaries; long exploratory runs:

@@ -13,6 +13,16 @@ foreach(module arena engine kitchen nets agent)
                        WORKING_DIRECTORY ${PROJECT_BINARY_DIR} PROPERTIES LABELS ${module})
 endforeach()
 
+# `loadkit view` pages in headless Chromium: a binary of its own, labelled browser (a real
+# browser start-up per page, ~10 s each here), which the sanitizer tree leaves out.
+add_executable(view_browser_tests cli/view_command_test.cc)
+target_link_libraries(view_browser_tests PRIVATE GTest::gtest GTest::gtest_main PNG::PNG
+                      nlohmann_json::nlohmann_json loadkit_flags)
+target_compile_definitions(view_browser_tests PRIVATE LOADKIT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(view_browser_tests loadkit)
+gtest_discover_tests(view_browser_tests DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
+                     PROPERTIES LABELS browser TIMEOUT 300)
+
 # The CLI is tested as a user runs it: bad input must give one line and a non-zero exit.
 add_test(NAME cli.version_prints_fingerprint COMMAND ${PROJECT_BINARY_DIR}/loadkit version)
 set_tests_properties(cli.version_prints_fingerprint PROPERTIES

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <vector>
 
 #include "arena/alloc_counter.h"
@@ -182,3 +183,47 @@ TEST(ObjectModel, FullBatchFitsItsScratchAndMakesNoHeapAllocations) {
 }
 
 }  // namespace
+
+// The prediction `loadkit view` shows: a row per present object (absent rows 0), a function
+// of that object's encoding and attention and of the interaction (object and action) only.
+TEST(ObjectModelPredict, RowsPerPresentObjectDependOnTheInteraction) {
+  HeadFixture f;
+  nets::ObjectModel om(f.dqn, nets::ObjectModelConfig{}, 3);
+  const int N = 4, d = f.dqn.d_o;
+  const float* z = f.z.data();  // frame 0 of the fixture: objects 0 and 1 present
+  const float* mask = f.mask.data();
+  std::vector<float> a(N * d), b(N * d), c(N * d);
+  nets::object_model_predict(om, z, f.attn.data(), mask, 1, 3, a.data());
+  for (int i = 0; i < N; ++i) {
+    double norm = 0;
+    for (int t = 0; t < d; ++t) norm += std::abs(a[i * d + t]);
+    if (mask[i] == 0.0f)
+      EXPECT_EQ(norm, 0.0) << i;
+    else
+      EXPECT_GT(norm, 0.0) << i;
+  }
+  nets::object_model_predict(om, z, f.attn.data(), mask, 1, 4, b.data());
+  EXPECT_NE(a, b) << "another action, another prediction";
+  nets::object_model_predict(om, z, f.attn.data(), mask, 0, 3, b.data());
+  EXPECT_NE(a, b) << "another object acted on, another prediction";
+  // row 0 depends on object 0 and the acted-on object 1 only: object 1's attention does not
+  // enter row 0
+  std::vector<float> attn2(f.attn);
+  for (int t = 0; t < d; ++t) attn2[1 * d + t] += 1.0f;
+  nets::object_model_predict(om, z, attn2.data(), mask, 1, 3, c.data());
+  for (int t = 0; t < d; ++t) EXPECT_EQ(c[t], a[t]);
+  EXPECT_NE(c[d], a[d]);
+  EXPECT_THROW(nets::object_model_predict(om, z, f.attn.data(), mask, 2, 3, c.data()),
+               std::invalid_argument);  // object 2 is absent
+  EXPECT_THROW(nets::object_model_predict(om, z, f.attn.data(), mask, 1, 8, c.data()),
+               std::invalid_argument);
+}
+
+TEST(ObjectModelPredict, NextStepLabelIsTheMostCosineSimilarPresentObject) {
+  const float zi[2] = {1.0f, 0.0f};
+  const float next[6] = {0.0f, 1.0f, 2.0f, 0.1f, 5.0f, 0.0f};
+  const float all[3] = {1, 1, 1}, two[3] = {1, 1, 0}, none[3] = {0, 0, 0};
+  EXPECT_EQ(nets::next_step_label(zi, next, all, 3, 2), 2);  // cosine 1 beats 0.998
+  EXPECT_EQ(nets::next_step_label(zi, next, two, 3, 2), 1);
+  EXPECT_EQ(nets::next_step_label(zi, next, none, 3, 2), -1);
+}
