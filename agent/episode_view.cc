@@ -131,9 +131,18 @@ void probe_choice(NetProbe& p, const SimView& s, int action, float epsilon, int 
   std::stable_sort(order.begin(), order.end(), [&p](int a, int b) {
     return p.q[static_cast<std::size_t>(a)] > p.q[static_cast<std::size_t>(b)];
   });
+  bool nav = false;
   for (int k = 0; k < na && k < kTopQ; ++k) {
     const int a = order[static_cast<std::size_t>(k)];
+    nav |= a < kitchen::kNumNavActions;
     net.top.push_back({action_words(s.model, s.obs, a), p.q[static_cast<std::size_t>(a)]});
+  }
+  // the best navigation action too, when interactions fill the list
+  for (int k = 0; !nav && k < na; ++k) {
+    const int a = order[static_cast<std::size_t>(k)];
+    if (a >= kitchen::kNumNavActions) continue;
+    net.top.push_back({action_words(s.model, s.obs, a), p.q[static_cast<std::size_t>(a)]});
+    nav = true;
   }
   const nets::Tape& t = L.online.tape;
   if (L.online.cfg.variant == nets::Variant::kAttention && t.p2 != nullptr) {

@@ -76,7 +76,8 @@ struct ViewNet {
   int random = -1;      // 1: an epsilon draw, 0: greedy, -1: not known (logged episode)
   bool greedy = false;  // the action is this checkpoint's greedy choice
   float q_action = 0.0f;
-  std::vector<ViewQ> top;   // best kTopQ, highest first
+  std::vector<ViewQ> top;   // best kTopQ, highest first; then the best navigation action
+                            // when interactions fill those
   bool attention = false;   // ViewObject::attention set
   bool similarity = false;  // ViewObject::similarity set (an interaction of `load`)
 };

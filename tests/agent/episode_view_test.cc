@@ -117,9 +117,15 @@ TEST(EpisodeView, CheckpointEpisodeIsExplainsEpisodeWithNetworkOutputs) {
     EXPECT_FLOAT_EQ(s.net.q_action, e[k].q_action);
     EXPECT_FLOAT_EQ(s.net.epsilon, 0.5f);
     ASSERT_FALSE(s.net.top.empty());
-    EXPECT_LE(s.net.top.size(), static_cast<std::size_t>(kTopQ));
+    EXPECT_LE(s.net.top.size(), static_cast<std::size_t>(kTopQ) + 1);
     for (std::size_t i = 1; i < s.net.top.size(); ++i)
       EXPECT_GE(s.net.top[i - 1].q, s.net.top[i].q);
+    bool nav = false;
+    for (const ViewQ& q : s.net.top) {
+      for (int a = 0; a < kitchen::kNumNavActions; ++a)
+        nav |= q.action == kitchen::action_type_name(static_cast<std::uint8_t>(a));
+    }
+    EXPECT_TRUE(nav) << "the best navigation action is listed";
     EXPECT_TRUE(s.net.greedy || !e[k].greedy);
     EXPECT_TRUE(s.net.attention);
     double sum = 0;
