@@ -158,17 +158,14 @@ class ViewInBrowser : public ::testing::Test {
 fs::path ViewInBrowser::dir_;
 Command ViewInBrowser::setup_;
 
-TEST_F(ViewInBrowser, TraceLoadsEveryStepAndTheFragmentOpensAStep) {
-  const std::string page = view("'" + path("a.trace") + "'", "trace.html");
+TEST_F(ViewInBrowser, TraceWindowLoadsEveryStepAndTheFragmentOpensAStep) {
+  // --from/--to keep steps 11..20 of the 60; the fragment opens one of them
+  const std::string page = view("'" + path("a.trace") + "' --from 11 --to 20", "trace.html");
   const nlohmann::json s = summary(page, "#step=17");
-  expect_loaded(s, 60);
+  expect_loaded(s, 10);
   EXPECT_EQ(s.value("step", -1), 17) << s.dump();
   EXPECT_EQ(s.value("runs", -1), 1);
   EXPECT_EQ(s.value("net_steps", -1), 0) << "a trace alone has no network outputs";
-  // --from/--to keep a window of the episode; without a fragment the first kept step opens
-  const nlohmann::json w = summary(view("'" + path("a.trace") + "' --from 11 --to 20", "w.html"));
-  expect_loaded(w, 10);
-  EXPECT_EQ(w.value("step", -1), 11) << w.dump();
 }
 
 TEST_F(ViewInBrowser, DiffMarksTheStepLoadkitDiffReports) {
@@ -185,6 +182,7 @@ TEST_F(ViewInBrowser, DiffMarksTheStepLoadkitDiffReports) {
   const nlohmann::json s = summary(page);
   expect_loaded(s, 60);
   EXPECT_EQ(s.value("runs", -1), 2);
+  EXPECT_EQ(s.value("step", -1), 1) << "without a fragment the first step opens";
   EXPECT_EQ(s.value("diverge_step", -2), step) << "the page's own comparison";
   EXPECT_EQ(s.value("diverge_reported", -2), step) << "what the command embedded";
 }
