@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "agent/env.h"
+#include "agent/epsilon.h"
 #include "agent/learner.h"
 #include "engine/fingerprint.h"
 #include "engine/hash.h"

@@ -117,6 +117,8 @@ void run_view(const ViewOptions& o) {
   } else if (!o.source.empty() && std::filesystem::is_directory(o.source, ec)) {
     doc = view_run_dir(o, images, range);
   } else if (!o.source.empty()) {
+    if (!o.checkpoint.empty())
+      throw Error("--checkpoint goes with a run directory or alone, not with a trace");
     if (o.episode >= 0 || o.last_evaluation)
       throw Error("--episode and --last-evaluation need a run directory, got " + o.source);
     doc.runs.push_back(agent::view_trace(images, load_or_throw(o.source), range));

@@ -228,7 +228,8 @@ TEST_F(ViewInBrowser, LoggedEpisodeWithTheRunsCheckpointAndBadInput) {
        {"'" + path("run") + "'", "'" + path("run") + "' --episode 999999",
         "'" + path("nothing.trace") + "'", "'" + path("a.trace") + "' --from 50 --to 40",
         "'" + path("a.trace") + "' --from 61", "--diff '" + path("a.trace") + "'",
-        "--checkpoint '" + path("a.trace") + "'"}) {
+        "--checkpoint '" + path("a.trace") + "'",
+        "'" + path("a.trace") + "' --checkpoint '" + path("run/checkpoint.bin") + "'"}) {
     const std::string err = path("bad.err");
     const Command b =
         run("'" + kLoadkit + "' view " + bad + " --out '" + path("bad.html") + "'", err);
