@@ -14,6 +14,7 @@
 #include "agent/serialize.h"
 #include "engine/detmath.h"
 #include "engine/fingerprint.h"
+#include "engine/json.h"
 
 namespace agent {
 
@@ -308,33 +309,33 @@ std::string probe_table(const std::vector<ProbeResult>& results,
 
 std::string probe_json(const std::vector<ProbeResult>& results,
                        const std::vector<std::string>& names) {
-  std::string s = "{\"probe\": [";
-  char b[256];
+  engine::Json encoders = engine::Json::array();
   for (std::size_t i = 0; i < results.size(); ++i) {
     const ProbeResult& r = results[i];
-    std::snprintf(b, sizeof b,
-                  "%s\n  {\"encoder\": \"%s\", \"train_objects\": %d, \"test_objects\": %d, "
-                  "\"d_o\": %d, \"epochs\": %d, \"encode_seconds\": %.3f, \"train_seconds\": %.3f",
-                  i ? "," : "", i < names.size() ? names[i].c_str() : "encoder", r.train_objects,
-                  r.test_objects, r.d_o, r.epochs, r.encode_seconds, r.train_seconds);
-    s += b;
+    engine::Json e;
+    e["encoder"] = i < names.size() ? names[i] : std::string("encoder");
+    e["train_objects"] = r.train_objects;
+    e["test_objects"] = r.test_objects;
+    e["d_o"] = r.d_o;
+    e["epochs"] = r.epochs;
+    e["encode_seconds"] = engine::decimals(r.encode_seconds, 3);
+    e["train_seconds"] = engine::decimals(r.train_seconds, 3);
     for (int set = 0; set < kNumFeatureSets; ++set) {
       const FeatureSetResult& f = r.sets[set];
-      std::snprintf(b, sizeof b,
-                    ",\n   \"%s\": {\"map\": %.6f, \"se\": %.6f, \"columns\": %d, "
-                    "\"final_loss\": %.6g, \"per_class\": [",
-                    feature_set_name(set), f.test.map, f.test.se, f.test.columns, f.final_loss);
-      s += b;
-      for (std::size_t c = 0; c < f.per_class.size(); ++c) {
-        std::snprintf(b, sizeof b, "%s%.6f", c ? ", " : "", f.per_class[c]);
-        s += b;
-      }
-      s += "]}";
+      engine::Json& fs = e[feature_set_name(set)];
+      fs["map"] = engine::decimals(f.test.map, 6);  // NaN (no scored class): null
+      fs["se"] = engine::decimals(f.test.se, 6);
+      fs["columns"] = f.test.columns;
+      fs["final_loss"] = engine::significant(f.final_loss, 6);
+      engine::Json per_class = engine::Json::array();
+      for (double ap : f.per_class) per_class.push_back(engine::decimals(ap, 6));
+      fs["per_class"] = per_class;
     }
-    s += "}";
+    encoders.push_back(e);
   }
-  s += "\n]}\n";
-  return s;
+  engine::Json j;
+  j["probe"] = encoders;
+  return engine::json_text(j, 2) + "\n";
 }
 
 }  // namespace agent

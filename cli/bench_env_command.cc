@@ -14,6 +14,7 @@
 #include "arena/alloc_counter.h"
 #include "cli/commands.h"
 #include "engine/collision.h"
+#include "engine/json.h"
 #include "kitchen/model.h"
 #include "kitchen/scenarios.h"
 #include "kitchen/step.h"
@@ -62,7 +63,7 @@ void run(const BenchEnvOptions& o) {
   }
   double seconds = 0;
   std::uint64_t allocs = 0, steps = 0, episodes = 0, successes = 0;
-  std::string per_task;
+  engine::Json per_task = engine::Json::object();
   for (kitchen::TaskId t : tasks) {
     const Measured r = measure(t, o.steps, o.seed);
     seconds += r.seconds;
@@ -70,21 +71,22 @@ void run(const BenchEnvOptions& o) {
     steps += r.stats.steps;
     episodes += r.stats.episodes;
     successes += r.stats.successes;
-    char buf[160];
-    std::snprintf(buf, sizeof buf, "%s\"%s\": %.0f", per_task.empty() ? "" : ", ",
-                  kitchen::task_slug(t), static_cast<double>(r.stats.steps) / r.seconds);
-    per_task += buf;
+    per_task[kitchen::task_slug(t)] =
+        engine::decimals(static_cast<double>(r.stats.steps) / r.seconds, 0);
   }
   const double sps = static_cast<double>(steps) / seconds;
   const double aps = static_cast<double>(allocs) / static_cast<double>(steps);
   if (o.json) {
-    std::printf(
-        "{\"bench\": \"env\", \"task\": \"%s\", \"steps\": %llu, \"steps_per_sec\": %.0f, "
-        "\"allocs_per_step\": %.6f, \"episodes\": %llu, \"successes\": %llu, "
-        "\"steps_per_sec_by_task\": {%s}}\n",
-        o.task.c_str(), static_cast<unsigned long long>(steps), sps, aps,
-        static_cast<unsigned long long>(episodes), static_cast<unsigned long long>(successes),
-        per_task.c_str());
+    engine::Json j;
+    j["bench"] = "env";
+    j["task"] = o.task;
+    j["steps"] = steps;
+    j["steps_per_sec"] = engine::decimals(sps, 0);
+    j["allocs_per_step"] = engine::decimals(aps, 6);
+    j["episodes"] = episodes;
+    j["successes"] = successes;
+    j["steps_per_sec_by_task"] = per_task;
+    std::printf("%s\n", engine::json_text(j).c_str());
   } else {
     std::printf(
         "task %s: %llu steps, %.0f steps/s, %.6f allocs/step, %llu episodes, %llu successes\n",
@@ -100,7 +102,9 @@ void add_bench_env_command(CLI::App& bench) {
   CLI::App* c =
       bench.add_subcommand("env", "Kitchen step() throughput and allocations (no rendering)");
   c->add_option("--task", o->task, "Task slug or 'all'")->capture_default_str();
-  c->add_option("--steps", o->steps, "Timed steps per task")->capture_default_str();
+  c->add_option("--steps", o->steps, "Timed steps per task")
+      ->capture_default_str()
+      ->check(integer(1, kMaxCount));
   c->add_option("--seed", o->seed, "Policy seed")->capture_default_str();
   c->add_flag("--json", o->json, "Print one JSON object");
   c->callback([o] { run(*o); });

@@ -15,6 +15,7 @@
 #include "agent/learner.h"
 #include "cli/commands.h"
 #include "engine/collision.h"
+#include "engine/json.h"
 #include "engine/rng.h"
 #include "kitchen/model.h"
 
@@ -63,12 +64,17 @@ void run(const BenchExploreOptions& o) {
   const double mean_len = successes ? static_cast<double>(success_steps) / successes : 0.0;
   const double ok = interactions ? static_cast<double>(interactions_ok) / interactions : 0.0;
   if (o.json) {
-    std::printf(
-        "{\"bench\": \"explore\", \"task\": \"%s\", \"episodes\": %ld, \"successes\": %ld, "
-        "\"success_rate\": %.5f, \"mean_success_length\": %.1f, \"steps\": %ld, "
-        "\"interaction_ok_fraction\": %.4f, \"steps_per_sec\": %.0f}\n",
-        o.task.c_str(), o.episodes, successes, rate, mean_len, steps, ok,
-        static_cast<double>(steps) / seconds);
+    engine::Json j;
+    j["bench"] = "explore";
+    j["task"] = o.task;
+    j["episodes"] = o.episodes;
+    j["successes"] = successes;
+    j["success_rate"] = engine::decimals(rate, 5);
+    j["mean_success_length"] = engine::decimals(mean_len, 1);
+    j["steps"] = steps;
+    j["interaction_ok_fraction"] = engine::decimals(ok, 4);
+    j["steps_per_sec"] = engine::decimals(static_cast<double>(steps) / seconds, 0);
+    std::printf("%s\n", engine::json_text(j).c_str());
   } else {
     std::printf(
         "task %s: %ld of %ld random episodes successful (%.3f%%), mean successful length %.1f, "
@@ -85,7 +91,9 @@ void add_bench_explore_command(CLI::App& bench) {
   CLI::App* c = bench.add_subcommand(
       "explore", "Success rate of the agent's epsilon = 1 policy (rendered visibility)");
   c->add_option("--task", o->task, "Task slug")->capture_default_str();
-  c->add_option("--episodes", o->episodes, "Episodes")->capture_default_str();
+  c->add_option("--episodes", o->episodes, "Episodes")
+      ->capture_default_str()
+      ->check(integer(1, kMaxCount));
   c->add_option("--seed", o->seed, "Seed")->capture_default_str();
   c->add_flag("--json", o->json, "Print one JSON object");
   c->callback([o] { run(*o); });

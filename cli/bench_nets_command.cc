@@ -38,10 +38,13 @@ void add_bench_nets_command(CLI::App& bench) {
   cmd->add_flag("--json", o->json, "Print one JSON object");
   cmd->add_option("--preset", o->preset, "Network preset: paper|compact");
   cmd->add_option("--variant", o->variant, "aodqn|load|dqn|dqn-avg");
-  cmd->add_option("--batch", o->batch, "Batch size (paper: 50)");
-  cmd->add_option("--objects", o->objects, "Objects per state (paper: up to 20)");
-  cmd->add_option("--present", o->present, "Objects present per state (default: all)");
-  cmd->add_option("--updates", o->updates, "Timed updates after one warm-up");
+  cmd->add_option("--batch", o->batch, "Batch size (paper: 50)")->check(integer(1, 4096));
+  cmd->add_option("--objects", o->objects, "Objects per state (paper: up to 20)")
+      ->check(integer(1, 256));
+  cmd->add_option("--present", o->present, "Objects present per state (default: all)")
+      ->check(integer(0, 256));
+  cmd->add_option("--updates", o->updates, "Timed updates after one warm-up")
+      ->check(integer(1, 100000));
   cmd->add_flag("--no-sgemm", o->no_sgemm, "Skip the SGEMM reference measurement");
   cmd->add_option("--threads", o->threads, "Threads (default: the machine's cores)")
       ->check(CLI::Range(1, nets::kMaxThreads));

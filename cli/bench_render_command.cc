@@ -15,6 +15,7 @@
 
 #include "arena/alloc_counter.h"
 #include "cli/commands.h"
+#include "engine/json.h"
 #include "kitchen/observation.h"
 #include "kitchen/step.h"
 
@@ -88,17 +89,27 @@ void run(const Options& o) {
   const double obs_per_sec = static_cast<double>(o.obs) / seconds;
   const double obs_per_cpu_sec = static_cast<double>(o.obs) / cpu;
   if (o.json) {
-    std::printf(
-        "{\"bench\":\"render\",\"task\":\"%s\",\"observations\":%ld,\"image\":%d,\"patch\":%d,"
-        "\"obs_per_sec\":%.1f,\"obs_per_cpu_sec\":%.1f,\"ms_per_obs\":%.4f,\"stage_ms\":{"
-        "\"raster\":%.4f,\"resolve\":%.4f,"
-        "\"ego\":%.4f,\"visible\":%.4f,\"patches\":%.4f},\"mean_visible\":%.2f,"
-        "\"mesh_triangles\":%u,\"allocs_per_obs\":%.4f}\n",
-        o.task.c_str(), o.obs, kitchen::kImageSize, o.patch, obs_per_sec, obs_per_cpu_sec,
-        1e3 / obs_per_sec, 1e3 * prof.raster / n, 1e3 * prof.resolve / n, 1e3 * prof.ego / n,
-        1e3 * prof.visible / n, 1e3 * prof.patches / n,
-        static_cast<double>(visible) / static_cast<double>(o.obs), r->meshes.total_triangles,
-        static_cast<double>(allocs) / static_cast<double>(o.obs));
+    engine::Json j;
+    j["bench"] = "render";
+    j["task"] = o.task;
+    j["observations"] = o.obs;
+    j["image"] = kitchen::kImageSize;
+    j["patch"] = o.patch;
+    j["obs_per_sec"] = engine::decimals(obs_per_sec, 1);
+    j["obs_per_cpu_sec"] = engine::decimals(obs_per_cpu_sec, 1);
+    j["ms_per_obs"] = engine::decimals(1e3 / obs_per_sec, 4);
+    engine::Json& stage = j["stage_ms"];
+    stage["raster"] = engine::decimals(1e3 * prof.raster / n, 4);
+    stage["resolve"] = engine::decimals(1e3 * prof.resolve / n, 4);
+    stage["ego"] = engine::decimals(1e3 * prof.ego / n, 4);
+    stage["visible"] = engine::decimals(1e3 * prof.visible / n, 4);
+    stage["patches"] = engine::decimals(1e3 * prof.patches / n, 4);
+    j["mean_visible"] =
+        engine::decimals(static_cast<double>(visible) / static_cast<double>(o.obs), 2);
+    j["mesh_triangles"] = r->meshes.total_triangles;
+    j["allocs_per_obs"] =
+        engine::decimals(static_cast<double>(allocs) / static_cast<double>(o.obs), 4);
+    std::printf("%s\n", engine::json_text(j).c_str());
   } else {
     std::printf(
         "render %s: %.0f obs/s wall, %.0f obs/s cpu (%.3f ms/obs), %.2f visible/obs, "
@@ -118,8 +129,8 @@ void add_bench_render_command(CLI::App& bench) {
   auto o = std::make_shared<Options>();
   auto* cmd = bench.add_subcommand("render", "Observations per second: render + ego + patches");
   cmd->add_option("--task", o->task, "Task slug (its kitchen and objects)");
-  cmd->add_option("--obs", o->obs, "Timed observations");
-  cmd->add_option("--patch", o->patch, "Patch size, 32 or 64");
+  cmd->add_option("--obs", o->obs, "Timed observations")->check(integer(1, kMaxCount));
+  cmd->add_option("--patch", o->patch, "Patch size, 32 or 64")->check(one_of({32, 64}));
   cmd->add_option("--seed", o->seed, "Reset seed");
   cmd->add_flag("--json", o->json, "Print one JSON object");
   cmd->callback([o] { run(*o); });

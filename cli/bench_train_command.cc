@@ -17,6 +17,7 @@
 
 #include "agent/train.h"
 #include "cli/commands.h"
+#include "engine/json.h"
 
 namespace cli {
 
@@ -31,8 +32,9 @@ void add_bench_train_command(CLI::App& bench) {
   o->c.learn_start = 200;
   cmd->add_flag("--json", o->json, "Print one JSON object");
   add_train_config_options(cmd, o->c);
-  cmd->add_option("--steps", o->steps, "Timed environment steps");
-  cmd->add_option("--learn-start", o->c.learn_start, "Warm-up steps before timing");
+  cmd->add_option("--steps", o->steps, "Timed environment steps")->check(integer(1, 10000000));
+  cmd->add_option("--learn-start", o->c.learn_start, "Warm-up steps before timing")
+      ->check(integer(0, kMaxCount));
   cmd->callback([o, cmd] {
     if (o->steps < 1 || o->steps > 10000000) throw Error("--steps must be in 1..10000000");
     apply_train_protocol(cmd, o->c);
@@ -46,19 +48,28 @@ void add_bench_train_command(CLI::App& bench) {
     getrusage(RUSAGE_SELF, &ru);
     const double rss_mb = ru.ru_maxrss / 1024.0;  // Linux: kilobytes
     if (o->json) {
-      std::printf(
-          "{\"bench\": \"train\", \"agent\": \"%s\", \"preset\": \"%s\", \"task\": \"%s\", "
-          "\"threads\": %d, \"update_every\": %d, \"steps\": %llu, \"updates\": %llu, "
-          "\"env_steps_per_sec\": %.2f, "
-          "\"ms_per_update\": %.3f, \"allocs_per_update\": %.3f, \"allocs_per_step\": %.3f, "
-          "\"peak_rss_mb\": %.1f, \"aux_loss\": %.4f, \"aux_capped_fraction\": %.4f, \"td_loss\": "
-          "%.5f, \"grad_norm\": %.4f, \"sil_frames\": %llu, \"from_sil_per_update\": %.3f, "
-          "\"bound_lifts_per_update\": %.3f}\n",
-          o->c.agent.c_str(), o->c.preset.c_str(), o->c.task.c_str(), o->c.threads, b.update_every,
-          static_cast<unsigned long long>(b.steps), static_cast<unsigned long long>(b.updates),
-          b.env_steps_per_sec, b.ms_per_update, b.allocs_per_update, b.allocs_per_step, rss_mb,
-          b.aux_loss, b.aux_capped, b.td_loss, b.grad_norm,
-          static_cast<unsigned long long>(b.sil_frames), b.from_sil, b.bound_lifts);
+      engine::Json j;
+      j["bench"] = "train";
+      j["agent"] = o->c.agent;
+      j["preset"] = o->c.preset;
+      j["task"] = o->c.task;
+      j["threads"] = o->c.threads;
+      j["update_every"] = b.update_every;
+      j["steps"] = b.steps;
+      j["updates"] = b.updates;
+      j["env_steps_per_sec"] = engine::decimals(b.env_steps_per_sec, 2);
+      j["ms_per_update"] = engine::decimals(b.ms_per_update, 3);
+      j["allocs_per_update"] = engine::decimals(b.allocs_per_update, 3);
+      j["allocs_per_step"] = engine::decimals(b.allocs_per_step, 3);
+      j["peak_rss_mb"] = engine::decimals(rss_mb, 1);
+      j["aux_loss"] = engine::decimals(b.aux_loss, 4);
+      j["aux_capped_fraction"] = engine::decimals(b.aux_capped, 4);
+      j["td_loss"] = engine::decimals(b.td_loss, 5);
+      j["grad_norm"] = engine::decimals(b.grad_norm, 4);
+      j["sil_frames"] = b.sil_frames;
+      j["from_sil_per_update"] = engine::decimals(b.from_sil, 3);
+      j["bound_lifts_per_update"] = engine::decimals(b.bound_lifts, 3);
+      std::printf("%s\n", engine::json_text(j).c_str());
     } else {
       std::printf(
           "%s/%s on %s, %d threads: %.1f env steps/s with an update every %d steps, %.2f "

@@ -7,9 +7,11 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 
+#include "cli/number_flags.h"
 #include "kitchen/model.h"
 
 namespace agent {
@@ -30,6 +32,14 @@ class Exit : public std::runtime_error {
   Exit(int status, const std::string& message) : std::runtime_error(message), status(status) {}
   int status;
 };
+
+// Largest step, frame or episode count a flag accepts (cli::integer): 2,000 times the
+// paper's 500K-step budget. A larger value is a typo, not a run, and it keeps every counter
+// derived from it far from wrapping.
+inline constexpr std::uint64_t kMaxCount = 1000000000;
+// Largest --replay / --sil buffer: ten times the paper's 150K + 50K frames (~17 KB a frame
+// of a pixel agent, docs/agent.md: ~34 GB, past any machine that would run it).
+inline constexpr std::uint64_t kMaxBufferFrames = 2000000;
 
 // The task named by a --task value; throws Error "unknown task 'X' (expected one of: ...)"
 // otherwise. Commands that also take "all" test for it first and pass allow_all so the

@@ -15,6 +15,10 @@ namespace cli {
 
 namespace {
 
+// Largest --random-samples, --max-sequences and --stride: 250 times the paper's 4,000
+// random samples; a larger value is a typo (the counts are ints in agent::DatasetConfig).
+constexpr std::uint64_t kMaxDatasetItems = 1000000;
+
 struct DatasetOptions {
   std::string out;
   std::uint64_t seed = 1;
@@ -89,18 +93,20 @@ void run_dataset(const DatasetOptions& o) {
 void add_dataset_command(CLI::App& app) {
   auto o = std::make_shared<DatasetOptions>();
   CLI::App* sub = app.add_subcommand("dataset", "Build the interaction dataset of the probe");
-  sub->add_option("--out", o->out, "Output file (written to FILE.tmp, then renamed)")->required();
+  sub->add_option("--out", o->out, "Output file (written to FILE.tmp, then renamed)")
+      ->required()
+      ->check(non_empty());
   sub->add_option("--seed", o->seed, "Seed of kitchens and random play");
   sub->add_option("--random-samples", o->random_samples,
                   "Random-play interaction samples (paper: 4000)")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--max-sequences", o->max_sequences, "Cap on scripted sequences (-1: all)");
+      ->check(integer(0, kMaxDatasetItems));
+  sub->add_option("--max-sequences", o->max_sequences, "Cap on scripted sequences (-1: all)")
+      ->check(integer(-1, kMaxDatasetItems));
   sub->add_option("--stride", o->stride, "Run every N-th manifestation per kitchen (smoke runs)")
-      ->check(CLI::PositiveNumber);
+      ->check(integer(1, kMaxDatasetItems));
   sub->add_option("--kitchens", o->kitchens, "Use the first N task kitchens (1..8)")
-      ->check(CLI::Range(1, 8));
-  sub->add_option("--patch", o->patch, "Object patch side (32 or 64)")
-      ->check(CLI::IsMember({32, 64}));
+      ->check(integer(1, 8));
+  sub->add_option("--patch", o->patch, "Object patch side (32 or 64)")->check(one_of({32, 64}));
   sub->add_flag("--no-scripted", o->no_scripted, "Random play only");
   sub->callback([o] { run_dataset(*o); });
 }

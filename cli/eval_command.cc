@@ -9,6 +9,7 @@
 
 #include "agent/evaluation.h"
 #include "cli/commands.h"
+#include "engine/json.h"
 #include "nets/thread_pool.h"
 
 namespace cli {
@@ -25,28 +26,31 @@ void add_eval_command(CLI::App& app) {
   auto o = std::make_shared<Opts>();
   cmd->add_option("--checkpoint", o->checkpoint, "A run's checkpoint.bin")->required();
   // the ranges are evaluate_checkpoint's own; checked here too so a bad flag fails before
-  // the checkpoint is read (NaN passes CLI::Range and is refused by evaluate_checkpoint)
-  cmd->add_option("--episodes", o->episodes, "Episodes to run")->check(CLI::Range(1, 1000000));
+  // the checkpoint is read
+  cmd->add_option("--episodes", o->episodes, "Episodes to run")->check(integer(1, 1000000));
   cmd->add_option("--seed", o->seed, "Evaluation seed");
   cmd->add_option("--epsilon", o->epsilon, "Exploration during evaluation (paper: 0.1)")
-      ->check(CLI::Range(0.0f, 1.0f));
+      ->check(real(0, 1));
   cmd->add_option("--threads", o->threads,
                   "Network threads (default: the machine's cores; the results are the same)")
-      ->check(CLI::Range(1, nets::kMaxThreads));
+      ->check(integer(1, nets::kMaxThreads));
   cmd->add_flag("--json", o->json, "Print one JSON object");
   cmd->callback([o] {
     const agent::EvalResult r =
         agent::evaluate_checkpoint(o->checkpoint, o->episodes, o->seed, o->epsilon, o->threads);
-    if (o->json)
-      std::printf(
-          "{\"episodes\": %llu, \"successes\": %llu, \"success_rate\": %.4f, "
-          "\"mean_return\": %.4f, \"frames\": %llu}\n",
-          static_cast<unsigned long long>(r.episodes), static_cast<unsigned long long>(r.successes),
-          r.success_rate, r.mean_return, static_cast<unsigned long long>(r.frames));
-    else
+    if (o->json) {
+      engine::Json j;
+      j["episodes"] = r.episodes;
+      j["successes"] = r.successes;
+      j["success_rate"] = engine::decimals(r.success_rate, 4);
+      j["mean_return"] = engine::decimals(r.mean_return, 4);
+      j["frames"] = r.frames;
+      std::printf("%s\n", engine::json_text(j).c_str());
+    } else {
       std::printf("%llu episodes, success rate %.3f, mean return %.3f (%llu frames)\n",
                   static_cast<unsigned long long>(r.episodes), r.success_rate, r.mean_return,
                   static_cast<unsigned long long>(r.frames));
+    }
   });
 }
 

@@ -31,12 +31,11 @@ void add_explain_command(CLI::App& app) {
   cmd->add_option("--checkpoint", o->checkpoint, "A run's checkpoint.bin")->required();
   cmd->add_option("--seed", o->seed, "Episode seed (kitchen reset and epsilon draws)");
   // the ranges are explain_episode's own; checked here too so a bad flag fails before the
-  // checkpoint is read (NaN passes CLI::Range and is refused by explain_episode)
+  // checkpoint is read
   cmd->add_option("--steps", o->steps, "Step limit (the episode's own limit is 500)")
-      ->check(CLI::Range(1, 1000000));
-  cmd->add_option("--epsilon", o->epsilon, "Exploration (0: greedy)")
-      ->check(CLI::Range(0.0f, 1.0f));
-  cmd->add_option("--csv", o->csv, "Also write the steps as CSV");
+      ->check(integer(1, 1000000));
+  cmd->add_option("--epsilon", o->epsilon, "Exploration (0: greedy)")->check(real(0, 1));
+  cmd->add_option("--csv", o->csv, "Also write the steps as CSV")->check(non_empty());
   cmd->add_flag("--quiet", o->quiet, "Only the summary");
   cmd->callback([o] {
     std::unique_ptr<agent::CheckpointAgent> p = agent::load_checkpoint_agent(o->checkpoint);

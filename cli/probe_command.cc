@@ -102,11 +102,12 @@ void add_probe_command(CLI::App& app) {
   sub->add_option("--init-seed", o->init_seed, "Seed of the --random-init encoders");
   sub->add_option("--seed", o->seed, "Seed of the split and the linear layers");
   sub->add_option("--epochs", o->epochs, "Full-batch epochs per linear layer (paper: 2000)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(integer(0, kMaxCount));
   sub->add_option("--lr", o->lr, "Adam learning rate of the linear layers")
-      ->check(CLI::PositiveNumber);
+      ->check(real(0, 1, Open::Low));
   sub->add_flag("--json", o->json, "Print JSON instead of the table");
-  sub->add_option("--out", o->out, "Also write the JSON to this file (atomically)");
+  sub->add_option("--out", o->out, "Also write the JSON to this file (atomically)")
+      ->check(non_empty());
   sub->callback([o] { run_probe_command(*o); });
 }
 

@@ -95,12 +95,16 @@ void add_record_command(CLI::App& app) {
   c->add_option("--seed", o->seed, "Reset seed (and the policy's seed)")->capture_default_str();
   c->add_option("--policy", o->policy, "random, scripted, or a run's checkpoint.bin")
       ->capture_default_str();
-  c->add_option("--steps", o->steps, "Steps to record")->capture_default_str();
-  c->add_option("--out", o->out, "Trace file to write")->required();
+  c->add_option("--steps", o->steps, "Steps to record")
+      ->capture_default_str()
+      ->check(integer(1, kitchen::kMaxTraceSteps));
+  c->add_option("--out", o->out, "Trace file to write")->required()->check(non_empty());
   c->add_option("--visibility", o->visibility, "geometric (default) or rendered");
-  c->add_option("--patch", o->patch, "Object patch size 32 (default) or 64");
+  c->add_option("--patch", o->patch, "Object patch size 32 (default) or 64")
+      ->check(one_of({32, 64}));
   c->add_option("--epsilon", o->epsilon, "Checkpoint policy: exploration (paper's eval 0.1)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(real(0, 1));
   c->callback([o] { run_record(*o); });
 }
 

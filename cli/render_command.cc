@@ -140,12 +140,13 @@ void add_render_command(CLI::App& app) {
   auto patch = std::make_shared<int>(32);
   cmd->add_option("--task", *task, "Task slug, e.g. cook-potato")->required();
   cmd->add_option("--seed", *seed, "Episode seed (chooses the spawn)");
-  cmd->add_option("--spawn", *spawn, "Spawn index 0..80 instead of the seeded one");
+  cmd->add_option("--spawn", *spawn, "Spawn index 0..80 instead of the seeded one")
+      ->check(integer(0, kitchen::kNumSpawns - 1));
   cmd->add_option("--actions", *actions,
                   "Actions to take first: a file or a list "
                   "'MoveAhead,RotateLeft,Pickup:0'");
-  cmd->add_option("--patch", *patch, "Patch size, 32 or 64");
-  cmd->add_option("--out", *out, "Output directory")->required();
+  cmd->add_option("--patch", *patch, "Patch size, 32 or 64")->check(one_of({32, 64}));
+  cmd->add_option("--out", *out, "Output directory")->required()->check(non_empty());
   cmd->callback([=] { run(*task, *seed, *spawn, *actions, *out, *patch); });
 }
 

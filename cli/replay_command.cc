@@ -11,6 +11,7 @@
 // --any-build is given (then it is replayed anyway: useful to see where builds differ).
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -114,9 +115,12 @@ void add_replay_command(CLI::App& app) {
   auto o = std::make_shared<ReplayCliOptions>();
   CLI::App* c = app.add_subcommand("replay", "Re-execute a trace or a logged training episode");
   c->add_option("FILE", o->path, "Trace file, or a run directory with --episode")->required();
-  c->add_option("--until", o->until, "Stop after this step");
-  c->add_option("--frames", o->frames, "Write each step's frame as DIR/step_NNNNN.png");
-  c->add_option("--episode", o->episode, "Episode index in RUN/episodes.bin");
+  c->add_option("--until", o->until, "Stop after this step")
+      ->check(integer(0, kitchen::kMaxTraceSteps));
+  c->add_option("--frames", o->frames, "Write each step's frame as DIR/step_NNNNN.png")
+      ->check(non_empty());
+  c->add_option("--episode", o->episode, "Episode index in RUN/episodes.bin")
+      ->check(integer(0, std::numeric_limits<int>::max()));
   c->add_flag("--any-build", o->any_build, "Replay a trace recorded by another build");
   c->callback([o] { run_replay(*o); });
 }

@@ -27,7 +27,7 @@ void add_report_command(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("runs", o->paths, "Run directories or directories of runs")->required();
-  cmd->add_option("--out", o->out, "Output directory (default FIRST/report)");
+  cmd->add_option("--out", o->out, "Output directory (default FIRST/report)")->check(non_empty());
   cmd->callback([o] {
     const std::vector<agent::RunRecord> runs = agent::load_runs(o->paths);
     const agent::Report r = agent::aggregate(runs);

@@ -24,7 +24,8 @@ void add_slim_command(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("run", o->run, "Run directory (checkpoint.bin, episodes.bin, ...)")->required();
-  cmd->add_option("--out", o->out, "Directory of the slim copy (default: the run, in place)");
+  cmd->add_option("--out", o->out, "Directory of the slim copy (default: the run, in place)")
+      ->check(non_empty());
   cmd->callback([o] {
     const std::string out = o->out.empty() ? o->run : o->out;
     const agent::SlimResult r = agent::slim_checkpoint(o->run, out);

@@ -5,6 +5,7 @@
 #include "agent/protocol.h"
 #include "agent/train_config.h"
 #include "cli/commands.h"
+#include "cli/number_flags.h"
 #include "nets/thread_pool.h"
 
 namespace cli {
@@ -20,27 +21,35 @@ void add_train_config_options(CLI::App* cmd, agent::TrainConfig& c) {
                   "--sil-bound, and --model-temperature 0.05 for load)");
   cmd->add_option("--preset", c.preset, "Network preset: compact|paper|tiny");
   cmd->add_option("--update-every", c.update_every,
-                  "Env steps per gradient step (default: 8 for compact, 4 for paper/tiny)");
+                  "Env steps per gradient step (default: 8 for compact, 4 for paper/tiny)")
+      ->check(integer(1, kMaxCount));
   cmd->add_option("--epsilon-fraction", c.epsilon.fraction,
-                  "Fraction of the steps over which epsilon goes 1 -> 0.1");
-  cmd->add_option("--lr", c.lr, "Adam learning rate (paper: 1.8e-5)");
+                  "Fraction of the steps over which epsilon goes 1 -> 0.1")
+      ->check(real(0, 1));
+  cmd->add_option("--lr", c.lr, "Adam learning rate (paper: 1.8e-5)")
+      ->check(real(0, 1, Open::Both));
   cmd->add_option("--target-tau", c.target_tau,
-                  "Polyak target smoothing per gradient step (paper: 0.00067)");
+                  "Polyak target smoothing per gradient step (paper: 0.00067)")
+      ->check(real(0, 1, Open::Low));
   cmd->add_option("--model-temperature", c.model_temperature,
-                  "Temperature of the LOAD object model's logits (paper: 8.75e-5)");
+                  "Temperature of the LOAD object model's logits (paper: 8.75e-5)")
+      ->check(real(0, 100, Open::Low));
   cmd->add_option("--q-init", c.q_init,
                   "Added to the Q heads' output biases at init (0: standard; -4: the value of "
-                  "never finishing)");
+                  "never finishing)")
+      ->check(real(-1000, 1000));
   cmd->add_flag("--sil-bound,!--no-sil-bound", c.sil_return_bound,
                 "SIL samples' TD targets bounded below by their return to success (Oh et al. "
                 "2018; off: the paper's text); --no-sil-bound turns it off");
-  cmd->add_option("--replay", c.replay_frames, "Replay buffer frames (paper: 150000)");
-  cmd->add_option("--sil", c.sil_frames, "SIL buffer frames (paper: 50000)");
-  cmd->add_option("--patch", c.patch, "Object patch side: 32 or 64");
+  cmd->add_option("--replay", c.replay_frames, "Replay buffer frames (paper: 150000)")
+      ->check(integer(1024, kMaxBufferFrames));
+  cmd->add_option("--sil", c.sil_frames, "SIL buffer frames (paper: 50000)")
+      ->check(integer(1024, kMaxBufferFrames));
+  cmd->add_option("--patch", c.patch, "Object patch side: 32 or 64")->check(one_of({32, 64}));
   c.threads = nets::default_threads();
   cmd->add_option("--threads", c.threads,
                   "Learner threads (default: the machine's cores; the results are the same)")
-      ->check(CLI::Range(1, nets::kMaxThreads));
+      ->check(integer(1, nets::kMaxThreads));
 }
 
 void apply_train_protocol(CLI::App* cmd, agent::TrainConfig& c) {

@@ -14,3 +14,5 @@ configure_file(${CMAKE_CURRENT_SOURCE_DIR}/build_info.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/build_info.h.genex @ONLY)
 file(GENERATE OUTPUT ${PROJECT_BINARY_DIR}/generated/engine/build_info.h
      INPUT ${CMAKE_CURRENT_BINARY_DIR}/build_info.h.genex TARGET loadkit_engine)
+# engine/json.h: the product's JSON output (header-only, Debian nlohmann-json3-dev)
+target_link_libraries(loadkit_engine PUBLIC nlohmann_json::nlohmann_json)

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "arena/alloc_counter.h"
+#include "engine/json.h"
 #include "engine/rng.h"
 
 namespace nets {
@@ -142,24 +143,29 @@ BenchResult run_update_bench(const BenchOptions& o) {
 }
 
 std::string to_json(const BenchResult& r) {
-  char buf[1024];
-  std::snprintf(buf, sizeof buf,
-                "{\"bench\": \"nets\", \"preset\": \"%s\", \"batch\": %d, \"objects\": %d, "
-                "\"present\": %d, \"updates\": %d, \"threads\": %d, \"params\": %llu, "
-                "\"ms_per_update\": %.3f, "
-                "\"cpu_ms_per_update\": %.3f, "
-                "\"ms_forward\": %.3f, \"gflop_per_update\": %.4f, \"gflops\": %.3f, "
-                "\"allocs_per_update\": %.3f, \"scratch_high_water\": %llu, "
-                "\"scratch_capacity\": %llu, \"conv_ms_per_update\": %.3f, "
-                "\"conv_gflops\": %.3f, \"conv_share_of_update\": %.3f, "
-                "\"sgemm_gflops\": %.3f, \"conv_fraction_of_sgemm\": %.3f}",
-                r.preset.c_str(), r.batch, r.objects, r.present, r.updates, r.threads,
-                static_cast<unsigned long long>(r.params), r.ms_per_update, r.cpu_ms_per_update,
-                r.ms_forward, r.gflop_per_update, r.gflops, r.allocs_per_update,
-                static_cast<unsigned long long>(r.scratch_high_water),
-                static_cast<unsigned long long>(r.scratch_capacity), r.conv_ms_per_update,
-                r.conv_gflops, r.conv_share_of_update, r.sgemm_gflops, r.conv_fraction_of_sgemm);
-  return buf;
+  engine::Json j;
+  j["bench"] = "nets";
+  j["preset"] = r.preset;
+  j["batch"] = r.batch;
+  j["objects"] = r.objects;
+  j["present"] = r.present;
+  j["updates"] = r.updates;
+  j["threads"] = r.threads;
+  j["params"] = r.params;
+  j["ms_per_update"] = engine::decimals(r.ms_per_update, 3);
+  j["cpu_ms_per_update"] = engine::decimals(r.cpu_ms_per_update, 3);
+  j["ms_forward"] = engine::decimals(r.ms_forward, 3);
+  j["gflop_per_update"] = engine::decimals(r.gflop_per_update, 4);
+  j["gflops"] = engine::decimals(r.gflops, 3);
+  j["allocs_per_update"] = engine::decimals(r.allocs_per_update, 3);
+  j["scratch_high_water"] = r.scratch_high_water;
+  j["scratch_capacity"] = r.scratch_capacity;
+  j["conv_ms_per_update"] = engine::decimals(r.conv_ms_per_update, 3);
+  j["conv_gflops"] = engine::decimals(r.conv_gflops, 3);
+  j["conv_share_of_update"] = engine::decimals(r.conv_share_of_update, 3);
+  j["sgemm_gflops"] = engine::decimals(r.sgemm_gflops, 3);
+  j["conv_fraction_of_sgemm"] = engine::decimals(r.conv_fraction_of_sgemm, 3);
+  return engine::json_text(j);
 }
 
 }  // namespace nets

@@ -10,11 +10,13 @@ packages=(
   libgtest-dev libgmock-dev          # tests
   libbenchmark-dev                   # bench
   libcli11-dev                       # cli: option parsing
+  nlohmann-json3-dev                 # JSON output (engine/json.h)
   libpng-dev                         # PNG output (frames, plots)
   nlohmann-json3-dev                 # JSON output and input (the viewer's page data)
   chromium                           # tests: `loadkit view` pages in a real headless browser
   clang-14 libclang-rt-14-dev        # libFuzzer targets and sanitizers
   clang-format-14                    # style.clang_format test (.clang-format)
+  valgrind                           # memcheck pass of scripts/test.sh
   python3 python3-torch python3-sklearn python3-numpy  # cross-checks against peers
   python3-dev pybind11-dev python3-pytest            # the Python package (python/) and its tests
 )

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# The whole test suite: set-up, optimized (GCC) build + ctest, then one clang-14 sanitizer
-# tree (build-san: ASan+UBSan on everything, libFuzzer coverage on the libraries) that
-# holds both the unit tests and the libFuzzer targets: its ctest without three cases that
-# the Release tree covers (below), then short fuzz runs of its fuzz binaries. ctest runs
+# The whole test suite: set-up, optimized (GCC) build + ctest + a valgrind memcheck pass on
+# its binary (scripts/memcheck.sh), then one clang-14 sanitizer tree (build-san: ASan+UBSan
+# on everything, libFuzzer coverage on the libraries) that holds both the unit tests and
+# the libFuzzer targets: its ctest without the cases that the Release tree covers (below),
+# then short fuzz runs of its fuzz binaries. ctest runs
 # serially: several cases share scratch files in the build tree, and the machine has 2
 # cores anyway. Exit status is non-zero if anything fails.
 set -euo pipefail
@@ -17,13 +18,16 @@ stamp "build (Release)"
 scripts/build.sh build
 stamp "ctest (Release)"
 (cd build && ctest --output-on-failure --timeout 900)
+stamp "memcheck (valgrind on the Release binary)"
+scripts/memcheck.sh build
 
 stamp "ThreadSanitizer: thread pool and split GEMMs"
 scripts/tsan_pool.sh build
 
 stamp "build (clang ASan+UBSan: unit tests + fuzz targets)"
+# the GCC binary is the other build of cli.cross_compiler_replay (docs/reliability.md)
 CC=clang-14 CXX=clang++-14 scripts/build.sh build-san -DLOADKIT_SANITIZE=ON -DLOADKIT_FUZZ=ON \
-  -DLOADKIT_BUILD_TESTS=ON -DLOADKIT_BUILD_BENCH=OFF
+  -DLOADKIT_BUILD_TESTS=ON -DLOADKIT_BUILD_BENCH=OFF -DLOADKIT_REFERENCE_BINARY="$PWD/build/loadkit"
 stamp "ctest (ASan+UBSan, unit tests)"
 # Left to the Release tree, whose bits they check, because the sanitizers already run the
 # same code in a cheaper case: GoldenParams.EveryAgentAfter200Updates (9 agents x 200
@@ -36,9 +40,13 @@ stamp "ctest (ASan+UBSan, unit tests)"
 san_release_only='GoldenParams\.EveryAgentAfter200Updates|cli\.replay_episodes_across_resume'
 san_release_only+='|TrainEpisodeLog\.EvaluationEpisodesAndResumeToALongerBudget'
 san_release_only+='|Train\.SlimCheckpointRebuildsFromALogThatBeginsAfterStepZero'
+# cli.environment_determinism compares bits of eleven runs of the same binary; the
+# sanitizers add nothing to that but time.
+san_release_only+='|cli\.environment_determinism'
 # The browser cases (label browser: `loadkit view` pages in headless Chromium) too: the page
 # generation runs under the sanitizers in the agent unit tests, the browser adds only time.
 (cd build-san && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  LOADKIT_REFERENCE_BINARY="$PWD/../build/loadkit" \
   ctest --output-on-failure --timeout 900 -LE 'slow|browser' -E "$san_release_only")
 
 # Short deterministic fuzz runs (seed 1, a fixed execution count per target, at most

@@ -42,7 +42,7 @@ set_tests_properties(cli.solve_all_tasks_all_spawns PROPERTIES
 add_test(NAME cli.bench_env_has_no_allocations
          COMMAND ${PROJECT_BINARY_DIR}/loadkit bench env --json --steps 20000)
 set_tests_properties(cli.bench_env_has_no_allocations PROPERTIES
-  PASS_REGULAR_EXPRESSION "\"allocs_per_step\": 0(\\.0+)?[,}]" LABELS cli)
+  PASS_REGULAR_EXPRESSION "\"allocs_per_step\":0(\\.0+)?[,}]" LABELS cli)
 add_test(NAME cli.unknown_task_fails COMMAND ${PROJECT_BINARY_DIR}/loadkit solve --task no-such-task)
 set_tests_properties(cli.unknown_task_fails PROPERTIES WILL_FAIL TRUE LABELS cli)
 
@@ -62,7 +62,7 @@ set_tests_properties(cli.record_scripted_every_task_replays PROPERTIES
 add_test(NAME cli.bench_explore_counts_episodes
          COMMAND ${PROJECT_BINARY_DIR}/loadkit bench explore --task toast-bread --episodes 3 --json)
 set_tests_properties(cli.bench_explore_counts_episodes PROPERTIES
-  PASS_REGULAR_EXPRESSION "\"episodes\": 3, \"successes\": [0-3], \"success_rate\"" LABELS cli)
+  PASS_REGULAR_EXPRESSION "\"episodes\":3,\"successes\":[0-3],\"success_rate\"" LABELS cli)
 add_test(NAME cli.bench_explore_unknown_task
          COMMAND sh -c "out=$('${PROJECT_BINARY_DIR}/loadkit' bench explore --task nope --episodes 1 2>&1); rc=$?; echo \"$out\" | grep -q \"unknown task 'nope'\" && test $rc -ne 0 && echo explore-refused-ok")
 set_tests_properties(cli.bench_explore_unknown_task PROPERTIES
@@ -72,7 +72,7 @@ add_test(NAME cli.train_default_update_every_is_the_presets
          COMMAND sh -c "set -e; rm -rf cli_default_ue; '${PROJECT_BINARY_DIR}/loadkit' train --task fill-cup --agent oracle --preset tiny --seed 2 --steps 60 --eval-every 60 --eval-frames 10 --learn-start 20 --replay 1024 --sil 1024 --out cli_default_ue --quiet > /dev/null; grep -q '^update_every 4$' cli_default_ue/config.txt; '${PROJECT_BINARY_DIR}/loadkit' bench train --json --agent oracle --preset compact --steps 16 --learn-start 8 --replay 1024 --sil 1024"
          WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
 set_tests_properties(cli.train_default_update_every_is_the_presets PROPERTIES
-  PASS_REGULAR_EXPRESSION "\"update_every\": 8," LABELS cli)
+  PASS_REGULAR_EXPRESSION "\"update_every\":8," LABELS cli)
 # --protocol results is the documented flags exactly (same weights, config.txt differs only
 # in the protocol line); an explicit flag overrides the protocol before or after it; an
 # unknown name is refused in one line that lists the valid ones.
@@ -144,4 +144,44 @@ if(LOADKIT_CLANG_FORMAT)
   set_tests_properties(style.clang_format PROPERTIES LABELS style)
 else()
   message(STATUS "clang-format not found: style.clang_format not registered")
+endif()
+
+# Reliability through the CLI (docs/reliability.md "Command line and environment"). Debian's
+# /usr/bin/python3 runs the scripts (standard library only).
+find_program(LOADKIT_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(LOADKIT_PYTHON3)
+  # Every numeric flag of every command (read from --help) refuses negative, overflowing,
+  # NaN, infinite and out-of-range values by name in one line; empty paths are refused.
+  add_test(NAME cli.number_flags_refuse_bad_values
+           COMMAND ${LOADKIT_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/number_flags_test.py
+                   ${PROJECT_BINARY_DIR}/loadkit)
+  set_tests_properties(cli.number_flags_refuse_bad_values PROPERTIES LABELS cli)
+  # Damaged files and abusive flags for every command that reads a file: 0 crashes, hangs,
+  # silent acceptances and unclear refusals (classes in cli/damage_corpus_pending.txt aside).
+  add_test(NAME cli.damage_corpus
+           COMMAND ${LOADKIT_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/damage_corpus_test.py
+                   ${PROJECT_BINARY_DIR}/loadkit ${PROJECT_BINARY_DIR}/cli_damage_corpus)
+  set_tests_properties(cli.damage_corpus PROPERTIES
+    PASS_REGULAR_EXPRESSION "damage-corpus-ok" TIMEOUT 900 LABELS cli)
+  # The same trace and tiny run under other CPUs, env -i, locales, time zones,
+  # MALLOC_PERTURB_ and another working directory: identical bytes.
+  add_test(NAME cli.environment_determinism
+           COMMAND ${LOADKIT_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/environment_determinism_test.py
+                   ${PROJECT_BINARY_DIR}/loadkit ${PROJECT_BINARY_DIR}/cli_environment_determinism)
+  set_tests_properties(cli.environment_determinism PROPERTIES
+    PASS_REGULAR_EXPRESSION "environment-determinism-ok" TIMEOUT 900 LABELS cli)
+  # Cross-compiler determinism: traces and an episode log recorded by another build (the GCC
+  # Release binary, passed to the clang tree by scripts/test.sh) replay here with 0
+  # divergences. Skipped, and says so, without one; the environment variable of the same
+  # name overrides the cache entry.
+  set(LOADKIT_REFERENCE_BINARY "" CACHE FILEPATH
+      "Another compiler's loadkit binary, for cli.cross_compiler_replay")
+  add_test(NAME cli.cross_compiler_replay
+           COMMAND ${LOADKIT_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/cross_compiler_replay_test.py
+                   ${PROJECT_BINARY_DIR}/loadkit "${LOADKIT_REFERENCE_BINARY}"
+                   ${PROJECT_BINARY_DIR}/cli_cross_compiler_replay)
+  set_tests_properties(cli.cross_compiler_replay PROPERTIES
+    SKIP_RETURN_CODE 77 TIMEOUT 900 LABELS cli)
+else()
+  message(STATUS "/usr/bin/python3 not found: the cli reliability scripts are not registered")
 endif()

@@ -9,6 +9,7 @@
 #include "agent/serialize.h"
 #include "agent/train.h"
 #include "arena/alloc_counter.h"
+#include "engine/json.h"
 #include "engine/rng.h"
 #include "tests/agent/tiny_config.h"
 
@@ -177,8 +178,12 @@ TEST(Probe, EndToEndSmallDatasetSeededEncoder) {
     EXPECT_EQ(m.map, b.sets[set].test.map);  // deterministic to the bit
     EXPECT_EQ(a.sets[set].final_loss, b.sets[set].final_loss);
   }
-  const std::string json = probe_json({a}, {"tiny seed 3"});
-  EXPECT_NE(json.find("\"Object-Properties\": {\"map\""), std::string::npos);
+  // the JSON parses, keeps the values, and escapes what a name holds
+  const engine::Json json = engine::Json::parse(probe_json({a}, {"tiny \"seed\" 3\n\\"}));
+  EXPECT_EQ(json["probe"][0]["encoder"], "tiny \"seed\" 3\n\\");
+  EXPECT_EQ(json["probe"][0]["test_objects"], a.test_objects);
+  EXPECT_NEAR(json["probe"][0]["Object-Properties"]["map"].get<double>(), a.sets[1].test.map, 1e-6);
+  EXPECT_EQ(json["probe"][0]["Object-Properties"]["per_class"].size(), a.sets[1].per_class.size());
   EXPECT_NE(probe_table({a, b}, {"x", "y"}).find("mean over encoders"), std::string::npos);
   // a 64-pixel dataset cannot feed a 32-pixel encoder
   Dataset wrong = ds;
