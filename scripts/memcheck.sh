@@ -39,11 +39,11 @@ vg() {
   fi
 }
 
-# 200 steps of a LOAD agent (object records in the replay ring), an update every 8 steps
-# from step 120, a checkpoint at each of the two evaluations (updates are what memcheck
-# slows most: 300 steps with an update every 4 took 9 minutes)
-vg train train --task fill-cup --agent load --preset tiny --seed 3 --steps 200 \
-  --eval-every 100 --eval-frames 20 --learn-start 120 --update-every 8 \
+# 160 steps of a LOAD agent (object records in the replay ring), two updates (memcheck
+# makes an update of the learner take seconds) and a checkpoint at each of the two
+# evaluations
+vg train train --task fill-cup --agent load --preset tiny --seed 3 --steps 160 \
+  --eval-every 80 --eval-frames 10 --learn-start 140 --update-every 10 \
   --replay 1024 --sil 1024 --out run --quiet
 vg slim slim run --out run-slim
 vg record record --task cook-potato --seed 7 --steps 200 --out cook.trace
