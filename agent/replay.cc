@@ -27,9 +27,15 @@ std::uint64_t push_frame(Replay& r, const FrameView& f) {
   if (n < 0 || n > r.layout.max_objects)
     arena::throw_capacity("replay frame objects (ReplayLayout::max_objects)", r.layout.max_objects);
   if (r.head - r.tail >= r.frames) evict_oldest(r);
-  // object records are contiguous per frame: skip the ring's tail end when it is too short
+  // object records are contiguous per frame: skip the ring's tail end when it is too short.
+  // The skipped records stay inside the live range that replay_save writes and replay_hash
+  // covers, so they are zeroed: every byte saved or hashed was written first, whatever the
+  // allocator left there (and a rebuilt replay zeroes the same records).
   const std::uint64_t pos = r.obj_head % r.records;
-  if (pos + static_cast<std::uint64_t>(n) > r.records) r.obj_head += r.records - pos;
+  if (pos + static_cast<std::uint64_t>(n) > r.records) {
+    std::memset(r.objs + pos * r.record_bytes, 0, (r.records - pos) * r.record_bytes);
+    r.obj_head += r.records - pos;
+  }
   while (r.tail < r.head &&
          r.obj_head + static_cast<std::uint64_t>(n) - r.obj_start[slot(r, r.tail)] > r.records) {
     evict_oldest(r);
@@ -47,6 +53,9 @@ std::uint64_t push_frame(Replay& r, const FrameView& f) {
   r.reward[s] = 0;
   r.flags[s] = 0;
   std::uint8_t* rec = r.objs + (r.obj_head % r.records) * r.record_bytes;
+  // a record without patch or oracle bytes still has its one placeholder byte saved
+  if (r.layout.patch_bytes == 0 && !r.layout.oracle)
+    std::memset(rec, 0, static_cast<std::size_t>(n) * r.record_bytes);
   for (int k = 0; k < n; ++k, rec += r.record_bytes) {
     if (r.layout.patch_bytes > 0)
       std::memcpy(rec, f.patches + static_cast<std::size_t>(k) * f.patch_stride,

@@ -211,4 +211,52 @@ TEST(Replay, SaveLoadRoundTripsLiveContents) {
   std::remove(path.c_str());
 }
 
+
+// Two replays whose storage starts with different garbage (what malloc hands out varies
+// with MALLOC_PERTURB_ and heap history) hash and save the same bytes once the same frames
+// went in: the records skipped at the ring's short tail are zeroed, not left as found.
+void fill_storage(agent::Replay& r, int byte) {
+  std::memset(r.objs, byte, r.records * static_cast<std::size_t>(r.record_bytes));
+  std::memset(r.ego, byte, static_cast<std::size_t>(r.frames) * r.layout.ego_bytes);
+}
+
+std::string saved_bytes(const agent::Replay& r, const std::string& path) {
+  {
+    agent::Writer w;
+    w.open(path);
+    agent::replay_save(r, w);
+    w.commit();
+  }
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  std::string bytes;
+  for (int c; (c = std::fgetc(f)) != EOF;) bytes.push_back(static_cast<char>(c));
+  std::fclose(f);
+  std::remove(path.c_str());
+  return bytes;
+}
+
+TEST(Replay, SkippedRecordsAreWrittenBeforeTheyAreSavedOrHashed) {
+  agent::ReplayLayout none = tiny_layout(true);
+  none.oracle = false;  // neither patches nor oracle: one placeholder byte per record
+  for (const agent::ReplayLayout& l : {tiny_layout(), tiny_layout(true), none}) {
+    agent::Replay a, b;
+    agent::replay_init(a, l, 12, 10, "a");
+    agent::replay_init(b, l, 12, 10, "b");
+    fill_storage(a, 0x00);
+    fill_storage(b, 0x5a);
+    for (agent::Replay* r : {&a, &b}) {
+      agent::replay_begin(*r, make_frame(l, 3, 0).view(l));
+      // 3 + 3 + 3 records leave a 1-record tail that the next 3-object frame skips
+      for (int t = 1; t < 7; ++t)
+        agent::replay_step(*r, 1, 0, -0.04f, false, make_frame(l, 3, t).view(l));
+    }
+    ASSERT_GT(a.obj_head, 21u);  // the tail was skipped
+    EXPECT_EQ(agent::replay_hash(a), agent::replay_hash(b)) << l.patch_bytes << l.oracle;
+    const std::string dir = ::testing::TempDir();
+    EXPECT_EQ(saved_bytes(a, dir + "replay_garbage_a.bin"),
+              saved_bytes(b, dir + "replay_garbage_b.bin"))
+        << l.patch_bytes << l.oracle;
+  }
+}
+
 }  // namespace
