@@ -2,10 +2,10 @@
 
 #include <png.h>
 
-#include <cstdio>
-#include <fstream>
+#include <string>
 
 #include "cli/commands.h"
+#include "engine/binary_io.h"
 
 namespace cli {
 
@@ -40,20 +40,10 @@ std::string encode_png(const std::uint8_t* pixels, int width, int height, int ch
 void write_png(const std::string& path, const std::uint8_t* pixels, int width, int height,
                int channels) {
   const std::string png = encode_png(pixels, width, height, channels);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw Error("cannot write " + tmp);
-    f.write(png.data(), static_cast<std::streamsize>(png.size()));
-    if (!f.flush()) {
-      f.close();
-      std::remove(tmp.c_str());
-      throw Error("cannot write " + tmp);
-    }
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw Error("cannot write " + path);
+  try {
+    engine::write_file_atomic(path, png);
+  } catch (const engine::IoError& e) {
+    throw Error(e.what());
   }
 }
 

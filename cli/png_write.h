@@ -4,7 +4,8 @@
 //   cli::write_png("out/frame.png", rgb, 300, 300, 3);   // channels: 1 gray, 3 RGB
 //   std::string png = cli::encode_png(rgb, 300, 300, 3);
 //
-// write_png writes NAME.tmp, then renames it to NAME. Both throw cli::Error with one line.
+// encode_png encodes in memory; write_png then writes it with engine::write_file_atomic
+// (NAME.tmp, fsync, rename). Both throw cli::Error with a one-line message.
 #pragma once
 
 #include <cstdint>

@@ -1,17 +1,14 @@
-// Trace recording, the byte format and its validating loader; the training-episode log.
+// Trace recording, the byte format and its validating loader.
 #include "kitchen/trace.h"
 
 #include <cmath>
 #include <cstddef>
 #include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <stdexcept>
 #include <string>
-#include <system_error>
 
 #include "arena/arena.h"
+#include "engine/binary_io.h"
 #include "engine/fingerprint.h"
 #include "engine/hash.h"
 #include "kitchen/scenarios.h"
@@ -25,48 +22,19 @@ static_assert(sizeof(Data) < (1u << 31), "delta offsets are u32");
 namespace {
 
 constexpr char kTraceMagic[8] = {'L', 'K', 'T', 'R', 'A', 'C', 'E', '\0'};
-constexpr char kLogMagic[8] = {'L', 'K', 'E', 'P', 'L', 'O', 'G', '\0'};
-constexpr std::uint32_t kRecordMagic = 0x32455045u;  // "EPE2"
 // Bytes of the fixed part of a trace step record: u8 type, u8 target, u8 flags, u8 0,
 // u64 reset_seed, u64 data_hash, u64 obs_hash, u32 delta length.
 constexpr std::size_t kStepRecordBytes = 4 + 8 + 8 + 8 + 4;
 // Runs closer than this are merged: a run header costs 8 bytes.
 constexpr std::size_t kMergeGap = 8;
 
-// ---- little-endian byte writer / bounds-checked reader ----
-struct Writer {
-  std::vector<std::uint8_t>& out;
-  void bytes(const void* p, std::size_t n) {
-    if (n == 0) return;
-    const std::size_t at = out.size();
-    out.resize(at + n);
-    std::memcpy(out.data() + at, p, n);
-  }
-  template <class T>
-  void pod(const T& v) {
-    bytes(&v, sizeof(T));
-  }
-};
+// the one binary I/O layer: little-endian byte writer, bounds-checked reader
+using Writer = engine::ByteWriter;
+using Reader = engine::ByteReader;
 
-struct Reader {
-  const std::uint8_t* p;
-  std::size_t n;
-  std::size_t at = 0;
-  bool ok = true;
-  bool bytes(void* dst, std::size_t k) {
-    if (!ok || k > n - at) return ok = false;
-    std::memcpy(dst, p + at, k);
-    at += k;
-    return true;
-  }
-  template <class T>
-  bool pod(T* v) {
-    return bytes(v, sizeof(T));
-  }
-  std::size_t remaining() const { return n - at; }
-};
+}  // namespace
 
-void put_header(Writer& w, const TraceHeader& h) {
+void put_trace_header(engine::ByteWriter& w, const TraceHeader& h) {
   w.pod(h.fingerprint);
   w.pod(h.layout);
   w.pod(static_cast<std::uint8_t>(h.task));
@@ -78,33 +46,36 @@ void put_header(Writer& w, const TraceHeader& h) {
   w.pod(h.cfg.success_reward);
   w.pod(h.patch_size);
   w.pod(h.seed);
-  w.bytes(h.agent, sizeof h.agent);
-  w.bytes(h.preset, sizeof h.preset);
+  w.bytes(h.producer, sizeof h.producer);
 }
 
+namespace {
 bool bad(std::string* err, const std::string& why) {
   if (err != nullptr) *err = why;
   return false;
 }
+}  // namespace
 
 // The u32 after the version in traces and episode logs: KitchenConfig settings added after
 // the format, each a bit whose 0 is the behaviour files had before it existed (so those
 // files read unchanged and default configs write the same bytes). Unknown bits are refused.
+namespace {
 constexpr std::uint32_t kCfgContinueAfterSuccess = 1;  // !KitchenConfig::end_on_success
 constexpr std::uint32_t kCfgKnownBits = kCfgContinueAfterSuccess;
+}  // namespace
 
-std::uint32_t config_flags(const KitchenConfig& c) {
+std::uint32_t trace_config_flags(const KitchenConfig& c) {
   return c.end_on_success ? 0u : kCfgContinueAfterSuccess;
 }
 
-bool apply_config_flags(std::uint32_t flags, KitchenConfig* c, std::string* err) {
+bool apply_trace_config_flags(std::uint32_t flags, KitchenConfig* c, std::string* err) {
   if ((flags & ~kCfgKnownBits) != 0)
     return bad(err, "unknown kitchen config flags " + std::to_string(flags));
   c->end_on_success = (flags & kCfgContinueAfterSuccess) == 0;
   return true;
 }
 
-bool get_header(Reader& r, TraceHeader* h, std::string* err) {
+bool get_trace_header(engine::ByteReader& r, TraceHeader* h, std::string* err) {
   std::uint8_t task, vis, observe, policy;
   std::int32_t max_steps;
   r.pod(&h->fingerprint);
@@ -118,8 +89,7 @@ bool get_header(Reader& r, TraceHeader* h, std::string* err) {
   r.pod(&h->cfg.success_reward);
   r.pod(&h->patch_size);
   r.pod(&h->seed);
-  r.bytes(h->agent, sizeof h->agent);
-  r.bytes(h->preset, sizeof h->preset);
+  r.bytes(h->producer, sizeof h->producer);
   if (!r.ok) return bad(err, "truncated header");
   if (h->layout != trace_layout_hash())
     return bad(err, "layout " + engine::hex64(h->layout) + " differs from this build's " +
@@ -136,8 +106,7 @@ bool get_header(Reader& r, TraceHeader* h, std::string* err) {
     return bad(err, "non-finite reward settings");
   if (h->patch_size != kPatchSmall && h->patch_size != kPatchLarge)
     return bad(err, "bad patch size " + std::to_string(h->patch_size));
-  if (h->agent[kTraceNameBytes - 1] != '\0' || h->preset[kTraceNameBytes - 1] != '\0')
-    return bad(err, "unterminated name");
+  if (h->producer[kTraceProducerBytes - 1] != '\0') return bad(err, "unterminated producer");
   h->task = static_cast<TaskId>(task);
   h->cfg.visibility = static_cast<Visibility>(vis);
   h->observe = observe;
@@ -145,6 +114,15 @@ bool get_header(Reader& r, TraceHeader* h, std::string* err) {
   h->cfg.max_steps = max_steps;
   return true;
 }
+
+std::size_t trace_header_bytes() {
+  std::vector<std::uint8_t> out;
+  Writer w{out};
+  put_trace_header(w, TraceHeader{});
+  return out.size();
+}
+
+namespace {
 
 // Appends the runs where cur differs from prev.
 void encode_delta(const Data& prev, const Data& cur, std::vector<std::uint8_t>& out) {
@@ -390,8 +368,8 @@ std::vector<std::uint8_t> serialize_trace(const Trace& t) {
   Writer w{out};
   w.bytes(kTraceMagic, sizeof kTraceMagic);
   w.pod(kTraceVersion);
-  w.pod(config_flags(t.header.cfg));
-  put_header(w, t.header);
+  w.pod(trace_config_flags(t.header.cfg));
+  put_trace_header(w, t.header);
   w.pod(t.initial_data_hash);
   w.pod(t.initial_obs_hash);
   w.pod(static_cast<std::uint32_t>(t.steps.size()));
@@ -418,18 +396,7 @@ std::vector<std::uint8_t> serialize_trace(const Trace& t) {
 }
 
 void save_trace(const Trace& t, const std::string& path) {
-  const std::vector<std::uint8_t> bytes = serialize_trace(t);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw std::runtime_error("cannot write " + tmp);
-    f.write(reinterpret_cast<const char*>(bytes.data()),
-            static_cast<std::streamsize>(bytes.size()));
-    if (!f) throw std::runtime_error("write failed: " + tmp);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + ec.message());
+  engine::write_file_atomic(path, serialize_trace(t));
 }
 
 bool parse_trace(const std::uint8_t* bytes, std::size_t size, Trace* out, std::string* err) {
@@ -450,8 +417,8 @@ bool parse_trace(const std::uint8_t* bytes, std::size_t size, Trace* out, std::s
     return bad(err, "trace version " + std::to_string(version) + ", this build reads " +
                         std::to_string(kTraceVersion));
   Trace t;
-  if (!apply_config_flags(cfg_flags, &t.header.cfg, err)) return false;
-  if (!get_header(r, &t.header, err)) return false;
+  if (!apply_trace_config_flags(cfg_flags, &t.header.cfg, err)) return false;
+  if (!get_trace_header(r, &t.header, err)) return false;
   std::uint32_t n;
   r.pod(&t.initial_data_hash);
   r.pod(&t.initial_obs_hash);
@@ -505,312 +472,13 @@ bool parse_trace(const std::uint8_t* bytes, std::size_t size, Trace* out, std::s
   return true;
 }
 
-namespace {
-bool read_file(const std::string& path, std::uint64_t cap, std::vector<std::uint8_t>* bytes,
-               std::string* err) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) return bad(err, "no such file: " + path);
-  const std::uint64_t size = std::filesystem::file_size(path, ec);
-  if (ec) return bad(err, "cannot stat " + path);
-  if (size > cap) return bad(err, path + " is larger than the cap");
-  std::ifstream f(path, std::ios::binary);
-  if (!f) return bad(err, "cannot open " + path);
-  bytes->resize(size);
-  f.read(reinterpret_cast<char*>(bytes->data()), static_cast<std::streamsize>(size));
-  if (!f) return bad(err, "cannot read " + path);
-  return true;
-}
-}  // namespace
-
 bool load_trace(const std::string& path, Trace* out, std::string* err) {
   std::vector<std::uint8_t> bytes;
-  if (!read_file(path, kMaxTraceFileBytes, &bytes, err)) return false;
+  if (!engine::read_file_capped(path, kMaxTraceFileBytes, &bytes, err)) return false;
   if (!parse_trace(bytes.data(), bytes.size(), out, err)) {
     if (err != nullptr) *err = path + ": " + *err;
     return false;
   }
-  return true;
-}
-
-// ---- episode log ----
-//
-// File: magic "LKEPLOG\0", u32 version 2, u32 config flags (as in a trace), the trace
-// header fields, u64 checksum of
-// those bytes; then records: u32 "EPE2", u32 index, u32 kind, u32 0, u64 step, u64 seed,
-// u64 final hash, u32 count, u16 actions[count] (type | target << 8), u64 XXH64 of the
-// record bytes before it.
-
-namespace {
-constexpr std::size_t kLogRecordFixed = 4 + 4 + 4 + 4 + 8 + 8 + 8 + 4;
-static_assert(kLogRecordFixed + 2 * kMaxEpisodeActions + 8 <= sizeof(EpisodeLog::record),
-              "record buffer");
-
-std::vector<std::uint8_t> log_header_bytes(const TraceHeader& h) {
-  std::vector<std::uint8_t> out;
-  Writer w{out};
-  w.bytes(kLogMagic, sizeof kLogMagic);
-  w.pod(kEpisodeLogVersion);
-  w.pod(config_flags(h.cfg));
-  put_header(w, h);
-  w.pod(engine::hash_bytes(out.data(), out.size()));
-  return out;
-}
-}  // namespace
-
-namespace {
-// Streams the log: checks the header, then hands each valid record, in order, to
-// visit(record), which returns false to stop there. Returns the number of valid records
-// handed over (the stopping one included); *valid_end: the file offset where the
-// stopping record begins (after the last valid record when none stopped).
-template <class Visit>
-std::uint32_t visit_log(const std::string& path, TraceHeader* h, Visit&& visit, std::string* err,
-                        std::uint64_t* valid_end = nullptr) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) {
-    bad(err, "cannot open " + path);
-    return 0;
-  }
-  const std::size_t head_size = log_header_bytes(TraceHeader{}).size();
-  std::uint8_t head[256];
-  static_assert(sizeof head >= 16 + 8 + 8 + 4 + 4 * 4 + 8 + 2 * kTraceNameBytes + 8, "header");
-  f.read(reinterpret_cast<char*>(head), static_cast<std::streamsize>(head_size));
-  if (!f || std::memcmp(head, kLogMagic, 8) != 0) {
-    bad(err, path + ": not an episode log");
-    return 0;
-  }
-  Reader r{head, head_size - 8, 8};
-  std::uint32_t version, cfg_flags;
-  r.pod(&version);
-  r.pod(&cfg_flags);
-  if (version != kEpisodeLogVersion) {
-    bad(err, path + ": episode log version " + std::to_string(version) + ", this build reads " +
-                 std::to_string(kEpisodeLogVersion));
-    return 0;
-  }
-  std::string why;
-  if (!apply_config_flags(cfg_flags, &h->cfg, &why)) {
-    bad(err, path + ": " + why);
-    return 0;
-  }
-  if (!get_header(r, h, err)) return 0;
-  std::uint64_t sum;
-  std::memcpy(&sum, head + head_size - 8, 8);
-  if (engine::hash_bytes(head, head_size - 8) != sum) {
-    bad(err, path + ": episode log header checksum mismatch");
-    return 0;
-  }
-  std::vector<std::uint8_t> rec(kLogRecordFixed + 2 * kMaxEpisodeActions + 8);
-  LoggedEpisode episode;
-  for (std::uint32_t k = 0;; ++k) {
-    if (valid_end != nullptr) *valid_end = static_cast<std::uint64_t>(f.tellg());
-    // a torn or corrupt record ends the readable log
-    if (!f.read(reinterpret_cast<char*>(rec.data()), kLogRecordFixed)) return k;
-    std::uint32_t magic_rec, idx, kind, reserved_rec, count;
-    std::uint64_t step, seed, fh;
-    std::memcpy(&magic_rec, rec.data(), 4);
-    std::memcpy(&idx, rec.data() + 4, 4);
-    std::memcpy(&kind, rec.data() + 8, 4);
-    std::memcpy(&reserved_rec, rec.data() + 12, 4);
-    std::memcpy(&step, rec.data() + 16, 8);
-    std::memcpy(&seed, rec.data() + 24, 8);
-    std::memcpy(&fh, rec.data() + 32, 8);
-    std::memcpy(&count, rec.data() + 40, 4);
-    if (magic_rec != kRecordMagic || idx != k || kind >= kNumEpisodeKinds || reserved_rec != 0 ||
-        count > kMaxEpisodeActions)
-      return k;
-    const std::size_t body = static_cast<std::size_t>(count) * 2;
-    if (!f.read(reinterpret_cast<char*>(rec.data() + kLogRecordFixed),
-                static_cast<std::streamsize>(body + 8)))
-      return k;
-    std::uint64_t rsum;
-    std::memcpy(&rsum, rec.data() + kLogRecordFixed + body, 8);
-    if (engine::hash_bytes(rec.data(), kLogRecordFixed + body) != rsum) return k;
-    episode.index = idx;
-    episode.kind = static_cast<EpisodeKind>(kind);
-    episode.step = step;
-    episode.seed = seed;
-    episode.final_hash = fh;
-    episode.actions.resize(count);
-    for (std::uint32_t i = 0; i < count; ++i) {
-      const std::uint8_t* a = rec.data() + kLogRecordFixed + 2 * i;
-      episode.actions[i] = Action{a[0], a[1]};
-    }
-    if (!visit(episode)) return k + 1;
-  }
-}
-
-// visit_log up to record `index` (all records when index is kCountAll) into *out.
-constexpr std::uint32_t kCountAll = 0xFFFFFFFFu;
-std::uint32_t scan_log(const std::string& path, std::uint32_t index, TraceHeader* h,
-                       LoggedEpisode* out, bool* found, std::string* err,
-                       std::uint64_t* valid_end = nullptr) {
-  *found = false;
-  return visit_log(
-      path, h,
-      [&](const LoggedEpisode& e) {
-        if (e.index != index) return true;
-        *out = e;
-        *found = true;
-        return false;
-      },
-      err, valid_end);
-}
-}  // namespace
-
-void episode_log_open(EpisodeLog& log, const std::string& path, const TraceHeader& h,
-                      std::uint32_t keep) {
-  namespace fs = std::filesystem;
-  episode_log_close(log);
-  const std::vector<std::uint8_t> head = log_header_bytes(h);
-  std::error_code ec;
-  std::uint32_t existing = 0;
-  if (!fs::exists(path, ec)) {
-    const std::string tmp = path + ".tmp";
-    {
-      std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-      if (!f) throw std::runtime_error("cannot write " + tmp);
-      f.write(reinterpret_cast<const char*>(head.data()),
-              static_cast<std::streamsize>(head.size()));
-      if (!f) throw std::runtime_error("write failed: " + tmp);
-    }
-    fs::rename(tmp, path, ec);
-    if (ec) throw std::runtime_error("cannot rename " + tmp + ": " + ec.message());
-  } else {
-    TraceHeader old;
-    LoggedEpisode probe;
-    std::string err;
-    bool found = false;
-    // the next index continues after the valid records already there
-    std::uint64_t valid_end = 0;
-    const std::uint32_t k = scan_log(path, kCountAll, &old, &probe, &found, &err, &valid_end);
-    if (!err.empty()) throw std::runtime_error(err);
-    std::uint32_t kept = k;
-    if (keep < k) {
-      // the start of record `keep` is the end of the kept ones
-      scan_log(path, keep, &old, &probe, &found, &err, &valid_end);
-      kept = keep;
-    }
-    // drop a torn tail (and unkept records) so that new records follow the last kept one
-    if (fs::file_size(path, ec) != valid_end) fs::resize_file(path, valid_end, ec);
-    if (ec) throw std::runtime_error(path + ": cannot truncate: " + ec.message());
-    const std::vector<std::uint8_t> mine = head;
-    std::vector<std::uint8_t> theirs = log_header_bytes(old);
-    // the fingerprint may differ between the processes that wrote one run (a resume by
-    // another build); the rest (config flags included) must match
-    const std::size_t flags_at = sizeof kLogMagic + 4, skip = sizeof kLogMagic + 8;
-    if (std::memcmp(mine.data() + flags_at, theirs.data() + flags_at, 4) != 0 ||
-        std::memcmp(mine.data() + skip + 8, theirs.data() + skip + 8, mine.size() - skip - 16) != 0)
-      throw std::runtime_error(path + ": existing log was written for another task/config");
-    existing = kept;
-  }
-  log.file = std::fopen(path.c_str(), "ab");
-  if (log.file == nullptr) throw std::runtime_error("cannot append to " + path);
-  log.header = h;
-  log.next_index = existing;
-  for (OpenEpisode& e : log.episode) e.open = false;
-}
-
-const char* episode_kind_name(EpisodeKind k) {
-  return k == EpisodeKind::Evaluation ? "evaluation" : "training";
-}
-
-void episode_log_begin(EpisodeLog& log, std::uint64_t seed, EpisodeKind kind) {
-  OpenEpisode& e = log.episode[static_cast<int>(kind)];
-  e.seed = seed;
-  e.num_actions = 0;
-  e.open = true;
-}
-
-void episode_log_action(EpisodeLog& log, Action a, EpisodeKind kind) {
-  OpenEpisode& e = log.episode[static_cast<int>(kind)];
-  if (!e.open) return;
-  if (e.num_actions >= kMaxEpisodeActions)
-    arena::throw_capacity("episode log actions", kMaxEpisodeActions);
-  e.actions[e.num_actions++] = a;
-}
-
-void episode_log_end(EpisodeLog& log, std::uint64_t final_data_hash, EpisodeKind kind,
-                     std::uint64_t step) {
-  OpenEpisode& e = log.episode[static_cast<int>(kind)];
-  if (log.file == nullptr || !e.open) return;
-  std::uint8_t* p = log.record;
-  auto put = [&p](const void* v, std::size_t n) {
-    std::memcpy(p, v, n);
-    p += n;
-  };
-  const auto count = static_cast<std::uint32_t>(e.num_actions);
-  const auto kind_u32 = static_cast<std::uint32_t>(kind);
-  const std::uint32_t zero = 0;
-  put(&kRecordMagic, 4);
-  put(&log.next_index, 4);
-  put(&kind_u32, 4);
-  put(&zero, 4);
-  put(&step, 8);
-  put(&e.seed, 8);
-  put(&final_data_hash, 8);
-  put(&count, 4);
-  for (int k = 0; k < e.num_actions; ++k) {
-    const std::uint16_t v =
-        static_cast<std::uint16_t>(e.actions[k].type | (e.actions[k].target << 8));
-    put(&v, 2);
-  }
-  const std::uint64_t sum =
-      engine::hash_bytes(log.record, static_cast<std::size_t>(p - log.record));
-  put(&sum, 8);
-  const auto n = static_cast<std::size_t>(p - log.record);
-  if (std::fwrite(log.record, 1, n, log.file) != n || std::fflush(log.file) != 0)
-    throw std::runtime_error("episode log: write failed");
-  ++log.next_index;
-  e.open = false;
-}
-
-void episode_log_close(EpisodeLog& log) {
-  if (log.file != nullptr) std::fclose(log.file);
-  log.file = nullptr;
-  for (OpenEpisode& e : log.episode) e.open = false;
-}
-
-bool read_logged_episode(const std::string& path, std::uint32_t index, TraceHeader* h,
-                         LoggedEpisode* out, std::string* err) {
-  bool found = false;
-  std::string why;
-  const std::uint32_t n = scan_log(path, index, h, out, &found, &why);
-  if (found) return true;
-  if (!why.empty()) return bad(err, why);
-  return bad(err, "no episode " + std::to_string(index) + " in " + path + " (" + std::to_string(n) +
-                      " complete episodes)");
-}
-
-bool count_logged_episodes(const std::string& path, std::uint32_t* count, std::string* err) {
-  TraceHeader h;
-  LoggedEpisode probe;
-  bool found = false;
-  std::string why;
-  *count = scan_log(path, kCountAll, &h, &probe, &found, &why);
-  return why.empty() ? true : bad(err, why);
-}
-
-bool for_each_logged_episode(const std::string& path, std::uint32_t count, TraceHeader* h,
-                             const std::function<void(const LoggedEpisode&)>& f, std::string* err) {
-  if (count == 0) {
-    LoggedEpisode probe;
-    bool found = false;
-    std::string why;
-    scan_log(path, 0, h, &probe, &found, &why);  // the header only
-    return why.empty() ? true : bad(err, why);
-  }
-  std::string why;
-  const std::uint32_t n = visit_log(
-      path, h,
-      [&](const LoggedEpisode& e) {
-        f(e);
-        return e.index + 1 < count;
-      },
-      &why);
-  if (!why.empty()) return bad(err, why);
-  if (n < count)
-    return bad(err, path + ": " + std::to_string(n) + " complete episodes, " +
-                        std::to_string(count) + " expected");
   return true;
 }
 
