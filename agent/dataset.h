@@ -129,9 +129,10 @@ inline const std::uint8_t* patch(const Dataset& ds, std::size_t k) {
 Dataset build_dataset(const DatasetConfig& c);
 DatasetCounts counts(const Dataset& ds);
 std::uint64_t hash_dataset(const Dataset& ds);
-// Writes NAME.tmp and renames it onto NAME. Throws agent::FormatError on I/O errors.
+// Writes NAME atomically (NAME.tmp, fsync, rename). Throws agent::FormatError on I/O errors.
 void save_dataset(const std::string& path, const Dataset& ds);
-// Validates sizes, indices and checksums; throws agent::FormatError (one line).
+// Validates counts (before allocating), checksums, trailing bytes and every index, id and
+// action; throws agent::FormatError (one line).
 Dataset load_dataset(const std::string& path);
 
 }  // namespace agent

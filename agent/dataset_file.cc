@@ -1,5 +1,4 @@
 // The interaction dataset's hash and its versioned file format (see dataset.h).
-#include <sys/stat.h>
 
 #include <string>
 #include <vector>
@@ -96,18 +95,19 @@ Dataset load_dataset(const std::string& path) {
   r.section_end();
   if (patch != 32 && patch != 64) throw bad("bad patch size");
   ds.patch_size = static_cast<int>(patch);
-  if (n[0] > kMaxTaskNames || n[4] > kMaxFileObjects || n[3] > kMaxFileObjects ||
-      n[2] > kMaxFileObjects || n[1] > kMaxFileObjects)
-    throw bad("counts out of range (malformed header)");
-  // refuse a header promising more bytes than the file holds before allocating for it
-  struct stat st {};
-  if (stat(path.c_str(), &st) != 0) throw bad("cannot stat");
+  // every count against its cap and against what the rest of the file can hold, before
+  // anything is allocated from it
+  r.check_count("task name count", n[0], kMaxTaskNames, sizeof(std::uint32_t));
+  r.check_count("sequence count", n[1], kMaxFileObjects, sizeof(Sequence));
+  r.check_count("tuple count", n[2], kMaxFileObjects, sizeof(Tuple));
+  r.check_count("frame count", n[3], kMaxFileObjects, sizeof(Frame));
+  r.check_count("object count", n[4], kMaxFileObjects, sizeof(ObjectSample) + patch * patch);
   const std::uint64_t need =
       static_cast<std::uint64_t>(n[1]) * sizeof(Sequence) +
       static_cast<std::uint64_t>(n[2]) * sizeof(Tuple) +
       static_cast<std::uint64_t>(n[3]) * sizeof(Frame) +
       static_cast<std::uint64_t>(n[4]) * (sizeof(ObjectSample) + patch * patch);
-  if (need > static_cast<std::uint64_t>(st.st_size)) throw bad("truncated file");
+  if (need > r.remaining()) throw bad("counts larger than the file can hold (truncated file)");
   for (std::uint32_t i = 0; i < n[0]; ++i) ds.task_names.push_back(r.str(256));
   r.section_end();
   ds.sequences.resize(n[1]);
@@ -125,21 +125,38 @@ Dataset load_dataset(const std::string& path) {
   ds.patches.resize(static_cast<std::size_t>(n[4]) * patch * patch);
   r.bytes(ds.patches.data(), ds.patches.size());
   r.section_end();
-  // indices must be in range, so consumers never check them again
-  for (const Sequence& s : ds.sequences)
+  r.expect_end();
+  // checksums prove integrity, not validity: every index and label is checked here, so
+  // consumers never check them again
+  for (std::size_t k = 0; k < ds.sequences.size(); ++k) {
+    const Sequence& s = ds.sequences[k];
     if (s.task >= n[0] || s.kind >= kNumTaskKinds || s.first_tuple > n[2] ||
-        s.num_tuples > n[2] - s.first_tuple)
-      throw bad("sequence out of range");
-  for (const Tuple& t : ds.tuples)
+        s.num_tuples > n[2] - s.first_tuple || s.kitchen >= kitchen::kNumTasks || s.success > 1)
+      throw bad(("sequence " + std::to_string(k) + " out of range").c_str());
+  }
+  for (std::size_t k = 0; k < ds.tuples.size(); ++k) {
+    const Tuple& t = ds.tuples[k];
     if (t.before >= n[3] || t.after >= n[3] || (t.sequence != kNoSequence && t.sequence >= n[1]))
-      throw bad("tuple out of range");
-  for (const Frame& f : ds.frames)
-    if (f.first_object > n[4] || f.num_objects > n[4] - f.first_object)
-      throw bad("frame out of range");
-  for (const ObjectSample& o : ds.objects)
+      throw bad(("tuple " + std::to_string(k) + " refers to a frame or sequence out of range")
+                    .c_str());
+    if (t.action >= kitchen::kNumActionTypes || t.target >= kitchen::kMaxVisible || t.ok > 1 ||
+        t.source > 1)
+      throw bad(("tuple " + std::to_string(k) + ": action out of range").c_str());
+  }
+  for (std::size_t k = 0; k < ds.frames.size(); ++k) {
+    const Frame& f = ds.frames[k];
+    if (f.first_object > n[4] || f.num_objects > n[4] - f.first_object ||
+        f.kitchen >= kitchen::kNumTasks || f.source > 1)
+      throw bad(("frame " + std::to_string(k) + " out of range").c_str());
+  }
+  for (std::size_t k = 0; k < ds.objects.size(); ++k) {
+    const ObjectSample& o = ds.objects[k];
+    if (o.object_id >= kitchen::kMaxObjects)
+      throw bad(("object " + std::to_string(k) + ": object id out of range").c_str());
     if (o.category >= kNumCategories || o.props >= (1u << kNumProperties) ||
         o.contain >= (1u << kNumContainment))
-      throw bad("label out of range");
+      throw bad(("object " + std::to_string(k) + ": label out of range").c_str());
+  }
   return ds;
 }
 
