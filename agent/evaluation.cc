@@ -12,27 +12,27 @@
 namespace agent {
 
 EvalResult run_eval(Learner& L, Env& env, std::uint64_t frames, std::uint64_t episodes_max,
-                    std::uint64_t seed, float epsilon, kitchen::EpisodeLog* log,
+                    std::uint64_t seed, float epsilon, EpisodeLog* log,
                     std::uint64_t step) {
-  constexpr kitchen::EpisodeKind kEval = kitchen::EpisodeKind::Evaluation;
+  constexpr EpisodeKind kEval = EpisodeKind::Evaluation;
   EvalResult r;
   engine::Rng rng = engine::Rng::from_seed(seed, 0x6576616cull);
   std::uint64_t seeds = seed;
   auto reset = [&] {
     const std::uint64_t s = engine::splitmix64(seeds);
     env_reset(env, s);
-    if (log != nullptr) kitchen::episode_log_begin(*log, s, kEval);
+    if (log != nullptr) episode_log_begin(*log, s, kEval);
   };
   reset();
   double ret = 0.0, ret_sum = 0.0;
   while ((frames == 0 || r.frames < frames) && (episodes_max == 0 || r.episodes < episodes_max)) {
     const kitchen::Action a = decode_action(act(L, env_frame(env), epsilon, rng));
-    if (log != nullptr) kitchen::episode_log_action(*log, a, kEval);
+    if (log != nullptr) episode_log_action(*log, a, kEval);
     const kitchen::StepResult s = env_step(env, a);
     ++r.frames;
     ret += s.reward;
     if (s.done) {
-      if (log != nullptr) kitchen::episode_log_end(*log, kitchen::hash(*env.data), kEval, step);
+      if (log != nullptr) episode_log_end(*log, kitchen::hash(*env.data), kEval, step);
       ++r.episodes;
       r.successes += s.success ? 1 : 0;
       ret_sum += ret;

@@ -25,7 +25,7 @@ struct EvalResult {
 // dropped, and is not logged). With a log, each finished episode is appended as an
 // evaluation record of training step `step`.
 EvalResult run_eval(Learner& L, Env& env, std::uint64_t frames, std::uint64_t episodes_max,
-                    std::uint64_t seed, float epsilon, kitchen::EpisodeLog* log = nullptr,
+                    std::uint64_t seed, float epsilon, EpisodeLog* log = nullptr,
                     std::uint64_t step = 0);
 
 // `episodes` finished episodes of the checkpoint's agent in the kitchen it was trained in

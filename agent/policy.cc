@@ -28,8 +28,8 @@ kitchen::TraceHeader checkpoint_trace_header(const CheckpointAgent& p, std::uint
   kitchen::TraceHeader h = kitchen::trace_header(p.task, kc, seed);
   h.patch_size = p.cfg.patch;
   h.policy = kitchen::TracePolicy::Checkpoint;
-  std::snprintf(h.agent, sizeof h.agent, "%s", p.cfg.agent.c_str());
-  std::snprintf(h.preset, sizeof h.preset, "%s", p.cfg.preset.c_str());
+  // producer "AGENT PRESET": what recorded the trace, for people and for diff_traces
+  std::snprintf(h.producer, sizeof h.producer, "%s %s", p.cfg.agent.c_str(), p.cfg.preset.c_str());
   return h;
 }
 

@@ -5,6 +5,8 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <system_error>
 
 #include "agent/serialize.h"
 #include "arena/alloc_counter.h"
@@ -60,7 +62,7 @@ void build_run(Run& run, const TrainConfig& config) {
 void start_episode(Run& run) {
   const std::uint64_t seed = engine::splitmix64(run.st.episode_seeds);
   env_reset(run.env, seed);
-  if (run.episodes) kitchen::episode_log_begin(*run.episodes, seed);  // episode log hook
+  if (run.episodes) episode_log_begin(*run.episodes, seed);  // episode log hook
   run.st.episode_start = replay_begin(run.main, env_frame(run.env));
   run.st.episode_return = 0.0;
 }
@@ -73,7 +75,7 @@ StepReport train_step(Run& run) {
   out.epsilon = epsilon_at(c.epsilon, st.step, c.steps);
   const int a = act(*run.learner, env_frame(run.env), out.epsilon, st.explore);
   const kitchen::Action action = decode_action(a);
-  if (run.episodes) kitchen::episode_log_action(*run.episodes, action);  // episode log hook
+  if (run.episodes) episode_log_action(*run.episodes, action);  // episode log hook
   const kitchen::StepResult r = env_step(run.env, action);
   out.result = r;
   replay_step(run.main, action.type, action.target, r.reward, r.success, env_frame(run.env));
@@ -82,8 +84,8 @@ StepReport train_step(Run& run) {
   if (r.done) {
     // episode log hook: one appended record per finished episode
     if (run.episodes)
-      kitchen::episode_log_end(*run.episodes, kitchen::hash(*run.env.data),
-                               kitchen::EpisodeKind::Training, st.step);
+      episode_log_end(*run.episodes, kitchen::hash(*run.env.data),
+                               EpisodeKind::Training, st.step);
     ++st.episodes;
     if (r.success) {
       ++st.successes;
@@ -106,21 +108,31 @@ StepReport train_step(Run& run) {
   return out;
 }
 
-// Training-episode log (kitchen/trace.h): seed, actions and final Data hash of every
-// training episode in OUT/episodes.bin, so `loadkit replay OUT --episode K` replays it.
-kitchen::TraceHeader episode_log_header(const Run& run) {
-  kitchen::TraceHeader h = kitchen::trace_header(run.task, run.env.model->cfg, 0);
-  h.patch_size = run.cfg.patch;
-  h.policy = kitchen::TracePolicy::Agent;
+// Episode log (agent/episode_log.h): seed, actions and final Data hash of every training
+// and evaluation episode in OUT/episodes.bin, so `loadkit replay OUT --episode K` replays it.
+EpisodeLogHeader episode_log_header(const Run& run) {
+  EpisodeLogHeader h;
+  h.kitchen = kitchen::trace_header(run.task, run.env.model->cfg, 0);
+  h.kitchen.patch_size = run.cfg.patch;
+  h.kitchen.policy = kitchen::TracePolicy::Agent;
+  std::snprintf(h.kitchen.producer, sizeof h.kitchen.producer, "loadkit train");
   std::snprintf(h.agent, sizeof h.agent, "%s", run.cfg.agent.c_str());
   std::snprintf(h.preset, sizeof h.preset, "%s", run.cfg.preset.c_str());
   return h;
 }
 
-void open_episode_log(Run& run, std::uint32_t keep) {
-  run.episodes = std::make_unique<kitchen::EpisodeLog>();
-  kitchen::episode_log_open(*run.episodes, join(run.cfg.out, "episodes.bin"),
-                            episode_log_header(run), keep);
+void open_episode_log(Run& run, LogOpen how, std::uint32_t keep) {
+  run.episodes = std::make_unique<EpisodeLog>();
+  const std::string path = join(run.cfg.out, "episodes.bin");
+  if (how == LogOpen::Resume) {
+    const std::string note = episode_log_resume(*run.episodes, path, episode_log_header(run), keep);
+    if (!note.empty()) std::fprintf(stderr, "loadkit: %s\n", note.c_str());
+    return;
+  }
+  std::error_code ec;
+  if (how == LogOpen::Restart && std::filesystem::exists(path, ec))
+    throw FormatError(path + " exists: a new episode log starts only where the old one is gone");
+  episode_log_create(*run.episodes, path, episode_log_header(run));
 }
 
 std::string join(const std::string& dir, const char* name) {

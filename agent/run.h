@@ -18,6 +18,7 @@
 #include "agent/replay.h"
 #include "agent/train_config.h"
 #include "engine/rng.h"
+#include "agent/episode_log.h"
 #include "kitchen/trace.h"
 
 namespace agent {
@@ -59,7 +60,7 @@ struct Run {
   Replay main, sil;
   TrainState st;
   // training-episode log OUT/episodes.bin (kitchen/trace.h; set only when cfg.out is)
-  std::unique_ptr<kitchen::EpisodeLog> episodes;
+  std::unique_ptr<EpisodeLog> episodes;
 };
 
 // The learner of a run configuration: the preset's networks at the run's patch size, the
@@ -93,8 +94,13 @@ StepReport train_step(Run& run);
 
 // The trace header of the run's episode log, and the log opened keeping its first `keep`
 // records (kitchen/trace.h).
-kitchen::TraceHeader episode_log_header(const Run& run);
-void open_episode_log(Run& run, std::uint32_t keep);
+EpisodeLogHeader episode_log_header(const Run& run);
+// How a run opens OUT/episodes.bin: a fresh run starts it; a resumed one keeps the `keep`
+// records its checkpoint counts (a missing or damaged log is refused; what is cut is said
+// in one line on stderr); Restart starts a new log at the checkpoint, for a resume whose
+// log is lost (refused when one exists).
+enum class LogOpen { Fresh, Resume, Restart };
+void open_episode_log(Run& run, LogOpen how, std::uint32_t keep);
 
 std::string join(const std::string& dir, const char* name);
 double now_seconds();  // a steady clock, for the rows' steps/s and the benches

@@ -60,19 +60,19 @@ void load_state(TrainState& s, Reader& r) {
 }
 
 // The open training episode of the log, field by field (OpenEpisode has padding).
-void save_open_episode(const kitchen::OpenEpisode& e, Writer& w) {
+void save_open_episode(const OpenEpisode& e, Writer& w) {
   w.pod(e.seed);
   w.pod(static_cast<std::int32_t>(e.num_actions));
   w.pod(static_cast<std::uint8_t>(e.open ? 1 : 0));
   w.bytes(e.actions, sizeof(kitchen::Action) * static_cast<std::size_t>(e.num_actions));
 }
-void load_open_episode(kitchen::OpenEpisode& e, Reader& r) {
+void load_open_episode(OpenEpisode& e, Reader& r) {
   std::int32_t n = 0;
   std::uint8_t is_open = 0;
   r.pod(&e.seed);
   r.pod(&n);
   r.pod(&is_open);
-  if (n < 0 || n > kitchen::kMaxEpisodeActions || is_open > 1)
+  if (n < 0 || n > kMaxEpisodeActions || is_open > 1)
     throw FormatError(r.path() + ": malformed open episode");
   e.num_actions = n;
   e.open = is_open != 0;
@@ -133,7 +133,7 @@ CheckpointLearner read_checkpoint_learner(const std::string& checkpoint) {
   return p;
 }
 
-void write_checkpoint(const Run& run, const kitchen::OpenEpisode& open, ReplayStorage storage,
+void write_checkpoint(const Run& run, const OpenEpisode& open, ReplayStorage storage,
                       const std::string& path, const ReplaySummary* sums) {
   Writer w;
   w.open(path);
@@ -161,7 +161,7 @@ void write_checkpoint(const Run& run, const kitchen::OpenEpisode& open, ReplaySt
 void checkpoint_at_current_step(Run& run) {
   if (run.cfg.out.empty()) return;
   if (run.episodes) run.st.logged_episodes = run.episodes->next_index;
-  write_checkpoint(run, run.episodes->episode[static_cast<int>(kitchen::EpisodeKind::Training)],
+  write_checkpoint(run, run.episodes->episode[static_cast<int>(EpisodeKind::Training)],
                    ReplayStorage::Stored, join(run.cfg.out, "checkpoint.bin"));
 }
 

@@ -76,7 +76,7 @@ inline constexpr std::uint64_t kNoFrames = ~0ull;        // an empty buffer
 
 // Writes the run at its state to `path` (tmp + rename). sums: the two buffers' summaries
 // when storage is Rebuilt (else unused).
-void write_checkpoint(const Run& run, const kitchen::OpenEpisode& open, ReplayStorage storage,
+void write_checkpoint(const Run& run, const OpenEpisode& open, ReplayStorage storage,
                       const std::string& path, const ReplaySummary* sums = nullptr);
 // Checkpoints the run at its current step into OUT/checkpoint.bin (nothing without OUT).
 // The episode log's record count goes into the state first: a resume truncates the log to
@@ -86,7 +86,7 @@ void checkpoint_at_current_step(Run& run);
 // A run directory's checkpoint, loaded into `run`; a slim checkpoint's replay is rebuilt
 // from the directory's episodes.bin and checked against the checkpoint's summaries.
 struct LoadedRun {
-  kitchen::OpenEpisode open;
+  OpenEpisode open;
   ReplayStorage storage = ReplayStorage::Stored;
   ReplaySummary sums[2];       // read from a slim checkpoint
   double rebuild_seconds = 0;  // 0 unless rebuilt

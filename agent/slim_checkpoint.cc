@@ -22,12 +22,12 @@ namespace {
 // order; throws FormatError (one line) when the log cannot be read or is short.
 template <class F>
 void for_each_training_episode(const Run& run, const std::string& log_path, F&& f) {
-  kitchen::TraceHeader h;
+  EpisodeLogHeader h;
   std::string err;
-  if (!kitchen::for_each_logged_episode(
+  if (!for_each_logged_episode(
           log_path, static_cast<std::uint32_t>(run.st.logged_episodes), &h,
-          [&](const kitchen::LoggedEpisode& e) {
-            if (e.kind == kitchen::EpisodeKind::Training) f(e);
+          [&](const LoggedEpisode& e) {
+            if (e.kind == EpisodeKind::Training) f(e);
           },
           &err))
     throw FormatError(err);
@@ -44,7 +44,7 @@ void for_each_training_episode(const Run& run, const std::string& log_path, F&& 
 // log that is not this run's stops at the first episode that differs; the caller compares
 // the buffers with the summaries. Leaves run.env at the open episode's last step.
 // Returns the seconds it took.
-double rebuild_replay(Run& run, const std::string& log_path, const kitchen::OpenEpisode& open,
+double rebuild_replay(Run& run, const std::string& log_path, const OpenEpisode& open,
                       const ReplaySummary& main_sum, const ReplaySummary& sil_sum) {
   const double t0 = now_seconds();
   auto start_at = [](Replay& r, const ReplaySummary& sum) {
@@ -84,7 +84,7 @@ double rebuild_replay(Run& run, const std::string& log_path, const kitchen::Open
   };
   const std::uint64_t first = std::min(main_sum.record, sil_sum.record);
   std::uint64_t last_step = 0;  // the training step at which the last logged episode ended
-  for_each_training_episode(run, log_path, [&](const kitchen::LoggedEpisode& e) {
+  for_each_training_episode(run, log_path, [&](const LoggedEpisode& e) {
     last_step = e.step;
     if (e.index < first) return;
     const std::string which = "training record " + std::to_string(e.index);
@@ -135,7 +135,7 @@ void summarize_for_rebuild(Run& run, const std::string& log_path, ReplaySummary 
   };
   std::vector<Episode> episodes;
   const auto saved = std::make_unique<kitchen::Data>(*run.env.data);
-  for_each_training_episode(run, log_path, [&](const kitchen::LoggedEpisode& e) {
+  for_each_training_episode(run, log_path, [&](const LoggedEpisode& e) {
     env_reset(run.env, e.seed);
     kitchen::StepResult last{};
     for (const kitchen::Action& a : e.actions) last = env_step(run.env, a);
@@ -213,15 +213,9 @@ SlimResult slim_checkpoint(const std::string& run_dir, const std::string& out_di
     write_file_atomic(join(out_dir, "metrics.csv"),
                       std::string(std::istreambuf_iterator<char>(rows), {}));
     truncate_metrics(join(out_dir, "metrics.csv"), run.st.step);
-    const std::string out_log = join(out_dir, "episodes.bin"), tmp = out_log + ".tmp";
-    fs::copy_file(log, tmp, fs::copy_options::overwrite_existing, ec);
-    if (ec) throw FormatError("cannot write " + tmp + ": " + ec.message());
-    kitchen::EpisodeLog trim;  // keeps the records the checkpoint counts, drops the rest
-    kitchen::episode_log_open(trim, tmp, episode_log_header(run),
-                              static_cast<std::uint32_t>(run.st.logged_episodes));
-    kitchen::episode_log_close(trim);
-    fs::rename(tmp, out_log, ec);
-    if (ec) throw FormatError("cannot rename " + tmp + ": " + ec.message());
+    // the records the checkpoint counts (a torn tail and later records are left out)
+    episode_log_copy(log, join(out_dir, "episodes.bin"), episode_log_header(run),
+                     static_cast<std::uint32_t>(run.st.logged_episodes));
   }
   write_checkpoint(run, loaded.open, ReplayStorage::Rebuilt, join(out_dir, "checkpoint.bin"),
                    loaded.sums);

@@ -36,7 +36,7 @@ struct Replay;
 // not this run's stops at the first episode that differs (FormatError); the caller
 // compares the buffers with the summaries (matches). Leaves run.env at the open episode's
 // last step. Returns the seconds it took.
-double rebuild_replay(Run& run, const std::string& log_path, const kitchen::OpenEpisode& open,
+double rebuild_replay(Run& run, const std::string& log_path, const OpenEpisode& open,
                       const ReplaySummary& main_sum, const ReplaySummary& sil_sum);
 bool matches(const Replay& r, const ReplaySummary& sum);
 

@@ -181,19 +181,26 @@ TrainResult train(const TrainConfig& c) {
     make_dir(c.out);
     write_file_atomic(join(c.out, "config.txt"), config_text(run.cfg));  // defaults resolved
     write_file_atomic(join(c.out, "metrics.csv"), metrics_header());
-    open_episode_log(run, /*keep=*/0);
+    open_episode_log(run, LogOpen::Fresh, 0);
   }
   start_episode(run);
   return loop(run, kNoCheckpoint);
 }
 
 TrainResult resume(const std::string& run_dir, const std::function<void(std::uint64_t)>& on_step,
-                   std::uint64_t steps, bool progress, int threads) {
+                   std::uint64_t steps, bool progress, int threads, bool new_episode_log) {
   Run run;
   LoadedRun loaded;
   load_run(run, run_dir, progress, loaded);
   use_threads(run, threads);
   run.cfg.on_step = on_step;
+  // the log first: a missing or damaged one refuses the resume before any file changes. It
+  // keeps the records written before the checkpoint (later ones are played again) and
+  // continues the training episode that was open then, so the log has no gap and no repeat
+  open_episode_log(run, new_episode_log ? LogOpen::Restart : LogOpen::Resume,
+                   static_cast<std::uint32_t>(run.st.logged_episodes));
+  if (new_episode_log) run.st.logged_episodes = 0;
+  run.episodes->episode[static_cast<int>(EpisodeKind::Training)] = loaded.open;
   if (steps != 0) {
     if (steps < run.st.step)
       throw std::invalid_argument("--steps " + std::to_string(steps) + " is below the " +
@@ -203,10 +210,6 @@ TrainResult resume(const std::string& run_dir, const std::function<void(std::uin
   }
   env_observe(run.env);
   truncate_metrics(join(run_dir, "metrics.csv"), run.st.step);
-  // keeps the records written before the checkpoint (later ones are played again) and
-  // continues the training episode that was open then, so the log has no gap and no repeat
-  open_episode_log(run, static_cast<std::uint32_t>(run.st.logged_episodes));
-  run.episodes->episode[static_cast<int>(kitchen::EpisodeKind::Training)] = loaded.open;
   return loop(run, run.st.step);
 }
 

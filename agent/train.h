@@ -37,11 +37,16 @@ TrainResult train(const TrainConfig& c);
 // Continues the run in run_dir from its checkpoint to its step budget, or to `steps` when
 // given (a longer budget, e.g. train 250K then resume to 500K; epsilon then anneals over
 // the new budget, so the run differs from one trained with that budget from the start).
-// `progress` as TrainConfig::progress (it is not part of the checkpoint).
+// `progress` as TrainConfig::progress (it is not part of the checkpoint). The run's
+// episodes.bin must hold the records its checkpoint counts (agent/episode_log.h): a missing
+// or damaged log is refused before any file changes. new_episode_log: the log is gone and
+// a new one starts at the checkpoint (refused when a log exists); such a run can be slimmed
+// once its buffers' oldest frames are younger than the new log.
 // `threads` as TrainConfig::threads.
 TrainResult resume(const std::string& run_dir,
                    const std::function<void(std::uint64_t)>& on_step = {}, std::uint64_t steps = 0,
-                   bool progress = true, int threads = 1);
+                   bool progress = true, int threads = 1,
+                   bool new_episode_log = false);
 
 // Makes SIGINT and SIGTERM stop train() and resume() cleanly: the loop finishes the env
 // step (or evaluation) it is in, writes checkpoint.bin at that step - between metrics

@@ -79,8 +79,7 @@ void run_record(const RecordOptions& o) {
                 solved.steps, solved.success ? "" : " at ", solved.failure);
   char by[128] = "";
   if (!kitchen_policy)
-    std::snprintf(by, sizeof by, " by %s (%s, epsilon %.3g)", t.header.agent, t.header.preset,
-                  o.epsilon);
+    std::snprintf(by, sizeof by, " by %s (epsilon %.3g)", t.header.producer, o.epsilon);
   std::printf("recorded %zu steps (%d episode%s) of %s seed %llu%s to %s\n", t.steps.size(),
               resets + 1, resets == 0 ? "" : "s", kitchen::task_slug(t.header.task),
               static_cast<unsigned long long>(o.seed), by, o.out.c_str());

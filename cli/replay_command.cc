@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "agent/episode_log.h"
 #include "cli/commands.h"
 #include "cli/png_write.h"
 #include "engine/fingerprint.h"
@@ -76,21 +77,22 @@ void run_replay(const ReplayCliOptions& o) {
   if (fs::is_directory(o.path, ec)) {
     if (o.episode < 0) throw Error(o.path + " is a run directory: give --episode K");
     const std::string log = (fs::path(o.path) / "episodes.bin").string();
-    kitchen::TraceHeader h;
-    kitchen::LoggedEpisode e;
+    agent::EpisodeLogHeader lh;
+    agent::LoggedEpisode e;
     std::string err;
-    if (!kitchen::read_logged_episode(log, static_cast<std::uint32_t>(o.episode), &h, &e, &err))
+    if (!agent::read_logged_episode(log, static_cast<std::uint32_t>(o.episode), &lh, &e, &err))
       throw Error(err);
+    const kitchen::TraceHeader& h = lh.kitchen;
     check_build(h, o.any_build);
-    const kitchen::EpisodeReplay r = kitchen::replay_logged_episode(h, e, opt);
+    const kitchen::EpisodeReplay r = agent::replay_logged_episode(lh, e, opt);
     if (!r.match && (o.until < 0 || o.until >= static_cast<int>(e.actions.size())))
       throw Error("episode " + std::to_string(o.episode) + ": replayed " + std::to_string(r.steps) +
                   " steps, final hash " + engine::hex64(r.final_hash) +
                   " differs from the logged " + engine::hex64(e.final_hash));
     std::printf(
         "replayed episode %d of %s (%s episode, %s step %llu): %d steps, %s, final hash %s\n",
-        o.episode, kitchen::task_slug(h.task), kitchen::episode_kind_name(e.kind),
-        e.kind == kitchen::EpisodeKind::Evaluation ? "evaluation at" : "ended at",
+        o.episode, kitchen::task_slug(h.task), agent::episode_kind_name(e.kind),
+        e.kind == agent::EpisodeKind::Evaluation ? "evaluation at" : "ended at",
         static_cast<unsigned long long>(e.step), r.steps, r.success ? "success" : "no success",
         r.match ? "matches" : "not checked (--until)");
     return;

@@ -28,6 +28,7 @@ void add_train_command(CLI::App& app) {
     agent::TrainConfig c;
     std::string resume;
     bool quiet = false;
+    bool new_episode_log = false;
   };
   auto o = std::make_shared<Opts>();
   o->c.out = "";
@@ -44,6 +45,8 @@ void add_train_command(CLI::App& app) {
       ->check(integer(0, kMaxCount));
   cmd->add_option("--resume", o->resume, "Continue the run in this directory")->check(non_empty());
   cmd->add_flag("--quiet", o->quiet, "No progress output");
+  cmd->add_flag("--new-episode-log", o->new_episode_log,
+                "With --resume: the run's episodes.bin is lost, start a new one at the checkpoint");
   cmd->callback([o, cmd] {
     agent::TrainResult r;
     o->c.progress = !o->quiet;
@@ -52,12 +55,13 @@ void add_train_command(CLI::App& app) {
       // --steps with --resume: continue to a longer (or the same) budget
       const std::uint64_t steps = cmd->get_option("--steps")->count() > 0 ? o->c.steps : 0;
       try {
-        r = agent::resume(o->resume, {}, steps, o->c.progress, o->c.threads);
+        r = agent::resume(o->resume, {}, steps, o->c.progress, o->c.threads, o->new_episode_log);
       } catch (const std::invalid_argument& e) {
         throw Error(e.what());
       }
       o->c.out = o->resume;
     } else {
+      if (o->new_episode_log) throw Error("--new-episode-log needs --resume");
       if (o->c.out.empty())
         o->c.out = "runs/" + o->c.task + "-" + o->c.agent + "-" + std::to_string(o->c.seed);
       apply_train_protocol(cmd, o->c);

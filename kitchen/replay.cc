@@ -170,9 +170,9 @@ TraceDiff diff_traces(const Trace& a, const Trace& b) {
       ca.end_on_success != cb.end_on_success || ha.patch_size != hb.patch_size ||
       ha.observe != hb.observe)
     h += "  kitchen config / observation settings differ\n";
-  if (ha.policy != hb.policy || std::strcmp(ha.agent, hb.agent) != 0)
-    h += std::string("  policy: ") + trace_policy_name(ha.policy) + " " + ha.agent + " vs " +
-         trace_policy_name(hb.policy) + " " + hb.agent + "\n";
+  if (ha.policy != hb.policy || std::strcmp(ha.producer, hb.producer) != 0)
+    h += std::string("  policy: ") + trace_policy_name(ha.policy) + " " + ha.producer + " vs " +
+         trace_policy_name(hb.policy) + " " + hb.producer + "\n";
   if (ha.fingerprint != hb.fingerprint)
     h += "  build fingerprint: " + hex(ha.fingerprint) + " vs " + hex(hb.fingerprint) + "\n";
   out.header_differs = !h.empty();
@@ -218,20 +218,20 @@ TraceDiff diff_traces(const Trace& a, const Trace& b) {
   return out;
 }
 
-EpisodeReplay replay_logged_episode(const TraceHeader& h, const LoggedEpisode& e,
-                                    const ReplayOptions& opt) {
+EpisodeReplay replay_actions(const TraceHeader& h, std::uint64_t seed, const Action* actions,
+                             std::size_t count, std::uint64_t final_hash, const ReplayOptions& opt) {
   EpisodeReplay out;
   auto sim = make_trace_sim(h);
-  sim_reset(*sim, e.seed);
+  sim_reset(*sim, seed);
   if (opt.after_step != nullptr) opt.after_step(opt.ctx, 0, *sim);
-  for (std::size_t k = 0; k < e.actions.size(); ++k) {
+  for (std::size_t k = 0; k < count; ++k) {
     if (opt.until >= 0 && static_cast<int>(k) >= opt.until) break;
-    sim_step(*sim, e.actions[k]);
+    sim_step(*sim, actions[k]);
     out.steps = static_cast<int>(k + 1);
     if (opt.after_step != nullptr) opt.after_step(opt.ctx, out.steps, *sim);
   }
   out.final_hash = hash(sim->d);
-  out.match = out.final_hash == e.final_hash;
+  out.match = out.final_hash == final_hash;
   out.success = sim->d.success != 0;
   return out;
 }

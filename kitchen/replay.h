@@ -58,15 +58,15 @@ struct TraceDiff {
 // with the Data fields that differ there (rebuilt from both traces' deltas).
 TraceDiff diff_traces(const Trace& a, const Trace& b);
 
-// Replays one logged training episode: reset(seed), its actions, then compares the final
-// Data hash. after_step as in ReplayOptions.
+// Replays one logged episode (agent/episode_log.h): reset(seed), its actions, then compares
+// the final Data hash. after_step and until as in ReplayOptions.
 struct EpisodeReplay {
   int steps = 0;
   bool match = false;
   std::uint64_t final_hash = 0;
   bool success = false;
 };
-EpisodeReplay replay_logged_episode(const TraceHeader& h, const LoggedEpisode& e,
-                                    const ReplayOptions& opt);
+EpisodeReplay replay_actions(const TraceHeader& h, std::uint64_t seed, const Action* actions,
+                             std::size_t count, std::uint64_t final_hash, const ReplayOptions& opt);
 
 }  // namespace kitchen

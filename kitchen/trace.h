@@ -13,18 +13,17 @@
 // so the reference state of every step can be rebuilt exactly and compared field by field
 // when a replay diverges. Episodes restart inside a trace (flag kStepReset + the seed).
 //
-// Training runs log their training and evaluation episodes compactly with EpisodeLog
-// (seed + actions + final hash, appended to runs/NAME/episodes.bin); `loadkit replay
-// runs/NAME --episode K` re-executes one of them.
+// Training runs log their episodes compactly in agent/episode_log.h (seed + actions + final
+// hash, whose header embeds this file's TraceHeader); `loadkit replay runs/NAME --episode K`
+// re-executes one of them with kitchen::replay_actions (kitchen/replay.h).
 #pragma once
 
 #include <cstdint>
-#include <cstdio>
-#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "engine/binary_io.h"
 #include "kitchen/action.h"
 #include "kitchen/data.h"
 #include "kitchen/model.h"
@@ -41,8 +40,9 @@ inline constexpr std::uint32_t kMaxTraceSteps = 50000;
 // Trace files larger than this are refused before reading: kMaxTraceSteps records with a
 // generous 1 KiB of delta each (a random-policy step changes ~100 bytes of Data).
 inline constexpr std::uint64_t kMaxTraceFileBytes = 64ull << 20;
-// Policy/agent/preset names stored in the header (NUL-padded); longer names are refused.
-inline constexpr int kTraceNameBytes = 32;
+// What recorded the trace, as free text in the header (NUL-padded; an agent trace says
+// "AGENT PRESET"): 64 bytes, the space two 32-byte names took in files before it.
+inline constexpr int kTraceProducerBytes = 64;
 
 // What chose the actions.
 enum class TracePolicy : std::uint8_t { Random = 0, Scripted = 1, Checkpoint = 2, Agent = 3 };
@@ -56,8 +56,8 @@ struct TraceHeader {
                             //    Visibility::Rendered, where observe() writes d.visible)
   TracePolicy policy;
   std::uint64_t seed;            // the first reset's seed (and the random policy's seed)
-  char agent[kTraceNameBytes];   // agent slug or checkpoint path tail ("" for random)
-  char preset[kTraceNameBytes];  // network preset ("" when none)
+  char producer[kTraceProducerBytes];  // what chose the actions beyond `policy` ("" when
+                                       // nothing more is known), NUL-terminated
   std::uint64_t fingerprint;     // engine::build_fingerprint().hash of the recording binary
   std::uint64_t layout;          // trace_layout_hash() of the recording binary
 };
@@ -148,82 +148,15 @@ bool parse_trace(const std::uint8_t* bytes, std::size_t size, Trace* out, std::s
 bool load_trace(const std::string& path, Trace* out, std::string* err);
 std::vector<std::uint8_t> serialize_trace(const Trace& t);
 
-// ---- Training-episode log: runs/NAME/episodes.bin (docs/formats.md "Episode log") ----
-//
-//   kitchen::EpisodeLog log;                              // fixed buffers, no heap per step
-//   kitchen::episode_log_open(log, "runs/x/episodes.bin", header);   // creates or appends
-//   kitchen::episode_log_begin(log, seed);                // right after reset(m, d, seed)
-//   kitchen::episode_log_action(log, a);                  // before each step(m, d, a)
-//   kitchen::episode_log_end(log, kitchen::hash(d), kind, step);  // one fwrite + fflush
-//
-// Each episode is one self-checking record, appended with a single write; a torn record at
-// the end (a crash mid-write) is ignored by readers, so the file is always readable. Records
-// are training or evaluation episodes (EpisodeKind): an evaluation runs while a training
-// episode is open, so each kind has its own open episode, and records are indexed 0, 1, 2,
-// ... in the order they end, whatever their kind.
-
-// 2: records carry their kind and training step (version 1 had training episodes only).
-inline constexpr std::uint32_t kEpisodeLogVersion = 2;
-// Actions per logged episode: the paper's 500-step limit with 2x headroom; past it
-// episode_log_action throws arena::CapacityError.
-inline constexpr int kMaxEpisodeActions = 1000;
-
-enum class EpisodeKind : std::uint8_t { Training = 0, Evaluation = 1 };
-inline constexpr int kNumEpisodeKinds = 2;
-const char* episode_kind_name(EpisodeKind k);
-
-// The episode being logged (one per kind). Plain data: agent/train.cc keeps the open
-// training episode in its checkpoint, so a resumed run logs it whole.
-struct OpenEpisode {
-  std::uint64_t seed = 0;
-  int num_actions = 0;
-  bool open = false;
-  Action actions[kMaxEpisodeActions];
-};
-
-struct EpisodeLog {
-  std::FILE* file = nullptr;
-  TraceHeader header{};
-  std::uint32_t next_index = 0;  // index of the next record
-  OpenEpisode episode[kNumEpisodeKinds];
-  std::uint8_t record[64 + 2 * kMaxEpisodeActions];  // one encoded record
-};
-
-// Opens (creating with the header written via PATH.tmp + rename) or appends to a log. An
-// existing log with another task/config/layout/version is refused (throws
-// std::runtime_error). A torn tail is dropped, and so is every record past the first
-// `keep` (a resumed training run keeps the records written before its checkpoint; a fresh
-// run passes 0).
-inline constexpr std::uint32_t kKeepAllEpisodes = 0xFFFFFFFFu;
-void episode_log_open(EpisodeLog& log, const std::string& path, const TraceHeader& h,
-                      std::uint32_t keep = kKeepAllEpisodes);
-void episode_log_begin(EpisodeLog& log, std::uint64_t seed,
-                       EpisodeKind kind = EpisodeKind::Training);
-void episode_log_action(EpisodeLog& log, Action a, EpisodeKind kind = EpisodeKind::Training);
-// Appends the open episode of `kind` as the next record; `step`: the training env step at
-// which it ended (training) or at which the evaluation ran (evaluation).
-void episode_log_end(EpisodeLog& log, std::uint64_t final_data_hash,
-                     EpisodeKind kind = EpisodeKind::Training, std::uint64_t step = 0);
-void episode_log_close(EpisodeLog& log);
-
-struct LoggedEpisode {
-  std::uint32_t index;
-  EpisodeKind kind;
-  std::uint64_t step;
-  std::uint64_t seed;
-  std::uint64_t final_hash;
-  std::vector<Action> actions;
-};
-// Reads episode `index` (and the header). False + one line when missing or malformed.
-bool read_logged_episode(const std::string& path, std::uint32_t index, TraceHeader* h,
-                         LoggedEpisode* out, std::string* err);
-// The number of complete records (a torn tail not counted). False + one line when the file
-// is not a readable episode log.
-bool count_logged_episodes(const std::string& path, std::uint32_t* count, std::string* err);
-// Reads the header and hands records 0 .. count-1 to f in order, in one pass (a training
-// run's replay is rebuilt from them). False + one line when the file is malformed or holds
-// fewer than `count` complete records.
-bool for_each_logged_episode(const std::string& path, std::uint32_t count, TraceHeader* h,
-                             const std::function<void(const LoggedEpisode&)>& f, std::string* err);
+// The header's byte codec, shared with the files that embed a trace header (the training
+// episode log): config flags (the u32 after a format version: KitchenConfig settings added
+// later, each a bit whose 0 is the older behaviour), then the header fields.
+std::uint32_t trace_config_flags(const KitchenConfig& c);
+bool apply_trace_config_flags(std::uint32_t flags, KitchenConfig* c, std::string* err);
+void put_trace_header(engine::ByteWriter& w, const TraceHeader& h);
+// Validates every field (layout hash, task, ranges, the producer's terminating NUL).
+bool get_trace_header(engine::ByteReader& r, TraceHeader* h, std::string* err);
+// Bytes put_trace_header writes.
+std::size_t trace_header_bytes();
 
 }  // namespace kitchen

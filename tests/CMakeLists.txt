@@ -83,7 +83,7 @@ set_tests_properties(cli.train_protocol_is_its_flags PROPERTIES
   PASS_REGULAR_EXPRESSION "unknown protocol 'nope' \\(expected one of paper, results\\).*protocol-ok [0-9a-f]+" LABELS cli)
 # A trained checkpoint's agent records a trace that replays with no divergence.
 add_test(NAME cli.record_checkpoint_policy_replays
-         COMMAND sh -c "set -e; rm -rf cli_ckpt_run; '${PROJECT_BINARY_DIR}/loadkit' train --task fill-cup --agent oracle --preset tiny --seed 2 --steps 120 --eval-every 60 --eval-frames 30 --learn-start 20 --update-every 2 --replay 1024 --sil 1024 --out cli_ckpt_run --quiet > /dev/null; '${PROJECT_BINARY_DIR}/loadkit' record --policy cli_ckpt_run/checkpoint.bin --seed 4 --steps 300 --out cli_ckpt.trace | grep -q 'by oracle (tiny, epsilon 0.1)'; '${PROJECT_BINARY_DIR}/loadkit' replay cli_ckpt.trace"
+         COMMAND sh -c "set -e; rm -rf cli_ckpt_run; '${PROJECT_BINARY_DIR}/loadkit' train --task fill-cup --agent oracle --preset tiny --seed 2 --steps 120 --eval-every 60 --eval-frames 30 --learn-start 20 --update-every 2 --replay 1024 --sil 1024 --out cli_ckpt_run --quiet > /dev/null; '${PROJECT_BINARY_DIR}/loadkit' record --policy cli_ckpt_run/checkpoint.bin --seed 4 --steps 300 --out cli_ckpt.trace | grep -q 'by oracle tiny (epsilon 0.1)'; '${PROJECT_BINARY_DIR}/loadkit' replay cli_ckpt.trace"
          WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
 set_tests_properties(cli.record_checkpoint_policy_replays PROPERTIES
   PASS_REGULAR_EXPRESSION "replayed 300 steps, 0 divergences" LABELS cli)

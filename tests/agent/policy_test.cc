@@ -31,8 +31,7 @@ TEST(CheckpointPolicy, TraceReplaysAndDependsOnlyOnTheSeed) {
   const kitchen::Trace t = agent::record_checkpoint(*p, 7, 600, 0.1f);
   ASSERT_EQ(t.steps.size(), 600u);
   EXPECT_EQ(t.header.policy, kitchen::TracePolicy::Checkpoint);
-  EXPECT_STREQ(t.header.agent, "load");
-  EXPECT_STREQ(t.header.preset, "tiny");
+  EXPECT_STREQ(t.header.producer, "load tiny");
   EXPECT_EQ(t.header.seed, 7u);
   EXPECT_EQ(t.header.cfg.visibility, kitchen::Visibility::Rendered);
   EXPECT_EQ(t.header.patch_size, 32);

@@ -15,6 +15,7 @@
 
 #include "agent/train.h"
 #include "kitchen/replay.h"
+#include "agent/episode_log.h"
 #include "kitchen/trace.h"
 #include "tests/agent/tiny_config.h"
 
@@ -34,34 +35,34 @@ TEST(TrainEpisodeLog, TrainingEpisodesReplayByIndex) {
   ASSERT_GE(r.episodes, 2u);
   const std::string log = out + "/episodes.bin";
   for (std::uint32_t k = 0; k < r.episodes; ++k) {
-    kitchen::TraceHeader h;
-    kitchen::LoggedEpisode e;
+    agent::EpisodeLogHeader h;
+    agent::LoggedEpisode e;
     std::string err;
-    ASSERT_TRUE(kitchen::read_logged_episode(log, k, &h, &e, &err)) << err;
-    EXPECT_EQ(e.kind, kitchen::EpisodeKind::Training);  // eval_every is past the budget...
-    EXPECT_EQ(h.task, kitchen::TaskId::FillCup);
-    EXPECT_EQ(h.cfg.visibility, kitchen::Visibility::Rendered);
+    ASSERT_TRUE(agent::read_logged_episode(log, k, &h, &e, &err)) << err;
+    EXPECT_EQ(e.kind, agent::EpisodeKind::Training);  // eval_every is past the budget...
+    EXPECT_EQ(h.kitchen.task, kitchen::TaskId::FillCup);
+    EXPECT_EQ(h.kitchen.cfg.visibility, kitchen::Visibility::Rendered);
     EXPECT_STREQ(h.agent, "aodqn");
     EXPECT_GT(e.actions.size(), 0u);
     EXPECT_LE(e.actions.size(), 500u);
-    const kitchen::EpisodeReplay rep = kitchen::replay_logged_episode(h, e, {});
+    const kitchen::EpisodeReplay rep = agent::replay_logged_episode(h, e, {});
     EXPECT_TRUE(rep.match) << "episode " << k;
     EXPECT_EQ(rep.steps, static_cast<int>(e.actions.size()));
   }
-  kitchen::TraceHeader h;
-  kitchen::LoggedEpisode e;
+  agent::EpisodeLogHeader h;
+  agent::LoggedEpisode e;
   std::string err;
   // ... except the final one (10 frames: no finished episode); the unfinished training
   // episode is not logged either
   EXPECT_FALSE(
-      kitchen::read_logged_episode(log, static_cast<std::uint32_t>(r.episodes), &h, &e, &err));
+      agent::read_logged_episode(log, static_cast<std::uint32_t>(r.episodes), &h, &e, &err));
 }
 
-std::vector<kitchen::LoggedEpisode> read_all(const std::string& log, kitchen::TraceHeader* h) {
-  std::vector<kitchen::LoggedEpisode> all;
-  kitchen::LoggedEpisode e;
+std::vector<agent::LoggedEpisode> read_all(const std::string& log, agent::EpisodeLogHeader* h) {
+  std::vector<agent::LoggedEpisode> all;
+  agent::LoggedEpisode e;
   std::string err;
-  while (kitchen::read_logged_episode(log, static_cast<std::uint32_t>(all.size()), h, &e, &err))
+  while (agent::read_logged_episode(log, static_cast<std::uint32_t>(all.size()), h, &e, &err))
     all.push_back(e);
   return all;
 }
@@ -85,15 +86,15 @@ TEST(TrainEpisodeLog, EvaluationEpisodesAndResumeToALongerBudget) {
   const agent::TrainResult second = agent::resume(out, {}, 2 * kHalf);
   EXPECT_EQ(second.steps, 2 * kHalf);
 
-  kitchen::TraceHeader h;
-  const std::vector<kitchen::LoggedEpisode> all = read_all(out + "/episodes.bin", &h);
+  agent::EpisodeLogHeader h;
+  const std::vector<agent::LoggedEpisode> all = read_all(out + "/episodes.bin", &h);
   std::uint64_t training = 0, eval_rows = 0, spanning = 0;
   std::set<std::uint64_t> train_seeds;
   bool kind_half[2][2] = {};  // [kind][second half]
-  for (const kitchen::LoggedEpisode& e : all) {
+  for (const agent::LoggedEpisode& e : all) {
     const bool late = e.step > kHalf;
     kind_half[static_cast<int>(e.kind)][late] = true;
-    if (e.kind == kitchen::EpisodeKind::Training) {
+    if (e.kind == agent::EpisodeKind::Training) {
       ++training;
       EXPECT_TRUE(train_seeds.insert(e.seed).second) << "training episode logged twice";
       // begun before the resume, ended after it: logged whole
@@ -110,9 +111,9 @@ TEST(TrainEpisodeLog, EvaluationEpisodesAndResumeToALongerBudget) {
   for (int kind = 0; kind < 2; ++kind)
     for (int late = 0; late < 2; ++late)
       EXPECT_TRUE(kind_half[kind][late]) << "kind " << kind << " half " << late;
-  for (const kitchen::LoggedEpisode& e : all) {
-    const kitchen::EpisodeReplay rep = kitchen::replay_logged_episode(h, e, {});
-    EXPECT_TRUE(rep.match) << "record " << e.index << " (" << kitchen::episode_kind_name(e.kind)
+  for (const agent::LoggedEpisode& e : all) {
+    const kitchen::EpisodeReplay rep = agent::replay_logged_episode(h, e, {});
+    EXPECT_TRUE(rep.match) << "record " << e.index << " (" << agent::episode_kind_name(e.kind)
                            << ", step " << e.step << ")";
     EXPECT_EQ(rep.steps, static_cast<int>(e.actions.size()));
   }
@@ -157,15 +158,15 @@ TEST(TrainEpisodeLog, KilledRunLogEqualsTheWholeRun) {
   int status = 0;
   waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
-  kitchen::TraceHeader h;
+  agent::EpisodeLogHeader h;
   // training 0 (ends at 500), evaluation at 550 (the checkpoint), training 1 (ends at 1000,
   // after the checkpoint: resume must drop it and play it again)
-  const std::vector<kitchen::LoggedEpisode> before = read_all(killed + "/episodes.bin", &h);
+  const std::vector<agent::LoggedEpisode> before = read_all(killed + "/episodes.bin", &h);
   ASSERT_EQ(before.size(), 3u);
-  EXPECT_EQ(before[2].kind, kitchen::EpisodeKind::Training);
+  EXPECT_EQ(before[2].kind, agent::EpisodeKind::Training);
   EXPECT_EQ(before[2].step, 1000u);
   agent::resume(killed);
-  const std::vector<kitchen::LoggedEpisode> all = read_all(whole + "/episodes.bin", &h);
+  const std::vector<agent::LoggedEpisode> all = read_all(whole + "/episodes.bin", &h);
   EXPECT_EQ(all.size(), 4u);  // + the evaluation at 1100
   const std::string a = file_bytes(whole + "/episodes.bin"),
                     b = file_bytes(killed + "/episodes.bin");

@@ -248,7 +248,9 @@ TEST(Train, SlimCheckpointRebuildsFromALogThatBeginsAfterStepZero) {
   agent::train(slim_run(whole));
   ASSERT_NO_FATAL_FAILURE(train_killed_at(slim_run(cut), 1300));  // after the checkpoint at 1200
   std::remove((cut + "/episodes.bin").c_str());
-  agent::resume(cut, {}, 0, false);
+  // a lost log is refused, unless a new one is asked for
+  EXPECT_THROW(agent::resume(cut, {}, 0, false), agent::FormatError);
+  agent::resume(cut, {}, 0, false, /*threads=*/1, /*new_episode_log=*/true);
   ASSERT_EQ(successes_at(cut, 3600), 1);
   const agent::SlimResult s = agent::slim_checkpoint(cut, copy);
   EXPECT_EQ(s.step, 3600u);
@@ -265,7 +267,7 @@ TEST(Train, SlimCheckpointRebuildsFromALogThatBeginsAfterStepZero) {
   c.steps = 2400;
   ASSERT_NO_FATAL_FAILURE(train_killed_at(c, 1300));
   std::remove((big + "/episodes.bin").c_str());
-  agent::resume(big, {}, 0, false);
+  agent::resume(big, {}, 0, false, /*threads=*/1, /*new_episode_log=*/true);
   try {
     agent::slim_checkpoint(big, fresh_dir("slim_cut_big_copy"));
     ADD_FAILURE() << "slim accepted a log that begins after the replay's oldest frame";
