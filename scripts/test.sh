@@ -40,6 +40,8 @@ stamp "ctest (ASan+UBSan, unit tests)"
 san_release_only='GoldenParams\.EveryAgentAfter200Updates|cli\.replay_episodes_across_resume'
 san_release_only+='|TrainEpisodeLog\.EvaluationEpisodesAndResumeToALongerBudget'
 san_release_only+='|Train\.SlimCheckpointRebuildsFromALogThatBeginsAfterStepZero'
+# glibc's MALLOC_PERTURB_ does not reach ASan's allocator (which poisons memory itself)
+san_release_only+='|cli\.malloc_perturb_gives_the_same_files'
 # cli.environment_determinism compares bits of eleven runs of the same binary; the
 # sanitizers add nothing to that but time.
 san_release_only+='|cli\.environment_determinism'

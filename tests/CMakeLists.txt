@@ -118,6 +118,20 @@ add_test(NAME cli.train_stops_on_sigterm_with_a_checkpoint
          WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
 set_tests_properties(cli.train_stops_on_sigterm_with_a_checkpoint PROPERTIES
   PASS_REGULAR_EXPRESSION "stop-ok [0-9]+" TIMEOUT 600 LABELS cli)
+# No byte reaches a file unwritten: a tiny run, its slim copy, a trace and a dataset made
+# twice, once under MALLOC_PERTURB_, are the same bytes (checkpoints up to their wall-clock
+# field); the slim copy resumes under MALLOC_PERTURB_.
+add_test(NAME cli.malloc_perturb_gives_the_same_files
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/malloc_perturb_files_test.sh
+                 ${PROJECT_BINARY_DIR}/loadkit ${PROJECT_BINARY_DIR}/cli_perturb)
+set_tests_properties(cli.malloc_perturb_gives_the_same_files PROPERTIES
+  PASS_REGULAR_EXPRESSION "perturb-ok" TIMEOUT 600 LABELS cli)
+# A damaged episode log is refused on resume, a torn tail is cut and reported.
+add_test(NAME cli.resume_refuses_a_damaged_episode_log
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/episode_log_damage_test.sh
+                 ${PROJECT_BINARY_DIR}/loadkit ${PROJECT_BINARY_DIR}/cli_log_damage)
+set_tests_properties(cli.resume_refuses_a_damaged_episode_log PROPERTIES
+  PASS_REGULAR_EXPRESSION "log-damage-ok" TIMEOUT 600 LABELS cli)
 add_test(NAME cli.replay_refuses_garbage
          COMMAND sh -c "head -c 300 '${PROJECT_BINARY_DIR}/loadkit' > cli_garbage.trace; if '${PROJECT_BINARY_DIR}/loadkit' replay cli_garbage.trace; then echo ACCEPTED; fi"
          WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
