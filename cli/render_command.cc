@@ -5,7 +5,6 @@
 #include <cctype>
 #include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -13,6 +12,7 @@
 
 #include "cli/commands.h"
 #include "cli/png_write.h"
+#include "engine/binary_io.h"
 #include "kitchen/observation.h"
 #include "kitchen/render.h"
 #include "kitchen/step.h"
@@ -23,11 +23,12 @@ namespace {
 // "Name" or "Name:target"; separators: commas, whitespace. A readable file is read instead.
 std::vector<kitchen::Action> parse_actions(const std::string& arg) {
   std::string text = arg;
-  std::ifstream f(arg);
-  if (f) {
-    std::stringstream ss;
-    ss << f.rdbuf();
-    text = ss.str();
+  std::uint64_t size = 0;
+  std::string err;
+  if (engine::regular_file_size(arg, &size, &err)) {
+    // an action list is a few KB; a capped read keeps a huge file from filling memory
+    constexpr std::uint64_t kMaxActionFileBytes = 1u << 20;
+    if (!engine::read_text_capped(arg, kMaxActionFileBytes, &text, &err)) throw Error(err);
   }
   for (char& c : text)
     if (c == ',' || c == ';') c = ' ';
