@@ -6,6 +6,8 @@
 #include "agent/dataset.h"  // what this file defines (with dataset.cc)
 #include "agent/serialize.h"
 #include "engine/hash.h"
+#include "kitchen/action.h"
+#include "kitchen/model.h"
 
 namespace agent {
 

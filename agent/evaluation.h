@@ -10,6 +10,7 @@
 
 #include "agent/env.h"
 #include "agent/learner.h"
+#include "agent/episode_log.h"
 #include "kitchen/trace.h"
 
 namespace agent {

@@ -120,6 +120,18 @@ TrainConfig read_run_header(Reader& r, std::uint32_t* version_out) {
   } catch (const std::invalid_argument& e) {
     throw FormatError(r.path() + ": malformed configuration (" + e.what() + ")");
   }
+  // the buffers and the budget are sized from these: refuse forged values before that
+  const auto over = [&](const char* field, std::uint64_t v, std::uint64_t cap) {
+    if (v > cap)
+      throw FormatError(r.path() + ": malformed configuration (" + field + " " +
+                        std::to_string(v) + " over its cap " + std::to_string(cap) + ")");
+  };
+  over("replay_frames", c.replay_frames, kMaxCheckpointReplayFrames);
+  over("sil_frames", c.sil_frames, kMaxCheckpointSilFrames);
+  over("steps", c.steps, kMaxCheckpointSteps);
+  over("eval_every", c.eval_every, kMaxCheckpointSteps);
+  over("eval_frames", c.eval_frames, kMaxCheckpointSteps);
+  over("learn_start", c.learn_start, kMaxCheckpointSteps);
   return c;
 }
 
@@ -175,6 +187,11 @@ void load_run(Run& run, const std::string& run_dir, bool progress, LoadedRun& ou
   learner_load(*run.learner, r);
   r.section_end();
   load_state(run.st, r);
+  if (run.st.step > c.steps)
+    throw FormatError(r.path() + ": malformed state (step " + std::to_string(run.st.step) +
+                      " beyond the run's budget of " + std::to_string(c.steps) + ")");
+  if (run.st.logged_episodes > 0xFFFFFFFFull)
+    throw FormatError(r.path() + ": malformed state (episode log record count)");
   auto saved = std::make_unique<kitchen::Data>();
   r.bytes(saved.get(), sizeof(kitchen::Data));
   load_open_episode(out.open, r);
@@ -193,7 +210,21 @@ void load_run(Run& run, const std::string& run_dir, bool progress, LoadedRun& ou
     r.section_end();
     replay_load(run.sil, r);
     r.section_end();
-  } else {
+  }
+  r.expect_end();  // bytes after the last section: not this format, or appended to
+  // every step pushes one frame and every episode one more for its reset, so a stored
+  // replay that does not fit the step count belongs to another state (a forged step)
+  if (out.storage == ReplayStorage::Stored &&
+      (run.main.head < run.st.step + 1 || run.main.head > 2 * run.st.step + 1))
+    throw FormatError(r.path() + ": malformed state (step " + std::to_string(run.st.step) +
+                      " does not fit the replay's " + std::to_string(run.main.head) +
+                      " frames pushed)");
+  if (out.storage == ReplayStorage::Rebuilt) {
+    for (const ReplaySummary& sum : out.sums)
+      if ((sum.record != kNoFrames && sum.record != kOpenRecord &&
+           sum.record >= run.st.logged_episodes) ||
+          sum.frame > static_cast<std::uint64_t>(kMaxEpisodeActions))
+        throw FormatError(r.path() + ": malformed replay summary");
     if (progress)
       std::fprintf(stderr, "resume: rebuilding the replay from %llu logged episodes\n",
                    static_cast<unsigned long long>(run.st.logged_episodes));

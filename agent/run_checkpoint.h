@@ -16,6 +16,7 @@
 
 #include "agent/learner.h"
 #include "agent/train_config.h"
+#include "agent/episode_log.h"
 #include "kitchen/trace.h"
 
 namespace agent {
@@ -31,6 +32,13 @@ class Writer;
 // 9: the protocol's name after the preset (an older checkpoint reads as protocol_of)
 inline constexpr std::uint32_t kRunVersion = 9;
 inline constexpr std::uint32_t kOldestRunVersion = 6;
+// What a checkpoint may ask for, checked before anything is allocated from it (a forged
+// header would otherwise size the buffers by its numbers): buffer capacities up to 4x the
+// paper's 150,000 / 50,000 frames (about 10 GB of replay with the paper's images), budgets
+// up to 10^10 env steps (20,000 times the paper's 500K). Past them a checkpoint is refused.
+inline constexpr std::uint32_t kMaxCheckpointReplayFrames = 600000;
+inline constexpr std::uint32_t kMaxCheckpointSilFrames = 200000;
+inline constexpr std::uint64_t kMaxCheckpointSteps = 10000000000ull;
 
 // Writes the header section (LK_TRAIN_CONFIG at kRunVersion).
 void write_run_header(const TrainConfig& c, Writer& w);
