@@ -1,12 +1,9 @@
 // Writing and reading metrics.csv (see metrics.h).
 #include "agent/metrics.h"
 
-#include <cmath>
 #include <cstdio>
-#include <cstdlib>
-#include <fstream>
-#include <stdexcept>
 
+#include "agent/run_text.h"
 #include "agent/serialize.h"
 
 namespace agent {
@@ -36,60 +33,91 @@ void append_metrics_row(const std::string& path, const MetricsRow& row) {
   std::fclose(f);
 }
 
-void truncate_metrics(const std::string& path, std::uint64_t step) {
-  std::ifstream in(path);
-  if (!in) throw FormatError("cannot read " + path);
-  std::string line, out;
-  bool first = true;
-  while (std::getline(in, line)) {
-    if (first) {
-      out += line + "\n";
-      first = false;
-      continue;
-    }
-    if (line.empty()) continue;
-    const unsigned long long s = std::strtoull(line.c_str(), nullptr, 10);
-    if (s <= step) out += line + "\n";
+namespace {
+
+std::vector<std::string> split_commas(const std::string& line) {
+  std::vector<std::string> out(1);
+  for (char c : line) {
+    if (c == ',')
+      out.emplace_back();
+    else
+      out.back().push_back(c);
   }
-  write_file_atomic(path, out);
+  return out;
+}
+
+}  // namespace
+
+std::vector<MetricsRow> parse_metrics(const std::string& path, const std::string& text,
+                                      bool exact_header, std::vector<std::string>* lines_out) {
+  const std::vector<std::string> lines = checked_lines(path, text);
+  const auto refuse = [&](int line, const std::string& why) {
+    std::string msg = path + ":" + std::to_string(line) + ": " + why;
+    if (line >= 2 && lines[line - 1].size() <= 200) msg += " (row: " + lines[line - 1] + ")";
+    throw FormatError(msg);
+  };
+  if (lines.empty()) throw FormatError(path + ":1: no header (empty file)");
+  std::string want = metrics_header();
+  want.pop_back();  // its newline
+  if (exact_header ? lines[0] != want : lines[0].rfind(kMetricsColumns, 0) != 0)
+    throw FormatError(path + ":1: unknown header (expected " +
+                      (exact_header ? want : std::string(kMetricsColumns) + ",...") + ")");
+  const std::vector<std::string> names = split_commas(lines[0]);
+  std::vector<MetricsRow> rows;
+  for (std::size_t k = 1; k < lines.size(); ++k) {
+    const int line = static_cast<int>(k + 1);
+    const std::vector<std::string> f = split_commas(lines[k]);
+    if (f.size() != names.size())
+      refuse(line, std::to_string(f.size()) + " fields, the header has " +
+                       std::to_string(names.size()));
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      double x;
+      if (!parse_finite(f[i], &x))
+        refuse(line, "field '" + names[i] + "': '" + f[i] + "' is not a finite number");
+    }
+    MetricsRow r;
+    const auto count = [&](std::size_t i, std::uint64_t* dst) {
+      if (!parse_u64(f[i], dst)) refuse(line, "field '" + names[i] + "': '" + f[i] + "' is not a count");
+    };
+    count(0, &r.step);
+    const std::uint64_t last = rows.empty() ? 0 : rows.back().step;
+    if (r.step <= last)
+      refuse(line, "field 'step': " + f[0] + " does not follow step " + std::to_string(last));
+    parse_finite(f[1], &r.eval_success);
+    if (!(r.eval_success >= 0 && r.eval_success <= 1))
+      refuse(line, "field 'eval_success': " + f[1] + " is not in [0, 1]");
+    parse_finite(f[2], &r.eval_return);
+    count(3, &r.eval_episodes);
+    count(4, &r.train_episodes);
+    count(5, &r.train_successes);
+    if (!rows.empty() && r.train_episodes < rows.back().train_episodes)
+      refuse(line, "field 'train_episodes': " + f[4] + " is below the previous row's");
+    if (!rows.empty() && r.train_successes < rows.back().train_successes)
+      refuse(line, "field 'train_successes': " + f[5] + " is below the previous row's");
+    if (r.train_successes > r.train_episodes)
+      refuse(line, "field 'train_successes': " + f[5] + " is above train_episodes " + f[4]);
+    rows.push_back(r);
+    if (lines_out != nullptr) lines_out->push_back(lines[k]);
+  }
+  return rows;
 }
 
 std::vector<MetricsRow> read_metrics(const std::string& path) {
-  std::ifstream m(path);
-  if (!m) throw std::runtime_error(path + " is missing");
-  std::string line;
-  std::getline(m, line);
-  if (line.rfind("step,eval_success,eval_return", 0) != 0)
-    throw std::runtime_error(path + " has an unknown header");
-  std::vector<MetricsRow> rows;
-  double last_step = 0, episodes_before = 0, successes_before = 0;
-  while (std::getline(m, line)) {
-    if (line.empty()) continue;
-    double s = 0, succ = 0, ret = 0, eval_episodes = 0, episodes = 0, successes = 0;
-    // sscanf reads "nan" and "inf", and every comparison with NaN is false: finiteness
-    // and the ranges are checked explicitly, or a hand-edited row would plot as 0.
-    const bool parsed = std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf,%lf,%lf", &s, &succ, &ret,
-                                    &eval_episodes, &episodes, &successes) == 6;
-    const bool finite = std::isfinite(s) && std::isfinite(succ) && std::isfinite(ret) &&
-                        std::isfinite(eval_episodes) && std::isfinite(episodes) &&
-                        std::isfinite(successes);
-    if (!parsed || !finite || !(succ >= 0 && succ <= 1) || !(s > last_step) ||
-        !(eval_episodes >= 0) || !(episodes >= episodes_before) ||
-        !(successes >= successes_before) || !(successes <= episodes))
-      throw std::runtime_error("malformed row in " + path + ": " + line);
-    MetricsRow r;
-    r.step = static_cast<std::uint64_t>(s);
-    r.eval_success = succ;
-    r.eval_return = ret;
-    r.eval_episodes = static_cast<std::uint64_t>(eval_episodes);
-    r.train_episodes = static_cast<std::uint64_t>(episodes);
-    r.train_successes = static_cast<std::uint64_t>(successes);
-    rows.push_back(r);
-    last_step = s;
-    episodes_before = episodes;
-    successes_before = successes;
-  }
-  return rows;
+  return parse_metrics(path, read_text_file(path, kMaxMetricsBytes));
+}
+
+void copy_metrics(const std::string& from, const std::string& to, std::uint64_t step) {
+  std::vector<std::string> lines;
+  const std::vector<MetricsRow> rows =
+      parse_metrics(from, read_text_file(from, kMaxMetricsBytes), /*exact_header=*/true, &lines);
+  std::string out = metrics_header();
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    if (rows[k].step <= step) out += lines[k] + "\n";
+  write_file_atomic(to, out);
+}
+
+void truncate_metrics(const std::string& path, std::uint64_t step) {
+  copy_metrics(path, path, step);
 }
 
 }  // namespace agent

@@ -15,6 +15,7 @@
 
 #include "agent/agents.h"
 #include "agent/metrics.h"
+#include "agent/run_text.h"
 
 namespace agent {
 
@@ -28,26 +29,26 @@ bool is_file(const std::string& p) {
 RunRecord read_run(const std::string& dir) {
   RunRecord r;
   r.dir = dir;
-  std::ifstream cfg(dir + "/config.txt");
-  if (!cfg) throw std::runtime_error("report: " + dir + "/config.txt is missing");
-  std::string key, value;
-  while (cfg >> key) {
-    std::getline(cfg, value);
-    const std::size_t b = value.find_first_not_of(' ');
-    value = b == std::string::npos ? "" : value.substr(b);
-    if (key == "task")
-      r.task = value;
-    else if (key == "agent")
-      r.agent = value;
-    else if (key == "seed")
-      r.seed = std::strtoull(value.c_str(), nullptr, 10);
-    else if (key == "protocol")
+  // config.txt and metrics.csv are checked whole (agent/run_text.h, agent/metrics.h): a
+  // damaged file is refused in one line naming its line and field, never tabulated
+  std::vector<ConfigEntry> cfg;
+  try {
+    cfg = read_config_text(dir + "/config.txt");
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(std::string("report: ") + e.what());
+  }
+  for (const ConfigEntry& e : cfg) {
+    if (e.key == "task")
+      r.task = e.value;
+    else if (e.key == "agent")
+      r.agent = e.value;
+    else if (e.key == "seed")
+      parse_u64(e.value, &r.seed);  // checked by read_config_text
+    else if (e.key == "protocol")
       continue;  // a name for the settings below: runs pool by the values they ran with
     else
-      r.settings.emplace_back(key, value);
+      r.settings.emplace_back(e.key, e.value);
   }
-  if (r.task.empty() || r.agent.empty())
-    throw std::runtime_error("report: " + dir + "/config.txt lacks task or agent");
   std::vector<MetricsRow> rows;
   try {
     rows = read_metrics(dir + "/metrics.csv");

@@ -46,12 +46,6 @@ std::size_t utf8_length(const std::string& s, std::size_t i) {
   return n;
 }
 
-std::string read_capped(const std::string& path, std::uint64_t cap) {
-  std::string text, err;
-  if (!engine::read_text_capped(path, cap, &text, &err)) throw FormatError(err);
-  return text;
-}
-
 // Settings of config.txt whose values are checked (others are kept as written).
 const char* const kIntegerKeys[] = {"seed",          "steps",       "eval_every",
                                     "eval_frames",   "learn_start", "update_every",
@@ -88,18 +82,6 @@ void check_value(const std::string& path, const ConfigEntry& e) {
   } else if (e.key == "sil_return_bound") {
     if (e.value != "0" && e.value != "1") field("'" + e.value + "' is not 0 or 1");
   }
-}
-
-// Splits a line of comma-separated fields.
-std::vector<std::string> split_commas(const std::string& line) {
-  std::vector<std::string> out(1);
-  for (char c : line) {
-    if (c == ',')
-      out.emplace_back();
-    else
-      out.back().push_back(c);
-  }
-  return out;
 }
 
 }  // namespace
@@ -174,7 +156,7 @@ std::vector<ConfigEntry> parse_config_text(const std::string& path, const std::s
 }
 
 std::vector<ConfigEntry> read_config_text(const std::string& path) {
-  return parse_config_text(path, read_capped(path, kMaxConfigTextBytes));
+  return parse_config_text(path, read_text_file(path, kMaxConfigTextBytes));
 }
 
 const ConfigEntry* find_config(const std::vector<ConfigEntry>& cfg, const std::string& key) {
@@ -183,64 +165,10 @@ const ConfigEntry* find_config(const std::vector<ConfigEntry>& cfg, const std::s
   return nullptr;
 }
 
-MetricsCsv parse_metrics_csv(const std::string& path, const std::string& text,
-                             const std::string& header_exact) {
-  const std::vector<std::string> lines = checked_lines(path, text);
-  MetricsCsv out;
-  if (lines.empty()) refuse(path, 1, "no header (empty file)");
-  out.header = lines[0];
-  if (!header_exact.empty() ? out.header != header_exact
-                            : out.header.rfind(kMetricsColumns, 0) != 0)
-    refuse(path, 1, "unknown header (expected " +
-                        (header_exact.empty() ? std::string(kMetricsColumns) + ",..."
-                                              : header_exact) +
-                        ")");
-  const std::vector<std::string> names = split_commas(out.header);
-  for (std::size_t k = 1; k < lines.size(); ++k) {
-    const int line = static_cast<int>(k + 1);
-    const std::vector<std::string> f = split_commas(lines[k]);
-    if (f.size() != names.size())
-      refuse(path, line,
-             std::to_string(f.size()) + " fields, the header has " + std::to_string(names.size()));
-    double v[6];
-    for (int i = 0; i < 6; ++i)
-      if (!parse_finite(f[i], &v[i]))
-        refuse(path, line, "field '" + names[i] + "': '" + f[i] + "' is not a finite number");
-    for (std::size_t i = 6; i < f.size(); ++i) {
-      double x;
-      if (!parse_finite(f[i], &x))
-        refuse(path, line, "field '" + names[i] + "': '" + f[i] + "' is not a finite number");
-    }
-    MetricsRow r;
-    r.line = line;
-    r.text = lines[k];
-    const auto count = [&](int i, std::uint64_t* dst) {
-      if (!parse_u64(f[i], dst))
-        refuse(path, line, "field '" + names[i] + "': '" + f[i] + "' is not a count");
-    };
-    count(0, &r.step);
-    const std::uint64_t last = out.rows.empty() ? 0 : out.rows.back().step;
-    if (r.step <= last)
-      refuse(path, line, "field 'step': " + f[0] + " does not follow step " + std::to_string(last));
-    r.success = v[1];
-    if (!(r.success >= 0 && r.success <= 1))
-      refuse(path, line, "field 'eval_success': " + f[1] + " is not in [0, 1]");
-    r.ret = v[2];
-    count(3, &r.eval_episodes);
-    count(4, &r.train_episodes);
-    count(5, &r.train_successes);
-    if (!out.rows.empty() && (r.train_episodes < out.rows.back().train_episodes ||
-                              r.train_successes < out.rows.back().train_successes))
-      refuse(path, line, "field 'train_episodes': cumulative counts decrease");
-    if (r.train_successes > r.train_episodes)
-      refuse(path, line, "field 'train_successes': more successes than episodes");
-    out.rows.push_back(std::move(r));
-  }
-  return out;
-}
-
-MetricsCsv read_metrics_csv(const std::string& path, const std::string& header_exact) {
-  return parse_metrics_csv(path, read_capped(path, kMaxMetricsCsvBytes), header_exact);
+std::string read_text_file(const std::string& path, std::uint64_t cap) {
+  std::string text, err;
+  if (!engine::read_text_capped(path, cap, &text, &err)) throw FormatError(err);
+  return text;
 }
 
 }  // namespace agent

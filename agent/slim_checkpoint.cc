@@ -10,6 +10,7 @@
 
 #include "agent/metrics.h"
 #include "agent/run.h"
+#include "agent/run_text.h"
 #include "agent/serialize.h"
 #include "kitchen/model.h"
 #include "kitchen/trace.h"
@@ -204,15 +205,12 @@ SlimResult slim_checkpoint(const std::string& run_dir, const std::string& out_di
   const bool in_place = fs::equivalent(run_dir, out_dir, ec);
   if (!in_place) {
     // a resumable run directory: the options, the rows and log records up to the checkpoint
-    std::ifstream cfg(join(run_dir, "config.txt"));
-    if (!cfg) throw FormatError("cannot read " + join(run_dir, "config.txt"));
-    write_file_atomic(join(out_dir, "config.txt"),
-                      std::string(std::istreambuf_iterator<char>(cfg), {}));
-    std::ifstream rows(join(run_dir, "metrics.csv"));
-    if (!rows) throw FormatError("cannot read " + join(run_dir, "metrics.csv"));
-    write_file_atomic(join(out_dir, "metrics.csv"),
-                      std::string(std::istreambuf_iterator<char>(rows), {}));
-    truncate_metrics(join(out_dir, "metrics.csv"), run.st.step);
+    // config.txt and metrics.csv are checked whole before they are copied (run_text.h)
+    const std::string cfg = join(run_dir, "config.txt");
+    const std::string cfg_text = read_text_file(cfg, kMaxConfigTextBytes);
+    parse_config_text(cfg, cfg_text);
+    write_file_atomic(join(out_dir, "config.txt"), cfg_text);
+    copy_metrics(join(run_dir, "metrics.csv"), join(out_dir, "metrics.csv"), run.st.step);
     // the records the checkpoint counts (a torn tail and later records are left out)
     episode_log_copy(log, join(out_dir, "episodes.bin"), episode_log_header(run),
                      static_cast<std::uint32_t>(run.st.logged_episodes));

@@ -15,6 +15,7 @@
 #include "agent/metrics.h"
 #include "agent/run.h"
 #include "agent/run_checkpoint.h"
+#include "agent/run_text.h"
 #include "agent/serialize.h"
 #include "arena/alloc_counter.h"
 #include "engine/fingerprint.h"
@@ -201,6 +202,9 @@ TrainResult resume(const std::string& run_dir, const std::function<void(std::uin
                    static_cast<std::uint32_t>(run.st.logged_episodes));
   if (new_episode_log) run.st.logged_episodes = 0;
   run.episodes->episode[static_cast<int>(EpisodeKind::Training)] = loaded.open;
+  // the run's text files are checked whole too before the run appends to them
+  read_config_text(join(run_dir, "config.txt"));
+  truncate_metrics(join(run_dir, "metrics.csv"), run.st.step);
   if (steps != 0) {
     if (steps < run.st.step)
       throw std::invalid_argument("--steps " + std::to_string(steps) + " is below the " +
@@ -209,7 +213,6 @@ TrainResult resume(const std::string& run_dir, const std::function<void(std::uin
     write_file_atomic(join(run_dir, "config.txt"), config_text(run.cfg));
   }
   env_observe(run.env);
-  truncate_metrics(join(run_dir, "metrics.csv"), run.st.step);
   return loop(run, run.st.step);
 }
 

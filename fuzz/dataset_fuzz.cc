@@ -7,6 +7,7 @@
 // section is written with its checksum, so the fuzzer reaches the count, trailing-byte and
 // index validation behind the checksums. A loaded dataset's indices are all in range.
 #include <fuzzer/FuzzedDataProvider.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdint>
@@ -22,9 +23,12 @@ namespace {
 
 const std::string& temp_file() {
   static const std::string path = [] {
+    // tmpfs when there is one: every input is written to a file and fsync is slow on disk
     const char* dir = std::getenv("TMPDIR");
-    return std::string(dir != nullptr ? dir : "/tmp") + "/loadkit_dataset_fuzz." +
-           std::to_string(::getpid());
+    std::string base = dir != nullptr ? dir : "/tmp";
+    struct stat st {};
+    if (dir == nullptr && ::stat("/dev/shm", &st) == 0 && S_ISDIR(st.st_mode)) base = "/dev/shm";
+    return base + "/loadkit_dataset_fuzz." + std::to_string(::getpid());
   }();
   return path;
 }

@@ -1,5 +1,6 @@
 // fuzz-libs: loadkit_agent loadkit_kitchen loadkit_nets loadkit_engine loadkit_arena
-// Feeds arbitrary text to the run directory's text readers (agent/run_text.h), which
+// Feeds arbitrary text to the run directory's text readers (agent/run_text.h and
+// agent/metrics.h), which
 // `train --resume`, `slim` and `report` use: first byte even, config.txt; odd, metrics.csv.
 // They must accept or throw agent::FormatError with one line, never crash or throw anything
 // else. What they accept holds what the header promises: unique keys; rows whose steps
@@ -8,7 +9,9 @@
 #include <cstdlib>
 #include <set>
 #include <string>
+#include <vector>
 
+#include "agent/metrics.h"
 #include "agent/run_text.h"
 #include "agent/serialize.h"
 
@@ -22,11 +25,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       for (const agent::ConfigEntry& e : cfg)
         if (!keys.insert(e.key).second) std::abort();
     } else {
-      const agent::MetricsCsv m = agent::parse_metrics_csv("metrics.csv", text);
-      for (std::size_t k = 0; k < m.rows.size(); ++k) {
-        const agent::MetricsRow& r = m.rows[k];
-        if (!(r.success >= 0 && r.success <= 1)) std::abort();
-        if (k > 0 && r.step <= m.rows[k - 1].step) std::abort();
+      const std::vector<agent::MetricsRow> rows =
+          agent::parse_metrics("metrics.csv", text, (data[0] & 2) != 0);
+      for (std::size_t k = 0; k < rows.size(); ++k) {
+        const agent::MetricsRow& r = rows[k];
+        if (!(r.eval_success >= 0 && r.eval_success <= 1)) std::abort();
+        if (k > 0 && r.step <= rows[k - 1].step) std::abort();
         if (r.train_successes > r.train_episodes) std::abort();
       }
     }

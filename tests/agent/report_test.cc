@@ -142,8 +142,8 @@ TEST(Report, PoolsOnlyOneProtocolsRunsWithDistinctSeeds) {
                 .find("differ in sil_return_bound (no line vs 1)"),
             std::string::npos);
   // a value that reads "absent" is not a missing line
-  EXPECT_NE(refusal("steps 50000\nlr 0.0001\nq_init absent\n", 2)
-                .find("differ in q_init (no line vs absent)"),
+  EXPECT_NE(refusal("steps 50000\nlr 0.0001\nnote absent\n", 2)
+                .find("differ in note (no line vs absent)"),
             std::string::npos);
   EXPECT_NE(refusal("steps 50000\nlr 0.0001\n", 1).find("fill-cup, load, seed 1: one run per seed"),
             std::string::npos);

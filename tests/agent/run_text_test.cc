@@ -15,12 +15,6 @@ namespace {
 const char* const kConfig =
     "task fill-cup\nagent load\npreset tiny\nseed 3\nsteps 3000\nlr 1.8e-05\n"
     "epsilon 1 -> 0.1 over 0.4 of the steps\nsil_return_bound 0\n";
-const char* const kHeader =
-    "step,eval_success,eval_return,eval_episodes,train_episodes,train_successes,updates,"
-    "epsilon,td_loss,aux_loss,steps_per_sec";
-const std::string kRows = std::string(kHeader) +
-                          "\n500,0.000000,-20.000000,1,1,0,76,0.625750,0.0099,58.25,279.9\n"
-                          "1000,0.500000,-10.000000,2,2,1,201,0.250750,0.0071,65.94,191.9\n";
 
 // The message of the FormatError that parsing `text` throws ("" when it is accepted).
 template <class F>
@@ -38,12 +32,6 @@ TEST(RunText, AcceptsWhatTheWriterWrites) {
   ASSERT_EQ(cfg.size(), 8u);
   EXPECT_EQ(find_config(cfg, "epsilon")->value, "1 -> 0.1 over 0.4 of the steps");
   EXPECT_EQ(find_config(cfg, "seed")->line, 4);
-  const MetricsCsv m = parse_metrics_csv("metrics.csv", kRows, kHeader);
-  ASSERT_EQ(m.rows.size(), 2u);
-  EXPECT_EQ(m.rows[1].step, 1000u);
-  EXPECT_DOUBLE_EQ(m.rows[1].success, 0.5);
-  EXPECT_EQ(m.rows[1].train_successes, 1u);
-  EXPECT_EQ(m.rows[0].line, 2);
 }
 
 // Each damaged config.txt is refused with the file, the line and the field.
@@ -74,43 +62,12 @@ TEST(RunText, DamagedConfigIsRefusedNamingLineAndField) {
   }
 }
 
-TEST(RunText, DamagedMetricsAreRefusedNamingLineAndField) {
-  const std::string h = std::string(kHeader) + "\n";
-  const std::string ok = "500,0.0,-20.0,1,1,0,76,0.6,0.01,58.2,279.9\n";
-  struct Case {
-    std::string text, want;
-  };
-  const Case cases[] = {
-      {"", "metrics.csv:1: no header"},
-      {ok, "metrics.csv:1: unknown header"},
-      {h + "500,0.0,-20.0\n", "metrics.csv:2: 3 fields, the header has 11"},
-      {h + "nan,0.0,-20.0,1,1,0,76,0.6,0.01,58.2,279.9\n", "metrics.csv:2: field 'step'"},
-      {h + "-5,0.0,-20.0,1,1,0,76,0.6,0.01,58.2,279.9\n", "metrics.csv:2: field 'step'"},
-      {h + ok + ok, "metrics.csv:3: field 'step': 500 does not follow step 500"},
-      {h + "500,1.5,-20.0,1,1,0,76,0.6,0.01,58.2,279.9\n", "metrics.csv:2: field 'eval_success'"},
-      {h + "500,0.0,inf,1,1,0,76,0.6,0.01,58.2,279.9\n", "metrics.csv:2: field 'eval_return'"},
-      {h + "500,0.0,-20.0,1,1,2,76,0.6,0.01,58.2,279.9\n", "field 'train_successes'"},
-      {h + "500,0.0,-20.0,1,1,0,76,0.6,0.01,58.2,nan\n", "field 'steps_per_sec'"},
-      {h + "500,0.0,-20" + '\0' + ".0,1,1,0,76,0.6,0.01,58.2,279.9\n", "metrics.csv:2: NUL byte"},
-      {h + "500,0.0,-20.0,1,1,0,76,0.6,0.01,58.2,27\xc3\n", "metrics.csv:2: not UTF-8"},
-      {h + std::string(1 << 20, '1') + "\n", "metrics.csv:2: line longer"},
-      {h + "500,0.0,-20.0,1,1,0,76,0.6,0.01,58.2,279", "metrics.csv:2: last line has no newline"},
-  };
-  for (const Case& c : cases) {
-    const std::string msg = refusal([&] { parse_metrics_csv("metrics.csv", c.text); });
-    EXPECT_NE(msg.find(c.want), std::string::npos) << "got: " << msg << "\nwant: " << c.want;
-    EXPECT_EQ(msg.find('\n'), std::string::npos);
-  }
-  // a run appending rows needs exactly its own columns
-  EXPECT_NE(refusal([&] { parse_metrics_csv("metrics.csv", std::string(kRows), "step,x"); }), "");
-}
-
 TEST(RunText, ReadsAreBoundedAndRegularFilesOnly) {
   const std::string dir = ::testing::TempDir() + "loadkit_run_text/";
   std::filesystem::create_directories(dir);
-  std::filesystem::remove(dir + "metrics.csv");
-  std::filesystem::create_symlink("/dev/zero", dir + "metrics.csv");
-  EXPECT_NE(refusal([&] { read_metrics_csv(dir + "metrics.csv"); }).find("not a regular file"),
+  std::filesystem::remove(dir + "zero");
+  std::filesystem::create_symlink("/dev/zero", dir + "zero");
+  EXPECT_NE(refusal([&] { read_config_text(dir + "zero"); }).find("not a regular file"),
             std::string::npos);
   engine::write_file_atomic(dir + "config.txt", std::string(kMaxConfigTextBytes + 1, 'a'));
   EXPECT_NE(refusal([&] { read_config_text(dir + "config.txt"); }).find("cap"), std::string::npos);
