@@ -139,8 +139,8 @@ Dataset load_dataset(const std::string& path) {
   for (std::size_t k = 0; k < ds.tuples.size(); ++k) {
     const Tuple& t = ds.tuples[k];
     if (t.before >= n[3] || t.after >= n[3] || (t.sequence != kNoSequence && t.sequence >= n[1]))
-      throw bad(("tuple " + std::to_string(k) + " refers to a frame or sequence out of range")
-                    .c_str());
+      throw bad(
+          ("tuple " + std::to_string(k) + " refers to a frame or sequence out of range").c_str());
     if (t.action >= kitchen::kNumActionTypes || t.target >= kitchen::kMaxVisible || t.ok > 1 ||
         t.source > 1)
       throw bad(("tuple " + std::to_string(k) + ": action out of range").c_str());

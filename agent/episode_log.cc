@@ -22,7 +22,7 @@ namespace agent {
 namespace {
 
 constexpr char kLogMagic[8] = {'L', 'K', 'E', 'P', 'L', 'O', 'G', '\0'};
-constexpr std::uint32_t kRecordMagic = 0x33455045u;  // "EPE3"
+constexpr std::uint32_t kRecordMagic = 0x33455045u;                     // "EPE3"
 constexpr std::size_t kRecordHeadBytes = kEpisodeRecordFixedBytes - 8;  // before its checksum
 
 bool bad(std::string* err, const std::string& why) {
@@ -148,8 +148,7 @@ bool read_episode_log(const std::string& path, EpisodeLogContents* out, std::str
   std::vector<std::uint8_t> bytes;
   if (!engine::read_file_capped(path, kMaxEpisodeLogBytes, &bytes, err)) return false;
   std::string why;
-  if (!parse_episode_log(bytes.data(), bytes.size(), out, &why))
-    return bad(err, path + ": " + why);
+  if (!parse_episode_log(bytes.data(), bytes.size(), out, &why)) return bad(err, path + ": " + why);
   return true;
 }
 
@@ -170,11 +169,12 @@ namespace {
 // Reads a log a run continues from: refuses (FormatError) a missing, damaged or foreign log
 // and one with fewer than `keep` complete records. Returns the parse and the file bytes
 // that end after record keep-1.
-std::uint64_t checked_prefix(const std::string& path, const EpisodeLogHeader& h,
-                             std::uint32_t keep, EpisodeLogContents* c) {
+std::uint64_t checked_prefix(const std::string& path, const EpisodeLogHeader& h, std::uint32_t keep,
+                             EpisodeLogContents* c) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec))
-    throw FormatError(path + ": missing: a resumed run needs the episode log its checkpoint counts " +
+    throw FormatError(path +
+                      ": missing: a resumed run needs the episode log its checkpoint counts " +
                       std::to_string(keep) + " records of");
   std::string err;
   if (!read_episode_log(path, c, &err)) throw FormatError(err + "; nothing was truncated");

@@ -54,9 +54,9 @@ inline constexpr int kNumEpisodeKinds = 2;
 const char* episode_kind_name(EpisodeKind k);
 
 struct EpisodeLogHeader {
-  kitchen::TraceHeader kitchen{};            // task, config, observation, seed, build
-  char agent[kEpisodeLogNameBytes] = {};     // agent slug of the run
-  char preset[kEpisodeLogNameBytes] = {};    // network preset of the run
+  kitchen::TraceHeader kitchen{};          // task, config, observation, seed, build
+  char agent[kEpisodeLogNameBytes] = {};   // agent slug of the run
+  char preset[kEpisodeLogNameBytes] = {};  // network preset of the run
 };
 
 // The episode being logged (one per kind). Plain data: the run checkpoint keeps the open

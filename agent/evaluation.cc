@@ -12,8 +12,7 @@
 namespace agent {
 
 EvalResult run_eval(Learner& L, Env& env, std::uint64_t frames, std::uint64_t episodes_max,
-                    std::uint64_t seed, float epsilon, EpisodeLog* log,
-                    std::uint64_t step) {
+                    std::uint64_t seed, float epsilon, EpisodeLog* log, std::uint64_t step) {
   constexpr EpisodeKind kEval = EpisodeKind::Evaluation;
   EvalResult r;
   engine::Rng rng = engine::Rng::from_seed(seed, 0x6576616cull);

@@ -9,8 +9,8 @@
 #include <string>
 
 #include "agent/env.h"
-#include "agent/learner.h"
 #include "agent/episode_log.h"
+#include "agent/learner.h"
 #include "kitchen/trace.h"
 
 namespace agent {

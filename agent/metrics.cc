@@ -68,8 +68,8 @@ std::vector<MetricsRow> parse_metrics(const std::string& path, const std::string
     const int line = static_cast<int>(k + 1);
     const std::vector<std::string> f = split_commas(lines[k]);
     if (f.size() != names.size())
-      refuse(line, std::to_string(f.size()) + " fields, the header has " +
-                       std::to_string(names.size()));
+      refuse(line,
+             std::to_string(f.size()) + " fields, the header has " + std::to_string(names.size()));
     for (std::size_t i = 0; i < f.size(); ++i) {
       double x;
       if (!parse_finite(f[i], &x))
@@ -77,7 +77,8 @@ std::vector<MetricsRow> parse_metrics(const std::string& path, const std::string
     }
     MetricsRow r;
     const auto count = [&](std::size_t i, std::uint64_t* dst) {
-      if (!parse_u64(f[i], dst)) refuse(line, "field '" + names[i] + "': '" + f[i] + "' is not a count");
+      if (!parse_u64(f[i], dst))
+        refuse(line, "field '" + names[i] + "': '" + f[i] + "' is not a count");
     };
     count(0, &r.step);
     const std::uint64_t last = rows.empty() ? 0 : rows.back().step;

@@ -84,8 +84,7 @@ StepReport train_step(Run& run) {
   if (r.done) {
     // episode log hook: one appended record per finished episode
     if (run.episodes)
-      episode_log_end(*run.episodes, kitchen::hash(*run.env.data),
-                               EpisodeKind::Training, st.step);
+      episode_log_end(*run.episodes, kitchen::hash(*run.env.data), EpisodeKind::Training, st.step);
     ++st.episodes;
     if (r.success) {
       ++st.successes;

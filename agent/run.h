@@ -14,11 +14,11 @@
 
 #include "agent/agents.h"
 #include "agent/env.h"
+#include "agent/episode_log.h"
 #include "agent/learner.h"
 #include "agent/replay.h"
 #include "agent/train_config.h"
 #include "engine/rng.h"
-#include "agent/episode_log.h"
 #include "kitchen/trace.h"
 
 namespace agent {

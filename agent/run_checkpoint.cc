@@ -123,8 +123,8 @@ TrainConfig read_run_header(Reader& r, std::uint32_t* version_out) {
   // the buffers and the budget are sized from these: refuse forged values before that
   const auto over = [&](const char* field, std::uint64_t v, std::uint64_t cap) {
     if (v > cap)
-      throw FormatError(r.path() + ": malformed configuration (" + field + " " +
-                        std::to_string(v) + " over its cap " + std::to_string(cap) + ")");
+      throw FormatError(r.path() + ": malformed configuration (" + field + " " + std::to_string(v) +
+                        " over its cap " + std::to_string(cap) + ")");
   };
   over("replay_frames", c.replay_frames, kMaxCheckpointReplayFrames);
   over("sil_frames", c.sil_frames, kMaxCheckpointSilFrames);

@@ -14,9 +14,9 @@
 #include <memory>
 #include <string>
 
+#include "agent/episode_log.h"
 #include "agent/learner.h"
 #include "agent/train_config.h"
-#include "agent/episode_log.h"
 #include "kitchen/trace.h"
 
 namespace agent {

@@ -32,7 +32,8 @@ std::string parent_dir(const std::string& path) {
 }  // namespace
 
 AtomicFile::AtomicFile(const std::string& path) : path_(path), tmp_(path + ".tmp") {
-  if (path.empty() || path.back() == '/') throw IoError("cannot write '" + path + "': no file name");
+  if (path.empty() || path.back() == '/')
+    throw IoError("cannot write '" + path + "': no file name");
   f_ = std::fopen(tmp_.c_str(), "wb");
   if (f_ == nullptr) throw IoError("cannot write " + tmp_ + ": " + errno_text());
 }

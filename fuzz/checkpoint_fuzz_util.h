@@ -29,7 +29,8 @@ namespace checkpoint_fuzz {
 inline std::string scratch_dir() {
   // tmpfs when there is one: every input is written to a file and fsync is slow on disk
   const char* t = std::getenv("TMPDIR");
-  std::string base = t != nullptr ? t : (std::filesystem::is_directory("/dev/shm") ? "/dev/shm" : "/tmp");
+  std::string base =
+      t != nullptr ? t : (std::filesystem::is_directory("/dev/shm") ? "/dev/shm" : "/tmp");
   return base + "/loadkit_ckpt_fuzz." + std::to_string(::getpid());
 }
 

@@ -219,7 +219,8 @@ TraceDiff diff_traces(const Trace& a, const Trace& b) {
 }
 
 EpisodeReplay replay_actions(const TraceHeader& h, std::uint64_t seed, const Action* actions,
-                             std::size_t count, std::uint64_t final_hash, const ReplayOptions& opt) {
+                             std::size_t count, std::uint64_t final_hash,
+                             const ReplayOptions& opt) {
   EpisodeReplay out;
   auto sim = make_trace_sim(h);
   sim_reset(*sim, seed);

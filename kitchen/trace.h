@@ -55,11 +55,11 @@ struct TraceHeader {
   std::uint8_t observe;     // 1: every step rendered and obs hashes kept (required in
                             //    Visibility::Rendered, where observe() writes d.visible)
   TracePolicy policy;
-  std::uint64_t seed;            // the first reset's seed (and the random policy's seed)
+  std::uint64_t seed;                  // the first reset's seed (and the random policy's seed)
   char producer[kTraceProducerBytes];  // what chose the actions beyond `policy` ("" when
                                        // nothing more is known), NUL-terminated
-  std::uint64_t fingerprint;     // engine::build_fingerprint().hash of the recording binary
-  std::uint64_t layout;          // trace_layout_hash() of the recording binary
+  std::uint64_t fingerprint;           // engine::build_fingerprint().hash of the recording binary
+  std::uint64_t layout;                // trace_layout_hash() of the recording binary
 };
 
 // Step flags.

@@ -132,6 +132,12 @@ add_test(NAME cli.resume_refuses_a_damaged_episode_log
                  ${PROJECT_BINARY_DIR}/loadkit ${PROJECT_BINARY_DIR}/cli_log_damage)
 set_tests_properties(cli.resume_refuses_a_damaged_episode_log PROPERTIES
   PASS_REGULAR_EXPRESSION "log-damage-ok" TIMEOUT 600 LABELS cli)
+# A damaged metrics.csv is refused by resume and slim, a damaged config.txt by report.
+add_test(NAME cli.damaged_run_text_files_are_refused
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli/run_text_damage_test.sh
+                 ${PROJECT_BINARY_DIR}/loadkit ${PROJECT_BINARY_DIR}/cli_text_damage)
+set_tests_properties(cli.damaged_run_text_files_are_refused PROPERTIES
+  PASS_REGULAR_EXPRESSION "text-damage-ok" TIMEOUT 600 LABELS cli)
 add_test(NAME cli.replay_refuses_garbage
          COMMAND sh -c "head -c 300 '${PROJECT_BINARY_DIR}/loadkit' > cli_garbage.trace; if '${PROJECT_BINARY_DIR}/loadkit' replay cli_garbage.trace; then echo ACCEPTED; fi"
          WORKING_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -3,13 +3,16 @@
 
 #include <gtest/gtest.h>
 
+#include <cstddef>
 #include <cstdio>
+#include <cstring>
 #include <string>
 
 #include "agent/serialize.h"
 #include "kitchen/action.h"
 #include "kitchen/model.h"
 #include "kitchen/rules.h"
+#include "tests/agent/sealed_sections.h"
 
 namespace agent {
 namespace {
@@ -152,6 +155,49 @@ TEST(Dataset, SaveLoadRoundTripAndBadFiles) {
   write(bad, version);
   EXPECT_THROW(load_dataset(bad), FormatError);
   EXPECT_THROW(load_dataset(tmp_path("no_such_dataset.lkds")), FormatError);
+}
+
+// Checksums prove integrity, not validity: with every section checksum recomputed, an
+// object id or a tuple action out of range is still refused, and so are bytes after the
+// last section (the reader used to accept all three).
+TEST(Dataset, DamageBehindTheChecksumsIsRefused) {
+  const std::string path = tmp_path("dataset_sealed.lkds");
+  save_dataset(path, small());
+  const std::string good = agent_test::read_bytes(path);
+  const std::vector<std::size_t> ends = agent_test::section_ends(good);
+  ASSERT_EQ(ends.size(), 7u);  // header, names, sequences, tuples, frames, objects, patches
+  const std::string bad = tmp_path("dataset_sealed_bad.lkds");
+  const auto refusal = [&](const std::string& bytes) -> std::string {
+    agent_test::write_bytes(bad, bytes);
+    try {
+      load_dataset(bad);
+    } catch (const FormatError& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  EXPECT_NE(refusal(good + "xyz").find("trailing bytes"), std::string::npos);
+  std::string id = good;
+  const std::uint16_t big_id = 999;  // kitchen::kMaxObjects is 80
+  std::memcpy(&id[agent_test::section_begin(ends, 5)], &big_id, 2);
+  agent_test::reseal(id, ends);
+  EXPECT_NE(refusal(id).find("object 0: object id out of range"), std::string::npos) << refusal(id);
+  std::string action = good;
+  action[agent_test::section_begin(ends, 3) + offsetof(Tuple, action)] = 200;
+  agent_test::reseal(action, ends);
+  EXPECT_NE(refusal(action).find("tuple 0: action out of range"), std::string::npos)
+      << refusal(action);
+  std::string target = good;
+  target[agent_test::section_begin(ends, 3) + offsetof(Tuple, target)] = 40;
+  agent_test::reseal(target, ends);
+  EXPECT_NE(refusal(target).find("action out of range"), std::string::npos);
+  // a count larger than the file is refused before anything is allocated for it
+  std::string count = good;
+  const std::uint32_t huge = 4u << 20;
+  std::memcpy(&count[ends[0] - 4], &huge, 4);  // the object count ends the header
+  agent_test::reseal(count, ends);
+  EXPECT_NE(refusal(count).find("object count"), std::string::npos) << refusal(count);
+  EXPECT_EQ(refusal(good), "accepted");
 }
 
 TEST(Dataset, BadConfigThrows) {

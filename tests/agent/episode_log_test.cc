@@ -258,8 +258,8 @@ TEST(EpisodeLog, CopyWritesTheCountedRecordsAtomically) {
   write_log(from, h, 3);
   std::filesystem::remove(to);
   episode_log_copy(from, to, h, 2);
-  EXPECT_EQ(std::filesystem::file_size(to), record_at(std::filesystem::file_size(from), 2) -
-                                                record_at(0, 3));
+  EXPECT_EQ(std::filesystem::file_size(to),
+            record_at(std::filesystem::file_size(from), 2) - record_at(0, 3));
   EXPECT_FALSE(std::filesystem::exists(to + ".tmp"));
   EXPECT_THROW(episode_log_copy(from, to, h, 4), FormatError);
 }
@@ -298,7 +298,8 @@ TEST(EpisodeLog, EvaluationInsideATrainingEpisodeKeepsBoth) {
   kitchen::KitchenConfig cfg;
   cfg.max_steps = 30;
   const EpisodeLogHeader h = header(kitchen::TaskId::FillCup, cfg);
-  auto train_sim = kitchen::make_trace_sim(h.kitchen), eval_sim = kitchen::make_trace_sim(h.kitchen);
+  auto train_sim = kitchen::make_trace_sim(h.kitchen),
+       eval_sim = kitchen::make_trace_sim(h.kitchen);
   kitchen::RandomPolicy pol = kitchen::RandomPolicy::from_seed(5);
   auto log = std::make_unique<EpisodeLog>();
   episode_log_create(*log, path, h);

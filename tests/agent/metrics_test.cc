@@ -73,8 +73,10 @@ TEST(Metrics, DamagedRowsAreRefusedNamingLineAndField) {
   }
   // a run appending rows needs exactly its own columns
   EXPECT_NE(refusal([&] {
-              parse_metrics("metrics.csv", "step,eval_success,eval_return,eval_episodes,"
-                                           "train_episodes,train_successes\n", true);
+              parse_metrics("metrics.csv",
+                            "step,eval_success,eval_return,eval_episodes,"
+                            "train_episodes,train_successes\n",
+                            true);
             }),
             "");
 }
@@ -94,8 +96,9 @@ TEST(Metrics, TruncateRefusesDamageAndKeepsTheFile) {
   EXPECT_EQ(read_metrics(path).size(), 1u);
   const std::string damaged = metrics_header() + "500,0.5,-2,1,1,0,0,0,0,0,nan\n";
   engine::write_file_atomic(path, damaged);
-  EXPECT_NE(refusal([&] { truncate_metrics(path, 700); }).find("metrics.csv:2: field 'steps_per_sec'"),
-            std::string::npos);
+  EXPECT_NE(
+      refusal([&] { truncate_metrics(path, 700); }).find("metrics.csv:2: field 'steps_per_sec'"),
+      std::string::npos);
   std::ifstream f(path);
   EXPECT_EQ(std::string(std::istreambuf_iterator<char>(f), {}), damaged);
   std::filesystem::remove(path);

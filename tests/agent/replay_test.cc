@@ -211,7 +211,6 @@ TEST(Replay, SaveLoadRoundTripsLiveContents) {
   std::remove(path.c_str());
 }
 
-
 // Two replays whose storage starts with different garbage (what malloc hands out varies
 // with MALLOC_PERTURB_ and heap history) hash and save the same bytes once the same frames
 // went in: the records skipped at the ring's short tail are zeroed, not left as found.

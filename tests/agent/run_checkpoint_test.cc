@@ -6,12 +6,15 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <cstring>
 #include <sstream>
 #include <string>
 
+#include "agent/run.h"
 #include "agent/serialize.h"
 #include "agent/train.h"
 #include "engine/fingerprint.h"
+#include "tests/agent/sealed_sections.h"
 #include "tests/agent/tiny_config.h"
 
 namespace {
@@ -180,6 +183,66 @@ TEST(RunCheckpoint, CheckpointLearnerHasTheRunsSettings) {
   EXPECT_EQ(p.learner->cfg.q_init, -1.0f);
   EXPECT_EQ(p.learner->cfg.model.temperature, 0.05f);
   EXPECT_TRUE(p.learner->cfg.sil_return_bound);
+}
+
+// What the file says is checked before it is used: with the section checksums recomputed,
+// a header asking for huge buffers or a huge budget, a state step beyond the budget or one
+// that the stored replay contradicts, and bytes after the last section are refused in one
+// line (the reader used to allocate ~74 TB for the first, run forever on the second and
+// accept the rest).
+TEST(RunCheckpoint, ForgedCountsStepsAndTrailingBytesAreRefused) {
+  const std::string dir = fresh_dir("forged") + "/run";
+  agent::TrainConfig c = agent_test::tiny_train_config("aodqn", dir);
+  agent::train(c);
+  const std::string path = dir + "/checkpoint.bin";
+  const std::string good = agent_test::read_bytes(path);
+  const std::vector<std::size_t> ends = agent_test::section_ends(good);
+  ASSERT_EQ(ends.size(), 5u);  // header, learner, state, replay, SIL
+  const auto refusal = [&](const std::string& bytes) -> std::string {
+    agent_test::write_bytes(path, bytes);
+    try {
+      agent::Run run;
+      agent::LoadedRun loaded;
+      agent::load_run(run, dir, false, loaded);
+    } catch (const agent::FormatError& e) {
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+      return e.what();
+    }
+    return "accepted";
+  };
+  // a header of another configuration, in front of the file's other sections
+  const auto with_header = [&](const agent::TrainConfig& h) {
+    const std::string tmp = dir + "/header.bin";
+    {
+      agent::Writer w;
+      w.open(tmp);
+      agent::write_run_header(h, w);
+      w.commit();
+    }
+    return agent_test::read_bytes(tmp) + good.substr(ends[0] + 8);
+  };
+  agent::TrainConfig huge = c;
+  huge.replay_frames = 0xFFFFFFFFu;
+  EXPECT_NE(refusal(with_header(huge)).find("replay_frames 4294967295 over its cap"),
+            std::string::npos);
+  huge = c;
+  huge.sil_frames = 0xFFFFFFF0u;
+  EXPECT_NE(refusal(with_header(huge)).find("sil_frames"), std::string::npos);
+  huge = c;
+  huge.steps = ~0ull - 15;
+  EXPECT_NE(refusal(with_header(huge)).find("steps 18446744073709551600 over its cap"),
+            std::string::npos);
+  // the state's step (its first field)
+  for (const std::uint64_t step :
+       {std::uint64_t{~0ull - 15}, std::uint64_t{0}, std::uint64_t{30}}) {
+    std::string b = good;
+    std::memcpy(&b[agent_test::section_begin(ends, 2)], &step, 8);
+    agent_test::reseal(b, ends);
+    const std::string why = refusal(b);
+    EXPECT_NE(why.find("malformed state (step " + std::to_string(step)), std::string::npos) << why;
+  }
+  EXPECT_NE(refusal(good + std::string(8, '\0')).find("8 trailing bytes"), std::string::npos);
+  EXPECT_EQ(refusal(good), "accepted");
 }
 
 }  // namespace

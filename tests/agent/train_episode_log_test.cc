@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "agent/episode_log.h"
 #include "agent/train.h"
 #include "kitchen/replay.h"
-#include "agent/episode_log.h"
 #include "kitchen/trace.h"
 #include "tests/agent/tiny_config.h"
 
