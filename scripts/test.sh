@@ -58,7 +58,11 @@ fuzz_runs() {
   case "$1" in
     trace_load) echo 200000 ;;
     arena_ops) echo 50000 ;;
-    checkpoint_load) echo 20000 ;;
+    episode_log | run_text) echo 20000 ;;
+    dataset) echo 500 ;;
+    # each input builds a whole run (and slim rebuilds its replay): a few per second
+    run_checkpoint) echo 20 ;;
+    slim_checkpoint) echo 10 ;;
     *) echo 2000 ;;
   esac
 }
