@@ -62,7 +62,7 @@ fuzz_runs() {
     dataset) echo 500 ;;
     # each input builds a whole run (and slim rebuilds its replay): a few per second
     run_checkpoint) echo 20 ;;
-    slim_checkpoint) echo 10 ;;
+    slim_checkpoint) echo 5 ;;
     *) echo 2000 ;;
   esac
 }

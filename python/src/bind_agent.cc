@@ -133,7 +133,7 @@ kitchen::TraceHeader header_for(const std::string& task, std::uint64_t seed, int
     throw std::invalid_argument("max_steps must be in [1, 1000000]");
   h.patch_size = patch;
   h.policy = kitchen::TracePolicy::Agent;
-  std::snprintf(h.agent, sizeof h.agent, "%s", "python");
+  std::snprintf(h.producer, sizeof h.producer, "%s", "python");
   return h;
 }
 
