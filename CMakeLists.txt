@@ -81,6 +81,7 @@ find_package(PNG REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)  # JSON written or read by the product
 find_package(Threads REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)  # JSON output and input (sweep status --json)
 if(LOADKIT_BUILD_TESTS)
   find_package(GTest REQUIRED)
 endif()

@@ -54,6 +54,9 @@ void add_train_config_options(CLI::App* cmd, agent::TrainConfig& c);
 // every protocol setting the command line gave explicitly, whatever the flags' order;
 // throws Error (one line listing the protocols) for an unknown name.
 void apply_train_protocol(CLI::App* cmd, agent::TrainConfig& c);
+// The budget of a `loadkit train` run: --steps, --eval-every, --eval-frames, --learn-start
+// (`loadkit train` and `loadkit sweep plan`).
+void add_train_budget_options(CLI::App* cmd, agent::TrainConfig& c);
 
 void add_version_command(CLI::App& app);
 void add_solve_command(CLI::App& app);            // `loadkit solve`
@@ -69,6 +72,11 @@ void add_view_command(CLI::App& app);             // `loadkit view` (an episode 
 void add_report_command(CLI::App& app);           // `loadkit report`
 void add_dataset_command(CLI::App& app);          // `loadkit dataset` (agent/dataset.h)
 void add_probe_command(CLI::App& app);            // `loadkit probe` (agent/probe.h)
+void add_sweep_command(CLI::App& app);            // `loadkit sweep` (agent/sweep_*.h)
+void add_sweep_plan_command(CLI::App& sweep);     // `loadkit sweep plan`
+void add_sweep_run_command(CLI::App& sweep);      // `loadkit sweep run`
+void add_sweep_status_command(CLI::App& sweep);   // `loadkit sweep status`
+void add_sweep_slurm_command(CLI::App& sweep);    // `loadkit sweep slurm`, `loadkit sweep cell`
 void add_bench_env_command(CLI::App& bench);      // `loadkit bench env`
 void add_bench_nets_command(CLI::App& bench);     // `loadkit bench nets`
 void add_bench_train_command(CLI::App& bench);    // `loadkit bench train`

@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   cli::add_report_command(app);
   cli::add_dataset_command(app);
   cli::add_probe_command(app);
+  cli::add_sweep_command(app);
   // `loadkit bench <what>`: each module adds its benchmark as a sub-subcommand here.
   CLI::App* bench = app.add_subcommand("bench", "Measure speed and allocations (JSON output)");
   bench->require_subcommand(1);

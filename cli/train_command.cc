@@ -33,16 +33,9 @@ void add_train_command(CLI::App& app) {
   auto o = std::make_shared<Opts>();
   o->c.out = "";
   add_train_config_options(cmd, o->c);
-  cmd->add_option("--steps", o->c.steps, "Environment steps (paper: 500000)")
-      ->check(integer(1, kMaxCount));
+  add_train_budget_options(cmd, o->c);
   cmd->add_option("--out", o->c.out, "Run directory (default runs/TASK-AGENT-SEED)")
       ->check(non_empty());
-  cmd->add_option("--eval-every", o->c.eval_every, "Evaluate every N steps (paper: 25000)")
-      ->check(integer(1, kMaxCount));
-  cmd->add_option("--eval-frames", o->c.eval_frames, "Frames per evaluation (paper: 5000)")
-      ->check(integer(1, kMaxCount));
-  cmd->add_option("--learn-start", o->c.learn_start, "Env steps before the first update")
-      ->check(integer(0, kMaxCount));
   cmd->add_option("--resume", o->resume, "Continue the run in this directory")->check(non_empty());
   cmd->add_flag("--quiet", o->quiet, "No progress output");
   cmd->add_flag("--new-episode-log", o->new_episode_log,

@@ -1,5 +1,5 @@
-// cli/commands.h: the training-run options shared by `loadkit train` and `loadkit bench
-// train` (both configure one agent::TrainConfig).
+// cli/commands.h: the training-run options shared by `loadkit train`, `loadkit bench train`
+// and `loadkit sweep plan` (all configure one agent::TrainConfig).
 #include <stdexcept>
 
 #include "agent/protocol.h"
@@ -65,6 +65,17 @@ void apply_train_protocol(CLI::App* cmd, agent::TrainConfig& c) {
   } catch (const std::invalid_argument& e) {
     throw Error(e.what());
   }
+}
+
+void add_train_budget_options(CLI::App* cmd, agent::TrainConfig& c) {
+  cmd->add_option("--steps", c.steps, "Environment steps (paper: 500000)")
+      ->check(integer(1, kMaxCount));
+  cmd->add_option("--eval-every", c.eval_every, "Evaluate every N steps (paper: 25000)")
+      ->check(integer(1, kMaxCount));
+  cmd->add_option("--eval-frames", c.eval_frames, "Frames per evaluation (paper: 5000)")
+      ->check(integer(1, kMaxCount));
+  cmd->add_option("--learn-start", c.learn_start, "Env steps before the first update")
+      ->check(integer(0, kMaxCount));
 }
 
 }  // namespace cli

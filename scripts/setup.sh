@@ -12,8 +12,8 @@ packages=(
   libcli11-dev                       # cli: option parsing
   nlohmann-json3-dev                 # JSON output (engine/json.h)
   libpng-dev                         # PNG output (frames, plots)
-  nlohmann-json3-dev                 # JSON output and input (the viewer's page data)
   chromium                           # tests: `loadkit view` pages in a real headless browser
+  slurm-wlm munge                    # sweeps on Slurm; the slurm ctest starts a one-node cluster
   clang-14 libclang-rt-14-dev        # libFuzzer targets and sanitizers
   clang-format-14                    # style.clang_format test (.clang-format)
   valgrind                           # memcheck pass of scripts/test.sh

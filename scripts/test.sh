@@ -47,9 +47,12 @@ san_release_only+='|cli\.malloc_perturb_gives_the_same_files'
 san_release_only+='|cli\.environment_determinism'
 # The browser cases (label browser: `loadkit view` pages in headless Chromium) too: the page
 # generation runs under the sanitizers in the agent unit tests, the browser adds only time.
+# The slurm label (cli.sweep_slurm_cluster: a one-node cluster and a 4-cell sweep, ~45 s in
+# the Release tree) runs in the Release tree only: its daemons are Slurm's own binaries, and
+# the sweep code it drives runs under the sanitizers in the cli and agent Sweep* cases.
 (cd build-san && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   LOADKIT_REFERENCE_BINARY="$PWD/../build/loadkit" \
-  ctest --output-on-failure --timeout 900 -LE 'slow|browser' -E "$san_release_only")
+  ctest --output-on-failure --timeout 900 -LE 'slow|browser|slurm' -E "$san_release_only")
 
 # Short deterministic fuzz runs (seed 1, a fixed execution count per target, at most
 # LOADKIT_FUZZ_SECONDS each) from build-san's binaries; long exploratory runs:

@@ -154,6 +154,16 @@ set_tests_properties(cli.report_committed_runs PROPERTIES
   PASS_REGULAR_EXPRESSION "loadkit: error: report: .* \\([a-z-]+, [a-z-]+\\) differ in .*: report each protocol's runs on their own"
   FAIL_REGULAR_EXPRESSION "ACCEPTED" LABELS cli)
 
+# Sweeps on Slurm: a one-node cluster started and stopped by the test itself (its own munged,
+# slurmctld, slurmd; files under sweep_slurm_scratch/), a tiny sweep with two cells
+# interrupted, compared with the same cells run locally. Label slurm; skipped (exit 77,
+# with the reason) only where slurm-wlm or munge is not installed or the test is not root.
+add_test(NAME cli.sweep_slurm_cluster
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/cli/sweep_slurm_test.sh
+                 ${PROJECT_BINARY_DIR}/loadkit ${PROJECT_BINARY_DIR}/sweep_slurm_scratch)
+set_tests_properties(cli.sweep_slurm_cluster PROPERTIES LABELS slurm SKIP_RETURN_CODE 77
+                     TIMEOUT 300)
+
 # Style: every C++ file as the committed .clang-format lays it out (STYLE.md). Debian's
 # clang-format-14 (scripts/setup.sh); skipped, not failed, where it is not installed.
 find_program(LOADKIT_CLANG_FORMAT NAMES clang-format-14 clang-format)

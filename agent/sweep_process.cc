@@ -1,0 +1,348 @@
+// agent/sweep_process.h: cells as child processes, their signals, the progress line.
+#include "agent/sweep_process.h"
+
+#include <fcntl.h>
+#include <sched.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <ctime>
+#include <thread>
+
+#include "agent/sweep_status.h"
+
+namespace agent {
+
+namespace {
+
+volatile std::sig_atomic_t g_signal = 0;   // the last stop signal received
+volatile std::sig_atomic_t g_signals = 0;  // how many
+extern "C" void on_signal(int sig) {
+  g_signal = sig;
+  g_signals = g_signals + 1;
+}
+
+void install(std::initializer_list<int> sigs) {
+  g_signal = 0;
+  g_signals = 0;
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  for (const int s : sigs) sigaction(s, &sa, nullptr);
+}
+
+void restore(std::initializer_list<int> sigs) {
+  for (const int s : sigs) std::signal(s, SIG_DFL);
+}
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+bool exists(const std::string& path) {
+  struct stat sb;
+  return stat(path.c_str(), &sb) == 0;
+}
+
+std::string timestamp() {
+  char b[32];
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  std::strftime(b, sizeof b, "%Y-%m-%d %H:%M:%S UTC", &tm);
+  return b;
+}
+
+std::string fmt_duration(double s) {
+  char b[32];
+  const long t = static_cast<long>(s);
+  if (t >= 3600)
+    std::snprintf(b, sizeof b, "%ldh%02ldm", t / 3600, (t / 60) % 60);
+  else
+    std::snprintf(b, sizeof b, "%ldm%02lds", t / 60, t % 60);
+  return b;
+}
+
+int decode(int wait_status) {
+  if (WIFEXITED(wait_status)) return WEXITSTATUS(wait_status);
+  if (WIFSIGNALED(wait_status)) return 128 + WTERMSIG(wait_status);
+  return 1;
+}
+
+struct Launch {
+  pid_t pid = -1;
+  int lock_fd = -1;
+  std::size_t cell = 0;
+};
+
+// Forks `loadkit train` for cell c in dir; false when another process holds the cell.
+// own_group: the child leads its own process group, so a terminal's Ctrl-C reaches the
+// runner only, which then stops the cells one by one.
+bool start_cell(const std::string& dir, const SweepCell& c, const std::string& loadkit,
+                bool own_group, Launch* out) {
+  const int lock = try_lock_cell(dir, c);
+  if (lock < 0) return false;
+  const bool resume = exists(dir + "/" + c.run_dir + "/checkpoint.bin");
+  std::vector<std::string> args = {loadkit, "train"};
+  if (resume)
+    args.insert(args.end(), {"--resume", c.run_dir});
+  else
+    args.insert(args.end(), c.train_args.begin(), c.train_args.end());
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(&a[0]);
+  argv.push_back(nullptr);
+  const std::string log = cell_log_path(dir, c);
+  const int log_fd = open(log.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
+  if (log_fd < 0) {
+    close(lock);
+    throw SweepError("cannot write " + log);
+  }
+  const std::string head = "== loadkit sweep: cell " + std::to_string(c.index) +
+                           (resume ? " resumes" : " starts") + " at " + timestamp() + " ==\n";
+  if (write(log_fd, head.data(), head.size()) < 0) {
+    close(lock);
+    close(log_fd);
+    throw SweepError("cannot write " + log);
+  }
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) {
+    close(lock);
+    close(log_fd);
+    throw SweepError("fork failed for cell " + std::to_string(c.index));
+  }
+  if (pid == 0) {  // child: async-signal-safe calls only, then exec
+    if (own_group) setpgid(0, 0);
+    const int null_fd = open("/dev/null", O_RDONLY);
+    if (null_fd >= 0) dup2(null_fd, 0);
+    dup2(log_fd, 1);
+    dup2(log_fd, 2);
+    fcntl(lock, F_SETFD, 0);  // train keeps the lock until it ends, whatever the runner does
+    for (const int s : {SIGINT, SIGTERM, SIGUSR1}) signal(s, SIG_DFL);
+    if (chdir(dir.c_str()) != 0) _exit(126);
+    execv(argv[0], argv.data());
+    const char msg[] = "loadkit sweep: cannot run the loadkit binary\n";
+    if (write(2, msg, sizeof msg - 1) < 0) _exit(127);
+    _exit(127);
+  }
+  close(log_fd);
+  out->pid = pid;
+  out->lock_fd = lock;
+  return true;
+}
+
+// Records the attempt's status, releases the lock; returns the status.
+int finish_cell(const std::string& dir, const SweepCell& c, Launch& l, int wait_status) {
+  const int status = decode(wait_status);
+  record_exit(dir, c, status);
+  close(l.lock_fd);
+  l.lock_fd = -1;
+  return status;
+}
+
+// Steps done by a cell: its budget when done, else the step of its log's last progress
+// line ("step N/M ..."), else its last metrics row.
+std::uint64_t steps_reached(const std::string& dir, const SweepCell& c, bool done) {
+  if (done) return c.steps;
+  unsigned long long s = 0, total = 0;
+  const std::string l = last_line(cell_log_path(dir, c));
+  if (std::sscanf(l.c_str(), "step %llu/%llu", &s, &total) == 2) return s;
+  CellStatus st;
+  try {
+    st = cell_status(dir, c);
+  } catch (const SweepError&) {
+    return 0;
+  }
+  return st.step;
+}
+
+}  // namespace
+
+int usable_cores() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) return CPU_COUNT(&set);
+  const long n = sysconf(_SC_NPROCESSORS_ONLN);
+  return n > 0 ? static_cast<int>(n) : 1;
+}
+
+SweepRunResult run_sweep(const std::string& dir, const std::vector<SweepCell>& cells,
+                         const SweepRunOptions& o) {
+  // every cell directory is checked before anything starts
+  std::vector<std::size_t> todo;
+  SweepRunResult r;
+  std::vector<bool> done(cells.size(), false);
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    const CellStatus s = cell_status(dir, cells[i]);
+    if (s.state == CellState::kDone)
+      done[i] = true, ++r.done;
+    else
+      todo.push_back(i);
+  }
+  const bool tty = isatty(fileno(o.out)) != 0;
+  std::uint64_t total = 0, start_steps = 0;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    total += cells[i].steps;
+    start_steps += steps_reached(dir, cells[i], done[i]);
+  }
+  std::vector<Launch> running;
+  std::size_t next = 0;
+  int stops_sent = 0;
+  const double t0 = now();
+  double last_draw = 0, last_logged = 0;
+  std::string last_line_drawn;
+  install({SIGINT, SIGTERM});
+  auto draw = [&](bool force) {
+    const double t = now();
+    if (!force && t - last_draw < 1.0) return;
+    last_draw = t;
+    std::uint64_t reached = 0;
+    for (std::size_t i = 0; i < cells.size(); ++i) reached += steps_reached(dir, cells[i], done[i]);
+    const double rate = (static_cast<double>(reached) - start_steps) / std::max(1e-9, t - t0);
+    const std::string eta = rate > 0 && reached < total
+                                ? fmt_duration(static_cast<double>(total - reached) / rate)
+                                : (reached >= total ? "0m00s" : "--");
+    const int pending = static_cast<int>(todo.size() - next);
+    char counts[160];
+    std::snprintf(counts, sizeof counts, "sweep: %d/%zu done, %zu running, %d failed, %d waiting",
+                  r.done, cells.size(), running.size(), r.failed, pending);
+    // a terminal's line is redrawn in place; a log gets a line when a count changes, or
+    // once a minute
+    if (tty)
+      std::fprintf(o.out, "\r%s, eta %s\033[K", counts, eta.c_str());
+    else if (counts != last_line_drawn || t - last_logged >= 60.0) {
+      std::fprintf(o.out, "%s, eta %s\n", counts, eta.c_str());
+      last_logged = t;
+    }
+    last_line_drawn = counts;
+    std::fflush(o.out);
+  };
+  auto say = [&](const std::string& msg) {
+    std::fprintf(o.out, "%s%s\n", tty ? "\r\033[K" : "", msg.c_str());
+    last_line_drawn.clear();
+  };
+  while (true) {
+    // start cells while there is room and no stop was asked for
+    while (g_signals == 0 && running.size() < static_cast<std::size_t>(o.jobs) &&
+           next < todo.size()) {
+      const std::size_t i = todo[next++];
+      Launch l;
+      l.cell = i;
+      if (start_cell(dir, cells[i], o.loadkit, /*own_group=*/true, &l))
+        running.push_back(l);
+      else {
+        ++r.busy;
+        say("sweep: cell " + std::to_string(cells[i].index) + " (" + cells[i].run_dir +
+            ") is running elsewhere (its lock is held): skipped");
+      }
+    }
+    if (running.empty()) break;
+    // a stop: SIGTERM to every running cell once; a second signal kills them
+    if (g_signals > 0 && stops_sent == 0) {
+      for (const Launch& l : running) kill(l.pid, SIGTERM);
+      stops_sent = 1;
+      say("sweep: stopping: " + std::to_string(running.size()) +
+          " running cells write their checkpoints (a second Ctrl-C kills them)");
+    } else if (g_signals > 1 && stops_sent == 1) {
+      for (const Launch& l : running) kill(l.pid, SIGKILL);
+      stops_sent = 2;
+    }
+    // reap the cells that ended
+    for (std::size_t k = 0; k < running.size();) {
+      int ws = 0;
+      const pid_t p = waitpid(running[k].pid, &ws, WNOHANG);
+      if (p != running[k].pid) {
+        ++k;
+        continue;
+      }
+      const SweepCell& c = cells[running[k].cell];
+      const int status = finish_cell(dir, c, running[k], ws);
+      const std::string name = "cell " + std::to_string(c.index) + " (" + c.run_dir + ")";
+      if (status == 0) {
+        done[running[k].cell] = true;
+        ++r.done;
+      } else if (!is_stop_status(status) || stops_sent == 0) {
+        ++r.failed;
+        say("sweep: " + name + " failed (exit " + std::to_string(status) +
+            "): " + last_line(cell_log_path(dir, c)));
+      }
+      running.erase(running.begin() + static_cast<long>(k));
+    }
+    draw(false);
+    std::this_thread::sleep_for(std::chrono::duration<double>(o.poll_seconds));
+  }
+  draw(true);
+  if (tty) std::fputc('\n', o.out);
+  restore({SIGINT, SIGTERM});
+  r.pending = static_cast<int>(cells.size()) - r.done - r.failed;
+  if (g_signals > 0) r.stopped_by = g_signal;
+  return r;
+}
+
+int run_cell_foreground(const std::string& dir, const SweepCell& c, const std::string& loadkit,
+                        std::FILE* out) {
+  const CellStatus s = cell_status(dir, c);
+  if (s.state == CellState::kDone) {
+    std::fprintf(out, "loadkit sweep: cell %d (%s) is done already\n", c.index, c.run_dir.c_str());
+    return 0;
+  }
+  const bool slurm = std::getenv("SLURM_JOB_ID") != nullptr;
+  install({SIGINT, SIGTERM, SIGUSR1});
+  Launch l;
+  // same process group: a terminal's Ctrl-C and Slurm's signals reach the cell directly
+  if (!start_cell(dir, c, loadkit, /*own_group=*/false, &l)) {
+    restore({SIGINT, SIGTERM, SIGUSR1});
+    throw SweepError("cell " + std::to_string(c.index) + " (" + c.run_dir +
+                     ") is running elsewhere (" + cell_lock_path(dir, c) + " is held)");
+  }
+  std::fprintf(out, "loadkit sweep: cell %d (%s) %s at %s\n", c.index, c.run_dir.c_str(),
+               s.resumable ? "resumes" : "starts", timestamp().c_str());
+  std::fflush(out);
+  bool requeue = false, forwarded = false;
+  int ws = 0;
+  while (true) {
+    const pid_t p = waitpid(l.pid, &ws, 0);
+    if (p == l.pid) break;
+    if (p < 0 && errno != EINTR) break;
+    // Slurm signals every process of the job on cancel, requeue and preemption: only its
+    // time-limit warning (SIGUSR1, to the batch shell alone) and, outside Slurm, SIGTERM
+    // are passed on, so the cell never sees two (the second would end it at once).
+    if (g_signals > 0 && !forwarded) {
+      const int sig = g_signal;
+      if (sig == SIGUSR1) requeue = slurm;
+      if (sig == SIGUSR1 || (sig == SIGTERM && !slurm)) kill(l.pid, SIGTERM);
+      forwarded = true;
+    }
+  }
+  restore({SIGINT, SIGTERM, SIGUSR1});
+  const int status = finish_cell(dir, c, l, ws);
+  if (status == 0) {
+    std::fprintf(out, "loadkit sweep: cell %d (%s) done\n", c.index, c.run_dir.c_str());
+    return 0;
+  }
+  if (requeue && is_stop_status(status)) {
+    // the checkpoint is written: back into the queue, to resume from it
+    std::fprintf(out, "loadkit sweep: cell %d stopped before the time limit; requeued\n", c.index);
+    std::fflush(out);
+    const std::string job = std::getenv("SLURM_JOB_ID");
+    const pid_t p = fork();
+    if (p == 0) {
+      execlp("scontrol", "scontrol", "requeue", job.c_str(), static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    int rs = 0;
+    while (p > 0 && waitpid(p, &rs, 0) < 0 && errno == EINTR) {
+    }
+    return p > 0 && decode(rs) == 0 ? 0 : status;
+  }
+  std::fprintf(out, "loadkit sweep: cell %d (%s) ended with status %d: %s\n", c.index,
+               c.run_dir.c_str(), status, last_line(cell_log_path(dir, c)).c_str());
+  return status;
+}
+
+}  // namespace agent

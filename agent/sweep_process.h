@@ -1,0 +1,54 @@
+// Running a sweep's cells as `loadkit train` processes: K at a time on this machine
+// (`loadkit sweep run`), or one in the foreground of a Slurm array task (`loadkit sweep cell`).
+//
+//   agent::SweepRunOptions o;  o.loadkit = "/abs/path/loadkit";  o.jobs = 2;
+//   agent::SweepRunResult r = agent::run_sweep("sweeps/x", cells, o);  // cells as read
+//   int status = agent::run_cell_foreground("sweeps/x", cells[3], o.loadkit);
+//
+// A cell starts as `loadkit train ARGS` or, when its run directory has a checkpoint, as
+// `loadkit train --resume RUN_DIR`; its output is appended to logs/NAME.log and its exit
+// status recorded in logs/NAME.exit (agent/sweep_status.h). run_sweep catches SIGINT and
+// SIGTERM: the running cells get SIGTERM (each writes its checkpoint at the current step,
+// agent/train.h) and no new cell starts; a second signal kills them (their previous
+// checkpoint stays). run_cell_foreground turns SIGUSR1 (Slurm's warning before the time
+// limit, sweep.sbatch) into SIGTERM to the cell and then `scontrol requeue $SLURM_JOB_ID`.
+#pragma once
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "agent/sweep_manifest.h"
+
+namespace agent {
+
+struct SweepRunOptions {
+  std::string loadkit;      // absolute path of the loadkit binary the cells run
+  int jobs = 1;             // cells at once
+  std::FILE* out = stderr;  // progress line and messages
+  double poll_seconds = 0.2;
+};
+
+struct SweepRunResult {
+  int done = 0;        // cells done (this time or before)
+  int failed = 0;      // cells whose attempt failed this time
+  int busy = 0;        // cells skipped because another process runs them
+  int pending = 0;     // cells not finished (stopped, or never started)
+  int stopped_by = 0;  // the signal that stopped the sweep, else 0
+};
+
+// Runs every cell of `cells` that is not done (failed ones again), opts.jobs at a time, and
+// returns when all have ended or a signal stopped them. Throws SweepError for a cell
+// directory that holds another run before starting anything.
+SweepRunResult run_sweep(const std::string& sweep_dir, const std::vector<SweepCell>& cells,
+                         const SweepRunOptions& opts);
+
+// Runs one cell to its end (or stop) in the foreground; returns its exit status (0 when
+// it was already done, or when it stopped on SIGUSR1 and requeued itself).
+int run_cell_foreground(const std::string& sweep_dir, const SweepCell& cell,
+                        const std::string& loadkit, std::FILE* out = stdout);
+
+// Online CPUs this process may use (sched_getaffinity), at least 1.
+int usable_cores();
+
+}  // namespace agent

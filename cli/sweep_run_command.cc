@@ -1,0 +1,58 @@
+// `loadkit sweep run`: a sweep's cells on this machine, K at a time (agent/sweep_process.h).
+//
+//   loadkit sweep run sweeps/NAME [--jobs K]     # default: one cell per usable core
+//
+// Done cells are skipped, stopped ones resume from their checkpoints, failed ones run again.
+// Ctrl-C stops the running cells with their checkpoints (exit status 130); the next
+// `sweep run` continues them. Exit status 1 when a cell failed (the others still ran).
+#include <csignal>
+#include <cstdio>
+#include <memory>
+
+#include "agent/sweep_process.h"
+#include "agent/sweep_status.h"
+#include "cli/commands.h"
+#include "cli/sweep_cells.h"
+
+namespace cli {
+
+void add_sweep_run_command(CLI::App& sweep) {
+  auto* cmd = sweep.add_subcommand("run", "Run a sweep's cells on this machine");
+  struct Opts {
+    std::string dir;
+    int jobs = 0;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("sweep", o->dir, "Sweep directory (loadkit sweep plan --out)")->required();
+  cmd->add_option("--jobs", o->jobs, "Cells at once (default: one per usable core)");
+  cmd->callback([o, cmd] {
+    // a bound on K: more processes than this would only contend for the same cores
+    constexpr int kMaxJobs = 1024;
+    const int jobs = cmd->count("--jobs") == 0 ? agent::usable_cores() : o->jobs;
+    if (jobs < 1 || jobs > kMaxJobs)
+      throw Error("--jobs must lie in [1, " + std::to_string(kMaxJobs) + "]");
+    const std::vector<agent::SweepCell> cells = load_sweep(o->dir);
+    for (const agent::SweepCell& c : cells) agent::check_cell_dir(o->dir, c);  // before output
+    agent::SweepRunOptions opts;
+    opts.loadkit = loadkit_binary();
+    opts.jobs = jobs;
+    std::fprintf(stderr, "sweep %s: %zu cells, %d at a time\n", o->dir.c_str(), cells.size(), jobs);
+    const agent::SweepRunResult r = agent::run_sweep(o->dir, cells, opts);
+    if (r.stopped_by != 0)
+      throw Exit(128 + r.stopped_by, std::string("sweep stopped by ") +
+                                         (r.stopped_by == SIGINT ? "SIGINT" : "SIGTERM") + ": " +
+                                         std::to_string(r.done) +
+                                         " cells done, the others resume with "
+                                         "loadkit sweep run " +
+                                         o->dir);
+    if (r.failed > 0)
+      throw Error(std::to_string(r.failed) + " of " + std::to_string(cells.size()) +
+                  " cells failed (their logs: loadkit sweep status " + o->dir + ")");
+    if (r.busy > 0)
+      throw Exit(1, std::to_string(r.busy) + " cells were running elsewhere and were skipped");
+    std::printf("sweep %s: all %zu cells done; report: loadkit report %s\n", o->dir.c_str(),
+                cells.size(), o->dir.c_str());
+  });
+}
+
+}  // namespace cli
