@@ -266,7 +266,10 @@ SweepRunResult run_sweep(const std::string& dir, const std::vector<SweepCell>& c
       if (status == 0) {
         done[running[k].cell] = true;
         ++r.done;
-      } else if (!is_stop_status(status) || stops_sent == 0) {
+      } else if (is_stop_status(status)) {
+        if (stops_sent == 0)  // stopped by someone else's signal: pending, like status says
+          say("sweep: " + name + " was stopped with its checkpoint; it resumes next time");
+      } else {
         ++r.failed;
         say("sweep: " + name + " failed (exit " + std::to_string(status) +
             "): " + last_line(cell_log_path(dir, c)));

@@ -113,7 +113,8 @@ void add_sweep_slurm_command(CLI::App& sweep) {
   cmd->add_option("--time", o->time, "Time limit per array task, HH:MM:SS or D-HH:MM:SS");
   cmd->add_option("--max-parallel", o->max_parallel, "Array tasks running at once (%K)");
   cmd->add_option("--cpus-per-task", o->cpus, "CPUs per cell (default 1)");
-  cmd->add_option("--mem", o->mem, "Memory per cell (e.g. 8G; compact pixel agents need ~4G)");
+  cmd->add_option("--mem", o->mem,
+                  "Memory per cell (e.g. 8G; a compact pixel agent's replay alone is ~3 GB)");
   cmd->callback([o] {
     if (o->max_parallel < 0 || o->cpus < 1)
       throw Error("--max-parallel must be >= 0 and --cpus-per-task >= 1");

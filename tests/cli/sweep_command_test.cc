@@ -18,7 +18,7 @@ namespace {
 const std::string kLoadkit = LOADKIT_BINARY_DIR "/loadkit";
 // A tiny cell: a few seconds with two evaluations and checkpoints (docs/sweeps.md).
 const std::string kTiny =
-    " --preset tiny --steps 1200 --eval-every 400 --eval-frames 60 --learn-start 200 --replay 1024"
+    " --preset tiny --steps 1200 --eval-every 300 --eval-frames 60 --learn-start 200 --replay 1024"
     " --sil 1024";
 
 struct Out {
@@ -82,7 +82,7 @@ TEST(SweepCommand, PlanIsANoOpWithTheSameSettingsAndRefusesOthers) {
   EXPECT_EQ(lines(manifest), 10);
   EXPECT_NE(manifest.find("7\ttoast-bread\tload\t2\ttoast-bread-load-2\tloadkit train --task "
                           "toast-bread --agent load --seed 2 --preset tiny --replay 1024 --sil 1024"
-                          " --steps 1200 --eval-every 400 --eval-frames 60 --learn-start 200 "
+                          " --steps 1200 --eval-every 300 --eval-frames 60 --learn-start 200 "
                           "--out toast-bread-load-2\n"),
             std::string::npos)
       << manifest;
@@ -92,7 +92,7 @@ TEST(SweepCommand, PlanIsANoOpWithTheSameSettingsAndRefusesOthers) {
   const Out again =
       sh(kLoadkit + " sweep plan --out " + d + " --seeds 1,2 --tasks " +
          "fill-cup,toast-bread --agents oracle,load --lr 1.8e-5 --sil 1024 --replay 1024 " +
-         "--learn-start 200 --eval-frames 60 --eval-every 400 --steps 1200 " + "--preset tiny");
+         "--learn-start 200 --eval-frames 60 --eval-every 300 --steps 1200 " + "--preset tiny");
   EXPECT_EQ(again.status, 0) << again.text;
   EXPECT_NE(again.text.find("same settings): nothing written"), std::string::npos) << again.text;
   EXPECT_EQ(read(d + "/manifest.tsv"), manifest);
@@ -103,6 +103,26 @@ TEST(SweepCommand, PlanIsANoOpWithTheSameSettingsAndRefusesOthers) {
                  "it has 8 cells, this plan 4");
   EXPECT_EQ(read(d + "/manifest.tsv"), manifest);
   EXPECT_FALSE(exists(d + "/manifest.tsv.tmp"));
+}
+
+// --protocol and a negated flag reach every cell's command as train reads them.
+TEST(SweepCommand, PlanPassesTheProtocolAndNegatedFlags) {
+  const std::string d = fresh("loadkit_sweep_protocol");
+  const Out o = sh(kLoadkit + " sweep plan --tasks toast-bread --agents load --seeds 3" + kTiny +
+                   " --protocol results --no-sil-bound --out " + d);
+  ASSERT_EQ(o.status, 0) << o.text;
+  const std::string m = read(d + "/manifest.tsv");
+  EXPECT_NE(m.find("loadkit train --task toast-bread --agent load --seed 3 --protocol results "),
+            std::string::npos)
+      << m;
+  EXPECT_NE(m.find(" --no-sil-bound "), std::string::npos) << m;
+  const Out st = sh(kLoadkit + " sweep status " + d + " --json");
+  EXPECT_EQ(st.status, 0) << st.text;
+  EXPECT_NE(st.text.find("\"steps\": 1200"), std::string::npos) << st.text;
+  // the same sweep with the bound on is another sweep
+  expect_refused(sh(kLoadkit + " sweep plan --tasks toast-bread --agents load --seeds 3" + kTiny +
+                    " --protocol results --out " + d),
+                 "has other train settings");
 }
 
 TEST(SweepCommand, BadInputIsOneLineAndWritesNothing) {
@@ -224,7 +244,7 @@ TEST(SweepCommand, RunReportsAFailedCellAndResumesAfterSigint) {
   EXPECT_NE(log.find("cell 0 resumes"), std::string::npos) << log;
   // one row per evaluation, none repeated across the stop
   const std::string m = read(d + "/fill-cup-oracle-1/metrics.csv");
-  EXPECT_EQ(lines(m), 4) << m;
+  EXPECT_EQ(lines(m), 5) << m;
   const Out json = sh(kLoadkit + " sweep status " + d + " --json");
   EXPECT_NE(json.text.find("\"state\": \"done\""), std::string::npos) << json.text;
   EXPECT_EQ(json.text.find("\"state\": \"failed\""), std::string::npos) << json.text;
