@@ -108,7 +108,7 @@ void add_sweep_plan_command(CLI::App& sweep) {
   std::vector<const CLI::Option*> train_flags;
   const std::vector<CLI::Option*> all = cmd->get_options();
   train_flags.assign(all.begin() + static_cast<long>(before), all.end());
-  cmd->callback([o, cmd, train_flags] {
+  cmd->callback([o, train_flags] {
     agent::SweepSpec spec;
     spec.tasks = expand_tasks(o->tasks);
     spec.agents = expand_agents(o->agents);
