@@ -286,13 +286,13 @@ float no_epsilon(const void*, int) {
 
 struct LoggedEpsilon {
   const TrainConfig* cfg;
-  const kitchen::LoggedEpisode* e;
+  const LoggedEpisode* e;
 };
 // Evaluation episodes act with the evaluation epsilon; a training episode's step k ran at
 // training step e.step - n + k (e.step: where it ended), on the run's schedule.
 float logged_epsilon(const void* ctx, int step) {
   const auto* c = static_cast<const LoggedEpsilon*>(ctx);
-  if (c->e->kind == kitchen::EpisodeKind::Evaluation) return c->cfg->eval_epsilon;
+  if (c->e->kind == EpisodeKind::Evaluation) return c->cfg->eval_epsilon;
   const std::uint64_t n = c->e->actions.size();
   const std::uint64_t at = c->e->step + static_cast<std::uint64_t>(step) >= n
                                ? c->e->step + static_cast<std::uint64_t>(step) - n
@@ -315,13 +315,14 @@ ViewRun view_trace(ViewImages& images, const kitchen::Trace& t, const ViewRange&
       view_inputs(images, t.header, t.header.seed, in, nullptr, no_epsilon, nullptr, range);
   run.title = std::string(kitchen::task_slug(t.header.task)) + " seed " +
               std::to_string(t.header.seed) + ", " + kitchen::trace_policy_name(t.header.policy) +
-              " policy" + (t.header.agent[0] != '\0' ? std::string(" ") + t.header.agent : "");
+              " policy" + (t.header.producer[0] != '\0' ? std::string(" ") + t.header.producer : "");
   return run;
 }
 
-ViewRun view_logged_episode(ViewImages& images, const kitchen::TraceHeader& h,
-                            const kitchen::LoggedEpisode& e, CheckpointAgent* agent,
+ViewRun view_logged_episode(ViewImages& images, const EpisodeLogHeader& log_header,
+                            const LoggedEpisode& e, CheckpointAgent* agent,
                             const ViewRange& range) {
+  const kitchen::TraceHeader& h = log_header.kitchen;
   if (agent != nullptr && agent->task != h.task)
     throw std::runtime_error("the checkpoint's task differs from the episode log's");
   std::vector<StepInput> in(e.actions.size());
@@ -330,7 +331,7 @@ ViewRun view_logged_episode(ViewImages& images, const kitchen::TraceHeader& h,
   const TrainConfig cfg = agent != nullptr ? agent->cfg : TrainConfig{};
   const LoggedEpsilon eps{&cfg, &e};
   ViewRun run = view_inputs(images, h, e.seed, in, agent, logged_epsilon, &eps, range);
-  run.title = std::string(kitchen::task_slug(h.task)) + " " + kitchen::episode_kind_name(e.kind) +
+  run.title = std::string(kitchen::task_slug(h.task)) + " " + episode_kind_name(e.kind) +
               " episode " + std::to_string(e.index) + " (step " + std::to_string(e.step) +
               ", seed " + std::to_string(e.seed) + ")";
   return run;

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "agent/episode_log.h"
 #include "agent/episode_view.h"
 #include "agent/serialize.h"
 #include "agent/viewer_html.h"
@@ -53,26 +54,22 @@ agent::ViewDoc view_run_dir(const ViewOptions& o, agent::ViewImages& images,
   if ((o.episode < 0) == !o.last_evaluation)
     throw Error(o.source + " is a run directory: give --episode K or --last-evaluation");
   const std::string log = (fs::path(o.source) / "episodes.bin").string();
-  kitchen::TraceHeader h;
-  kitchen::LoggedEpisode e;
+  agent::EpisodeLogHeader h;
+  agent::LoggedEpisode e;
   std::string err;
   std::uint32_t index = static_cast<std::uint32_t>(o.episode);
   if (o.last_evaluation) {
-    std::uint32_t n = 0;
+    agent::EpisodeLogContents all;
+    if (!agent::read_episode_log(log, &all, &err)) throw Error(err);
     bool found = false;
-    if (!kitchen::count_logged_episodes(log, &n, &err) ||
-        !kitchen::for_each_logged_episode(
-            log, n, &h,
-            [&](const kitchen::LoggedEpisode& x) {
-              if (x.kind != kitchen::EpisodeKind::Evaluation) return;
-              index = x.index;
-              found = true;
-            },
-            &err))
-      throw Error(err);
+    for (const agent::LoggedEpisode& x : all.episodes) {
+      if (x.kind != agent::EpisodeKind::Evaluation) continue;
+      index = x.index;
+      found = true;
+    }
     if (!found) throw Error(log + ": no evaluation episode");
   }
-  if (!kitchen::read_logged_episode(log, index, &h, &e, &err)) throw Error(err);
+  if (!agent::read_logged_episode(log, index, &h, &e, &err)) throw Error(err);
   const std::string ckpt =
       o.checkpoint.empty() ? (fs::path(o.source) / "checkpoint.bin").string() : o.checkpoint;
   std::unique_ptr<agent::CheckpointAgent> p;

@@ -147,14 +147,16 @@ TEST(EpisodeView, CheckpointEpisodeIsExplainsEpisodeWithNetworkOutputs) {
 TEST(EpisodeView, LoggedEpisodeWithCheckpointShowsTheNetworkOnEveryStep) {
   auto p = tiny_agent("aodqn");
   const kitchen::Trace t = record_checkpoint(*p, 3, 30, 0.2f);
-  kitchen::LoggedEpisode e;
+  agent::LoggedEpisode e;
   e.index = 0;
-  e.kind = kitchen::EpisodeKind::Evaluation;
+  e.kind = agent::EpisodeKind::Evaluation;
   e.seed = 3;
   for (const kitchen::TraceStep& s : t.steps) e.actions.push_back(s.action);
   e.final_hash = t.steps.back().data_hash;
   ViewImages images(fake_encode);
-  const ViewRun r = view_logged_episode(images, t.header, e, p.get(), {});
+  agent::EpisodeLogHeader h;
+  h.kitchen = t.header;
+  const ViewRun r = view_logged_episode(images, h, e, p.get(), {});
   ASSERT_EQ(r.steps.size(), 30u);
   for (const ViewStep& s : r.steps) {
     ASSERT_TRUE(s.net.present);
@@ -163,7 +165,7 @@ TEST(EpisodeView, LoggedEpisodeWithCheckpointShowsTheNetworkOnEveryStep) {
     EXPECT_FALSE(s.net.similarity) << "aodqn has no object model";
   }
   e.final_hash ^= 1;
-  EXPECT_THROW(view_logged_episode(images, t.header, e, nullptr, {}), std::runtime_error);
+  EXPECT_THROW(view_logged_episode(images, h, e, nullptr, {}), std::runtime_error);
 }
 
 }  // namespace
