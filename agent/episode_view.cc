@@ -315,7 +315,8 @@ ViewRun view_trace(ViewImages& images, const kitchen::Trace& t, const ViewRange&
       view_inputs(images, t.header, t.header.seed, in, nullptr, no_epsilon, nullptr, range);
   run.title = std::string(kitchen::task_slug(t.header.task)) + " seed " +
               std::to_string(t.header.seed) + ", " + kitchen::trace_policy_name(t.header.policy) +
-              " policy" + (t.header.producer[0] != '\0' ? std::string(" ") + t.header.producer : "");
+              " policy" +
+              (t.header.producer[0] != '\0' ? std::string(" ") + t.header.producer : "");
   return run;
 }
 

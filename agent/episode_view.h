@@ -127,9 +127,8 @@ struct ViewRange {
 ViewRun view_trace(ViewImages& images, const kitchen::Trace& t, const ViewRange& range);
 // A logged training or evaluation episode of a run; with `agent` (the run's checkpoint)
 // each step also shows the network's outputs on its frame.
-ViewRun view_logged_episode(ViewImages& images, const EpisodeLogHeader& h,
-                            const LoggedEpisode& e, CheckpointAgent* agent,
-                            const ViewRange& range);
+ViewRun view_logged_episode(ViewImages& images, const EpisodeLogHeader& h, const LoggedEpisode& e,
+                            CheckpointAgent* agent, const ViewRange& range);
 // One episode of the checkpoint's policy: the episode `loadkit explain` plays.
 ViewRun view_checkpoint_episode(ViewImages& images, CheckpointAgent& agent, std::uint64_t seed,
                                 int max_steps, float epsilon, const ViewRange& range);

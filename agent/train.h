@@ -45,8 +45,7 @@ TrainResult train(const TrainConfig& c);
 // `threads` as TrainConfig::threads.
 TrainResult resume(const std::string& run_dir,
                    const std::function<void(std::uint64_t)>& on_step = {}, std::uint64_t steps = 0,
-                   bool progress = true, int threads = 1,
-                   bool new_episode_log = false);
+                   bool progress = true, int threads = 1, bool new_episode_log = false);
 
 // Makes SIGINT and SIGTERM stop train() and resume() cleanly: the loop finishes the env
 // step (or evaluation) it is in, writes checkpoint.bin at that step - between metrics
