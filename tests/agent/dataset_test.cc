@@ -183,7 +183,7 @@ TEST(Dataset, DamageBehindTheChecksumsIsRefused) {
   agent_test::reseal(id, ends);
   EXPECT_NE(refusal(id).find("object 0: object id out of range"), std::string::npos) << refusal(id);
   std::string action = good;
-  action[agent_test::section_begin(ends, 3) + offsetof(Tuple, action)] = 200;
+  action[agent_test::section_begin(ends, 3) + offsetof(Tuple, action)] = static_cast<char>(200);
   agent_test::reseal(action, ends);
   EXPECT_NE(refusal(action).find("tuple 0: action out of range"), std::string::npos)
       << refusal(action);
