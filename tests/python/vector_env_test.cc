@@ -38,7 +38,7 @@ std::vector<std::uint64_t> run_vector(int threads, int max_steps) {
     vector_step(v, a.data(), o);
     for (int i = 0; i < kEnvs; ++i) {
       out.push_back(hash[i]);
-      out.push_back(static_cast<std::uint64_t>(reward[i] * 1000.0f));
+      out.push_back(static_cast<std::uint64_t>(static_cast<std::int64_t>(reward[i] * 1000.0f)));
       out.push_back(term[i] * 4u + trunc[i] * 2u + reset[i]);
     }
   }
@@ -68,7 +68,8 @@ TEST(PythonVectorEnv, EqualsSingleEnvsWithNextStepAutoreset) {
         ASSERT_EQ(vec[at + 1], 0u);
       } else {
         const kitchen::StepResult r = core_step(e, action_of(i, s));
-        ASSERT_EQ(vec[at + 1], static_cast<std::uint64_t>(r.reward * 1000.0f));
+        ASSERT_EQ(vec[at + 1],
+                  static_cast<std::uint64_t>(static_cast<std::int64_t>(r.reward * 1000.0f)));
         ASSERT_EQ(vec[at + 2], (r.done && !r.truncated) * 4u + r.truncated * 2u);
       }
       ASSERT_EQ(vec[at], state_hash(e)) << "env " << i << " step " << s;
