@@ -23,6 +23,8 @@
 #include "agent/slim_checkpoint.h"
 #include "agent/train.h"
 #include "engine/hash.h"
+#include "tests/agent/sealed_sections.h"
+#include "tests/agent/tiny_config.h"
 
 namespace checkpoint_fuzz {
 
@@ -44,37 +46,10 @@ inline void put_file(const std::string& path, const std::vector<std::uint8_t>& b
   f.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
 }
 
-// The end offsets of the sections (each followed by the XXH64 of its bytes).
-inline std::vector<std::size_t> section_ends(const std::vector<std::uint8_t>& b) {
-  std::vector<std::size_t> ends;
-  engine::Hasher h;
-  std::size_t start = 0;
-  for (std::size_t p = 0; p + 8 <= b.size();) {
-    std::uint64_t sum;
-    std::memcpy(&sum, b.data() + p, 8);
-    if (p > start && h.finish() == sum) {
-      ends.push_back(p);
-      h = engine::Hasher();
-      p += 8;
-      start = p;
-      continue;
-    }
-    h.add(b.data() + p, 1);
-    ++p;
-  }
-  return ends;
-}
-
-// Recomputes the checksum after each section that is still whole.
-inline void reseal(std::vector<std::uint8_t>& b, const std::vector<std::size_t>& ends) {
-  std::size_t start = 0;
-  for (std::size_t e : ends) {
-    if (e + 8 > b.size()) return;
-    const std::uint64_t sum = engine::hash_bytes(b.data() + start, e - start);
-    std::memcpy(b.data() + e, &sum, 8);
-    start = e + 8;
-  }
-}
+// The sections of a file, found by their trailing XXH64, and resealed after an edit.
+using agent_test::reseal;
+using agent_test::section_begin;
+using agent_test::section_ends;
 
 // A tiny run (fill-cup, oracle agent, 200 steps, two evaluations, 1024-frame buffers) and
 // its slim copy, made once in a scratch directory.
@@ -90,20 +65,11 @@ inline const Reference& reference() {
     r->dir = scratch_dir();
     std::filesystem::remove_all(r->dir);
     std::filesystem::create_directories(r->dir);
-    agent::TrainConfig c;
-    c.task = "fill-cup";
-    c.agent = "oracle";
-    c.preset = "tiny";
+    agent::TrainConfig c = agent_test::tiny_train_config("oracle", r->dir + "/run");
     c.seed = 2;
     c.steps = 200;
     c.eval_every = 100;
-    c.eval_frames = 30;
-    c.learn_start = 20;
     c.update_every = 8;
-    c.replay_frames = 1024;
-    c.sil_frames = 1024;
-    c.out = r->dir + "/run";
-    c.progress = false;
     agent::train(c);
     agent::slim_checkpoint(r->dir + "/run", r->dir + "/slim");
     r->full = file_bytes(r->dir + "/run/checkpoint.bin");
@@ -132,7 +98,7 @@ inline std::vector<std::uint8_t> checkpoint_bytes(const std::uint8_t* data, std:
   const int edits = in.ConsumeIntegralInRange<int>(0, 16);
   for (int k = 0; k < edits && !ends.empty(); ++k) {
     const std::size_t s = in.ConsumeIntegralInRange<std::size_t>(0, ends.size() - 1);
-    const std::size_t begin = s == 0 ? 0 : ends[s - 1] + 8, end = ends[s];
+    const std::size_t begin = section_begin(ends, s), end = ends[s];
     const std::size_t at = in.ConsumeIntegralInRange<std::size_t>(begin, end - 1);
     const int width = in.ConsumeIntegralInRange<int>(1, 8);
     for (int i = 0; i < width && at + i < end; ++i) b[at + i] = in.ConsumeIntegral<std::uint8_t>();

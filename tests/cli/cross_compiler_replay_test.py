@@ -22,6 +22,9 @@ import shutil
 import subprocess
 import sys
 
+sys.dont_write_bytecode = True  # no __pycache__ beside the sources
+from cli_checks import TINY_LOAD_RUN, verdict  # noqa: E402
+
 SKIP = 77
 TIMEOUT = 600
 
@@ -32,9 +35,6 @@ TRACES = [
      "--patch", "64"],
     ["--task", "slice-apple-potato-lettuce", "--seed", "2", "--policy", "scripted"],
 ]
-TRAIN = ["train", "--task", "fill-cup", "--agent", "load", "--preset", "tiny", "--seed", "3",
-         "--steps", "600", "--eval-every", "300", "--eval-frames", "520", "--learn-start", "100",
-         "--update-every", "4", "--replay", "1024", "--sil", "1024", "--quiet"]
 
 
 def run(binary, args, cwd):
@@ -72,7 +72,7 @@ def main():
                 failures.append(f"{tag}: replay of {' '.join(args)}: exit {rc}: "
                                 f"{(out + err).strip()[-600:]}")
     # the episode log of a training run by the other build, every record replayed here
-    rc, out, err = run(other, TRAIN + ["--out", "run"], scratch)
+    rc, out, err = run(other, TINY_LOAD_RUN + ["--out", "run"], scratch)
     if rc != 0:
         failures.append(f"train: exit {rc}: {err.strip()}")
     episodes = kinds = 0
@@ -93,13 +93,9 @@ def main():
     if rc == 0 and (episodes < 3 or kinds < 2):
         failures.append(f"the log held {episodes} episodes of {sorted(seen)} (expected both "
                         "kinds, at least 3)")
-    for f in failures:
-        print("FAIL:", f)
-    print(f"{replayed} traces and {episodes} logged episodes ({', '.join(sorted(seen))}) "
-          f"replayed across builds, {len(failures)} failures")
-    if not failures:
-        print("cross-compiler-replay-ok")
-    return 1 if failures else 0
+    return verdict(failures, f"{replayed} traces and {episodes} logged episodes "
+                   f"({', '.join(sorted(seen))}) replayed across builds",
+                   "cross-compiler-replay-ok")
 
 
 if __name__ == "__main__":

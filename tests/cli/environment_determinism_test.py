@@ -26,16 +26,14 @@ import shutil
 import subprocess
 import sys
 
+sys.dont_write_bytecode = True  # no __pycache__ beside the sources
+from cli_checks import TINY_LOAD_RUN, verdict  # noqa: E402
+
 BINARY = os.path.abspath(sys.argv[1])
 SCRATCH = os.path.abspath(sys.argv[2])
 TIMEOUT = 300
 
 RECORD = ["record", "--task", "cook-potato", "--seed", "7", "--steps", "400"]
-# A LOAD agent fills the object-record ring; a training episode ends at step 500 and each
-# of the two evaluations (and their checkpoints) logs a whole evaluation episode.
-TRAIN = ["train", "--task", "fill-cup", "--agent", "load", "--preset", "tiny", "--seed", "3",
-         "--steps", "600", "--eval-every", "300", "--eval-frames", "520", "--learn-start", "100",
-         "--update-every", "4", "--replay", "1024", "--sil", "1024", "--quiet"]
 
 
 def locale_available(name):
@@ -86,7 +84,7 @@ def produce(name, prefix, env_extra, sub):
     # relative output paths from the working directory, so "other-cwd" resolves them itself
     out = os.path.relpath(home, cwd)
     run(prefix, RECORD + ["--out", os.path.join(out, "cook.trace")], env_extra, cwd)
-    text = run(prefix, TRAIN + ["--out", os.path.join(out, "run")], env_extra, cwd)
+    text = run(prefix, TINY_LOAD_RUN + ["--out", os.path.join(out, "run")], env_extra, cwd)
     m = re.search(r"weights ([0-9a-f]{16})", text)
     if not m:
         raise SystemExit(f"FAIL: {name}: no weights hash in {text!r}")
@@ -151,13 +149,8 @@ def main():
                 failures.append(f"{name}: checkpoint.bin differs in {len(extra)} bytes that "
                                 f"do not depend on the clock, from offset {extra[0]}")
         compared += 1
-    for f in failures:
-        print("FAIL:", f)
-    print(f"{compared} variants against base, {len(clock)} wall-clock checkpoint bytes, "
-          f"weights {base_weights}, {len(failures)} failures")
-    if not failures:
-        print("environment-determinism-ok")
-    return 1 if failures else 0
+    return verdict(failures, f"{compared} variants against base, {len(clock)} wall-clock "
+                   f"checkpoint bytes, weights {base_weights}", "environment-determinism-ok")
 
 
 if __name__ == "__main__":

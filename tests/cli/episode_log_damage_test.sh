@@ -5,14 +5,7 @@
 # was; a torn tail (what a kill mid-write leaves) is cut, said in one line, and the run goes on.
 #   tests/cli/episode_log_damage_test.sh LOADKIT WORKDIR
 set -eu
-L="$1"
-W="$2"
-rm -rf "$W"
-mkdir -p "$W"
-cd "$W"
-"$L" train --task fill-cup --agent oracle --preset tiny --seed 2 --steps 600 --eval-every 300 \
-  --eval-frames 100 --learn-start 20 --update-every 8 --replay 1024 --sil 1024 --out run \
-  --quiet > /dev/null
+. "$(dirname "$0")/small_run.sh"
 # version 3 header: magic 8, version 4, config flags 4, trace header 108, agent 32,
 # preset 32, checksum 8; record 0 follows
 head=188

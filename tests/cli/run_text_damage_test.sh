@@ -7,14 +7,7 @@
 # truncated line, in one line naming the file and the line.
 #   tests/cli/run_text_damage_test.sh LOADKIT WORKDIR
 set -eu
-L="$1"
-W="$2"
-rm -rf "$W"
-mkdir -p "$W"
-cd "$W"
-"$L" train --task fill-cup --agent oracle --preset tiny --seed 2 --steps 600 --eval-every 300 \
-  --eval-frames 100 --learn-start 20 --update-every 8 --replay 1024 --sil 1024 --out run \
-  --quiet > /dev/null
+. "$(dirname "$0")/small_run.sh"
 one_line() {  # $1: what; $2: stderr file; $3: text the line must hold
   test "$(wc -l < "$2")" -eq 1 || { echo "$1: not one line:"; cat "$2"; exit 1; }
   grep -q "$3" "$2" || { echo "$1: does not say '$3':"; cat "$2"; exit 1; }
