@@ -16,6 +16,7 @@
 #include "arena/arena.h"
 #include "engine/binary_io.h"
 #include "engine/hash.h"
+#include "kitchen/trace_file.h"
 
 namespace agent {
 

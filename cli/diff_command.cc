@@ -11,6 +11,7 @@
 #include "cli/commands.h"
 #include "kitchen/replay.h"
 #include "kitchen/trace.h"
+#include "kitchen/trace_file.h"
 
 namespace cli {
 

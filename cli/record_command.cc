@@ -19,6 +19,7 @@
 #include "cli/commands.h"
 #include "kitchen/model.h"
 #include "kitchen/trace.h"
+#include "kitchen/trace_file.h"
 
 namespace cli {
 

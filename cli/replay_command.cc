@@ -23,6 +23,7 @@
 #include "kitchen/render.h"
 #include "kitchen/replay.h"
 #include "kitchen/trace.h"
+#include "kitchen/trace_file.h"
 
 namespace cli {
 

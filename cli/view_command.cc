@@ -23,6 +23,7 @@
 #include "cli/png_write.h"
 #include "kitchen/replay.h"
 #include "kitchen/trace.h"
+#include "kitchen/trace_file.h"
 
 namespace cli {
 

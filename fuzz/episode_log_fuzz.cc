@@ -15,6 +15,7 @@
 
 #include "agent/episode_log.h"
 #include "engine/hash.h"
+#include "kitchen/trace_file.h"
 
 namespace {
 

@@ -15,6 +15,7 @@
 
 #include "engine/hash.h"
 #include "kitchen/trace.h"
+#include "kitchen/trace_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;

@@ -4,9 +4,7 @@
 //   kitchen::TraceHeader h = kitchen::trace_header(kitchen::TaskId::CookPotato, {}, 7);
 //   kitchen::Trace t = kitchen::record_random(h, /*steps=*/200);     // or TraceRecorder
 //   kitchen::Trace s = kitchen::record_scripted(h, /*max_steps=*/500);  // the solver's steps
-//   kitchen::save_trace(t, "cook.trace");                 // writes cook.trace.tmp, renames
-//   kitchen::Trace u;  std::string err;
-//   if (!kitchen::load_trace("cook.trace", &u, &err)) ...   // bad bytes: false + one line
+//   kitchen::save_trace(t, "cook.trace");                 // kitchen/trace_file.h: the files
 //
 // Per step the trace keeps the action, the 64-bit hash of the whole kitchen Data (RNG
 // included) and of the observation, plus a byte delta of Data against the previous step,
@@ -23,7 +21,6 @@
 #include <string>
 #include <vector>
 
-#include "engine/binary_io.h"
 #include "kitchen/action.h"
 #include "kitchen/data.h"
 #include "kitchen/model.h"
@@ -33,13 +30,9 @@
 
 namespace kitchen {
 
-inline constexpr std::uint32_t kTraceVersion = 1;
 // Steps per trace: 100 episodes at the paper's 500-step limit; loading refuses more and
 // recording throws past it.
 inline constexpr std::uint32_t kMaxTraceSteps = 50000;
-// Trace files larger than this are refused before reading: kMaxTraceSteps records with a
-// generous 1 KiB of delta each (a random-policy step changes ~100 bytes of Data).
-inline constexpr std::uint64_t kMaxTraceFileBytes = 64ull << 20;
 // What recorded the trace, as free text in the header (NUL-padded; an agent trace says
 // "AGENT PRESET"): 64 bytes, the space two 32-byte names took in files before it.
 inline constexpr int kTraceProducerBytes = 64;
@@ -139,24 +132,6 @@ Trace record_scripted(const TraceHeader& h, int max_steps, SolveResult* result =
 // delta is malformed (load_trace has already validated loaded traces).
 bool apply_delta(const Trace& t, std::size_t k, Data& ref);
 
-// Files. save_trace writes PATH.tmp then renames; throws std::runtime_error on I/O errors.
-void save_trace(const Trace& t, const std::string& path);
-// Parses and validates (magic, version, sizes against the caps before any allocation,
-// checksum, delta runs, task/config ranges, and that the deltas rebuild states with the
-// recorded hashes). On failure returns false and a one-line reason in *err.
-bool parse_trace(const std::uint8_t* bytes, std::size_t size, Trace* out, std::string* err);
-bool load_trace(const std::string& path, Trace* out, std::string* err);
-std::vector<std::uint8_t> serialize_trace(const Trace& t);
-
-// The header's byte codec, shared with the files that embed a trace header (the training
-// episode log): config flags (the u32 after a format version: KitchenConfig settings added
-// later, each a bit whose 0 is the older behaviour), then the header fields.
-std::uint32_t trace_config_flags(const KitchenConfig& c);
-bool apply_trace_config_flags(std::uint32_t flags, KitchenConfig* c, std::string* err);
-void put_trace_header(engine::ByteWriter& w, const TraceHeader& h);
-// Validates every field (layout hash, task, ranges, the producer's terminating NUL).
-bool get_trace_header(engine::ByteReader& r, TraceHeader* h, std::string* err);
-// Bytes put_trace_header writes.
-std::size_t trace_header_bytes();
+// Files: save_trace / load_trace and the header's byte codec (kitchen/trace_file.h).
 
 }  // namespace kitchen

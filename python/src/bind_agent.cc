@@ -24,6 +24,7 @@
 #include "engine/rng.h"
 #include "kitchen/replay.h"
 #include "kitchen/trace.h"
+#include "kitchen/trace_file.h"
 #include "python/src/bindings.h"
 #include "python/src/env_core.h"
 #include "python/src/vector_env.h"

@@ -11,6 +11,7 @@
 #include "agent/env.h"
 #include "agent/serialize.h"
 #include "kitchen/replay.h"
+#include "kitchen/trace_file.h"
 #include "tests/agent/tiny_config.h"
 
 namespace {

@@ -1,0 +1,147 @@
+// kitchen/trace_file.h: a trace's bytes parse back to a trace that replays, the loader
+// refuses damaged bytes with a reason, and the kitchen config flags word leaves a default
+// trace's bytes as they were.
+#include "kitchen/trace_file.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "engine/hash.h"
+#include "kitchen/replay.h"
+#include "kitchen/solver.h"
+#include "kitchen/trace.h"
+
+namespace kitchen {
+namespace {
+
+std::string temp_path(const std::string& name) {
+  const auto dir = std::filesystem::temp_directory_path() / "loadkit_trace_file_test";
+  std::filesystem::create_directories(dir);
+  return (dir / name).string();
+}
+
+// Fixes the trailing checksum after a deliberate edit, so the deeper checks are reached.
+void reseal(std::vector<std::uint8_t>& b) {
+  const std::uint64_t sum = engine::hash_bytes(b.data(), b.size() - 8);
+  std::memcpy(b.data() + b.size() - 8, &sum, 8);
+}
+
+TEST(TraceFile, RenderedVisibilityRoundTrips) {
+  KitchenConfig cfg;
+  cfg.visibility = Visibility::Rendered;
+  const Trace t = record_random(trace_header(TaskId::ToastBread, cfg, 9), 60);
+  std::vector<std::uint8_t> b = serialize_trace(t);
+  Trace u;
+  std::string err;
+  ASSERT_TRUE(parse_trace(b.data(), b.size(), &u, &err)) << err;
+  const ReplayResult r = replay_trace(u, {});
+  EXPECT_FALSE(r.diverged) << r.report;
+}
+
+TEST(TraceFile, DamagedBytesAreRefusedWithAReason) {
+  const Trace t = record_random(trace_header(TaskId::SliceBread, {}, 2), 30);
+  const std::vector<std::uint8_t> good = serialize_trace(t);
+  Trace u;
+  std::string err;
+  ASSERT_TRUE(parse_trace(good.data(), good.size(), &u, &err)) << err;
+
+  std::vector<std::uint8_t> b = good;
+  b[b.size() / 2] ^= 0x10;
+  EXPECT_FALSE(parse_trace(b.data(), b.size(), &u, &err));
+  EXPECT_NE(err.find("checksum"), std::string::npos) << err;
+
+  b = good;
+  b.resize(b.size() - 100);
+  EXPECT_FALSE(parse_trace(b.data(), b.size(), &u, &err));
+
+  b = good;
+  b[0] = 'X';
+  EXPECT_FALSE(parse_trace(b.data(), b.size(), &u, &err));
+  EXPECT_NE(err.find("magic"), std::string::npos) << err;
+
+  // version 2 with a valid checksum
+  b = good;
+  b[8] = 2;
+  reseal(b);
+  EXPECT_FALSE(parse_trace(b.data(), b.size(), &u, &err));
+  EXPECT_NE(err.find("version"), std::string::npos) << err;
+
+  // another build's layout hash (offset 24: magic, version, config flags, fingerprint)
+  b = good;
+  b[24] ^= 1;
+  reseal(b);
+  EXPECT_FALSE(parse_trace(b.data(), b.size(), &u, &err));
+  EXPECT_NE(err.find("layout"), std::string::npos) << err;
+
+  // a huge step count is refused before anything is reserved
+  b = good;
+  const std::size_t count_at = 8 + 8 + 8 + 8 + 4 + 4 * 4 + 8 + kTraceProducerBytes + 16;
+  const std::uint32_t huge = 0xFFFFFFF0u;
+  std::memcpy(b.data() + count_at, &huge, 4);
+  reseal(b);
+  EXPECT_FALSE(parse_trace(b.data(), b.size(), &u, &err));
+  EXPECT_NE(err.find("step count"), std::string::npos) << err;
+
+  // a recorded hash that the delta does not rebuild
+  b = good;
+  b[count_at - 16] ^= 1;  // initial_data_hash
+  reseal(b);
+  EXPECT_FALSE(parse_trace(b.data(), b.size(), &u, &err));
+  EXPECT_NE(err.find("does not match"), std::string::npos) << err;
+
+  EXPECT_FALSE(load_trace(temp_path("does-not-exist.trace"), &u, &err));
+}
+
+// KitchenConfig::end_on_success lives in the header word after the version (0 = the
+// default, so default traces keep their bytes and older traces read as before).
+TEST(TraceFile, EndOnSuccessIsRecordedInTheConfigFlags) {
+  const std::size_t flags_at = 12;  // magic 8, version 4
+  std::uint32_t flags = 0xFFFFFFFFu;
+  const Trace def = record_random(trace_header(TaskId::FillCup, {}, 3), 20);
+  std::vector<std::uint8_t> b = serialize_trace(def);
+  std::memcpy(&flags, b.data() + flags_at, 4);
+  EXPECT_EQ(flags, 0u);
+  Trace u;
+  std::string err;
+  ASSERT_TRUE(parse_trace(b.data(), b.size(), &u, &err)) << err;
+  EXPECT_TRUE(u.header.cfg.end_on_success);
+
+  KitchenConfig cfg;
+  cfg.end_on_success = false;
+  cfg.max_steps = 300;
+  SolveResult solved{};
+  const Trace t = record_scripted(trace_header(TaskId::FillCup, cfg, 1), 300, &solved);
+  EXPECT_TRUE(solved.success) << solved.failure;
+  b = serialize_trace(t);
+  std::memcpy(&flags, b.data() + flags_at, 4);
+  EXPECT_EQ(flags, 1u);
+  ASSERT_TRUE(parse_trace(b.data(), b.size(), &u, &err)) << err;
+  EXPECT_FALSE(u.header.cfg.end_on_success);
+  EXPECT_EQ(serialize_trace(u), b);
+  EXPECT_FALSE(replay_trace(u, {}).diverged);
+  Trace flipped = t;
+  flipped.header.cfg.end_on_success = true;
+  const TraceDiff dd = diff_traces(t, flipped);
+  EXPECT_TRUE(dd.header_differs);
+  EXPECT_NE(dd.header_report.find("kitchen config"), std::string::npos) << dd.header_report;
+
+  // episodes end at the time limit only: the random trace restarts none within it
+  const Trace r = record_random(trace_header(TaskId::FillCup, cfg, 3), 300);
+  int resets = 0;
+  for (const TraceStep& s : r.steps) resets += (s.flags & kStepReset) != 0;
+  EXPECT_EQ(resets, 0);
+  EXPECT_FALSE(replay_trace(r, {}).diverged);
+
+  flags = 2;  // an unknown setting
+  std::memcpy(b.data() + flags_at, &flags, 4);
+  reseal(b);
+  EXPECT_FALSE(parse_trace(b.data(), b.size(), &u, &err));
+  EXPECT_NE(err.find("config flags"), std::string::npos) << err;
+}
+
+}  // namespace
+}  // namespace kitchen
