@@ -46,8 +46,8 @@ FrameView env_frame(const Env& e) {
   return observation_frame(*e.obs);
 }
 
-ReplayLayout env_layout(const Env& e, bool pixels, bool oracle) {
-  ReplayLayout l;
+MemoryLayout env_layout(const Env& e, bool pixels, bool oracle) {
+  MemoryLayout l;
   l.ego_bytes = kitchen::kEgoSize * kitchen::kEgoSize;
   l.patch_bytes = pixels ? e.opt.patch_size * e.opt.patch_size : 0;
   l.oracle = oracle;

@@ -13,7 +13,7 @@
 #include <cstdint>
 #include <memory>
 
-#include "agent/replay.h"
+#include "agent/memory.h"
 #include "kitchen/action.h"
 #include "kitchen/data.h"
 #include "kitchen/model.h"
@@ -38,6 +38,6 @@ void env_observe(Env& e);
 FrameView env_frame(const Env& e);
 // Views into any observation (a trace replay's, agent/policy.cc), as env_frame does.
 FrameView observation_frame(const kitchen::Observation& obs);
-ReplayLayout env_layout(const Env& e, bool pixels, bool oracle);
+MemoryLayout env_layout(const Env& e, bool pixels, bool oracle);
 
 }  // namespace agent

@@ -1,6 +1,7 @@
 // The training run's episode log, runs/NAME/episodes.bin (docs/formats.md "Episode log"):
 // every training and evaluation episode as seed + actions + final Data hash, so that `loadkit
-// replay runs/NAME --episode K` re-executes one and a slim checkpoint rebuilds its replay.
+// replay runs/NAME --episode K` re-executes one and a slim checkpoint rebuilds its experience
+// memory.
 //
 //   agent::EpisodeLog log;                          // fixed buffers, no heap per step
 //   agent::episode_log_create(log, "runs/x/episodes.bin", header);   // a fresh run

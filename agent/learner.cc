@@ -6,7 +6,6 @@
 #include <stdexcept>
 #include <string>
 
-#include "agent/serialize.h"
 #include "engine/hash.h"
 #include "kitchen/observation_contract.h"
 
@@ -101,7 +100,7 @@ void check_network_inputs(const nets::ModelConfig& net) {
              kitchen::kObjectCategories);
 }
 
-void check_observation_contract(const nets::ModelConfig& net, const ReplayLayout& frames) {
+void check_observation_contract(const nets::ModelConfig& net, const MemoryLayout& frames) {
   check_network_inputs(net);
   if (net.ego_size * net.ego_size != frames.ego_bytes)
     mismatch("ego_size^2", net.ego_size * net.ego_size, "ego bytes", frames.ego_bytes);
@@ -233,29 +232,30 @@ Choice choose(Learner& L, const FrameView& f, float epsilon, engine::Rng& rng, f
   return c;
 }
 
-UpdateStats update(Learner& L, const Replay& main, const Replay& sil) {
+UpdateStats update(Learner& L, const ExperienceMemory& main, const ExperienceMemory& sil) {
   const int B = L.cfg.batch, N = L.online.cfg.max_objects;
   UpdateStats st;
-  if (main.valid + sil.valid == 0) throw std::logic_error("update: replay is empty");
+  if (main.valid + sil.valid == 0)
+    throw std::logic_error("update: the replay and SIL buffers are empty");
 
   // sample: each row from the SIL buffer with probability 1/8 (7:1), when it has data
   for (int b = 0; b < B; ++b) {
     const bool use_sil =
         sil.valid > 0 && (main.valid == 0 || L.rng.uniform01f() < L.cfg.sil_fraction);
-    const Replay& r = use_sil ? sil : main;
+    const ExperienceMemory& r = use_sil ? sil : main;
     std::uint64_t seq = 0;
-    replay_sample(r, L.rng, &seq);
+    memory_sample(r, L.rng, &seq);
     st.from_sil += use_sil ? 1 : 0;
     const std::uint32_t k = slot(r, seq);
-    stage_frame(L, replay_frame(r, seq), L.s, b);
-    stage_frame(L, replay_frame(r, seq + 1), L.s2, b);
+    stage_frame(L, memory_frame(r, seq), L.s, b);
+    stage_frame(L, memory_frame(r, seq + 1), L.s2, b);
     L.type[b] = r.act_type[k];
     L.tgt[b] = r.act_target[k];
     L.rew[b] = r.reward[k];
     L.term[b] = (r.flags[k] & kTerminal) ? 1 : 0;
     L.bound[b] = -std::numeric_limits<float>::infinity();
     if (use_sil && L.cfg.sil_return_bound)
-      replay_return_to_success(r, seq, L.cfg.gamma, &L.bound[b]);
+      memory_return_to_success(r, seq, L.cfg.gamma, &L.bound[b]);
   }
 
   // Double DQN target: a* = argmax_a Q(s', a; online), y = r + gamma Q(s', a*; target)
@@ -398,79 +398,6 @@ std::uint64_t learner_hash(const Learner& L) {
     h.add_pod(L.cobra->rng);
   }
   return h.finish();
-}
-
-namespace {
-void save_params(const nets::Params& p, Writer& w, bool moments) {
-  w.pod(static_cast<std::uint64_t>(p.total));
-  w.bytes(p.w, p.total * sizeof(float));
-  if (moments) {
-    w.bytes(p.m, p.total * sizeof(float));
-    w.bytes(p.v, p.total * sizeof(float));
-  }
-}
-void load_params(nets::Params& p, Reader& r, bool moments) {
-  std::uint64_t total = 0;
-  r.pod(&total);
-  if (total != p.total) throw FormatError(r.path() + ": parameter count differs from the model");
-  r.bytes(p.w, p.total * sizeof(float));
-  if (moments) {
-    r.bytes(p.m, p.total * sizeof(float));
-    r.bytes(p.v, p.total * sizeof(float));
-  }
-  std::memset(p.g, 0, p.total * sizeof(float));
-}
-}  // namespace
-
-void learner_save(const Learner& L, Writer& w) {
-  w.pod(nets::hash_config(L.online.cfg));
-  save_params(L.online.params, w, true);
-  save_params(L.target.params, w, false);
-  w.pod(L.adam);
-  w.pod(L.rng);
-  w.pod(L.updates);
-  w.pod(static_cast<std::uint8_t>(L.head != nullptr));
-  if (L.head != nullptr) {
-    save_params(L.head->params, w, true);
-    w.pod(L.head_adam);
-    w.pod(L.head->rng);
-  }
-  w.pod(static_cast<std::uint8_t>(L.cobra != nullptr));
-  if (L.cobra != nullptr) {
-    save_params(L.cobra->params, w, true);
-    w.pod(L.cobra_adam);
-    w.pod(L.cobra->rng);
-  }
-}
-
-void learner_load(Learner& L, Reader& r) {
-  std::uint64_t cfg_hash = 0;
-  r.pod(&cfg_hash);
-  if (cfg_hash != nets::hash_config(L.online.cfg))
-    throw FormatError(r.path() + ": network configuration differs from this run's");
-  load_params(L.online.params, r, true);
-  load_params(L.target.params, r, false);
-  r.pod(&L.adam);
-  r.pod(&L.rng);
-  r.pod(&L.updates);
-  std::uint8_t has_head = 0;
-  r.pod(&has_head);
-  if ((has_head != 0) != (L.head != nullptr))
-    throw FormatError(r.path() + ": auxiliary head differs from this run's agent");
-  if (L.head != nullptr) {
-    load_params(L.head->params, r, true);
-    r.pod(&L.head_adam);
-    r.pod(&L.head->rng);
-  }
-  std::uint8_t has_cobra = 0;
-  r.pod(&has_cobra);
-  if ((has_cobra != 0) != (L.cobra != nullptr))
-    throw FormatError(r.path() + ": COBRA head differs from this run's agent");
-  if (L.cobra != nullptr) {
-    load_params(L.cobra->params, r, true);
-    r.pod(&L.cobra_adam);
-    r.pod(&L.cobra->rng);
-  }
 }
 
 }  // namespace agent

@@ -1,12 +1,12 @@
 // The DQN learner: Double DQN with a Polyak target network over nets::Model, MSE TD loss,
-// Adam, global gradient-norm clipping, replay + self-imitation sampling 7:1, and the
+// Adam, global gradient-norm clipping, replay buffer + self-imitation buffer sampling 7:1, and the
 // agent's auxiliary loss (LOAD object model or OCN).
 //
 //   agent::Learner L(net_cfg, agent::agent_spec(agent::AgentId::Load), agent::LearnerConfig{},
 //                    /*seed=*/1);                            // every buffer allocated here
 //   int a = agent::act(L, frame, epsilon, explore_rng);     // epsilon-greedy, masked argmax
 //   kitchen::Action act = agent::decode_action(a);
-//   agent::UpdateStats st = agent::update(L, replay, sil);  // one gradient step, no heap
+//   agent::UpdateStats st = agent::update(L, main, sil);  // one gradient step, no heap
 //
 // Action indices: 0..7 navigation (kitchen::ActionType order), then 8 + 8*k + j is
 // interaction j (Pickup..Fill) on object k of the frame; indices of absent objects are
@@ -17,7 +17,7 @@
 #include <memory>
 
 #include "agent/agents.h"
-#include "agent/replay.h"
+#include "agent/memory.h"
 #include "engine/rng.h"
 #include "kitchen/action.h"
 #include "nets/cobra.h"
@@ -80,8 +80,8 @@ struct StagedBatch {
 // every object type. Throws std::invalid_argument naming the field that disagrees.
 void check_network_inputs(const nets::ModelConfig& net);
 // The same, and the network's shapes against the frames it will be fed (a run checks its
-// network against its environment's replay layout): ego side, object slots, patch side.
-void check_observation_contract(const nets::ModelConfig& net, const ReplayLayout& frames);
+// network against its environment's memory layout): ego side, object slots, patch side.
+void check_observation_contract(const nets::ModelConfig& net, const MemoryLayout& frames);
 
 class Learner {
  public:
@@ -141,7 +141,7 @@ inline int act(Learner& L, const FrameView& f, float epsilon, engine::Rng& rng) 
   return choose(L, f, epsilon, rng, nullptr).action;
 }
 // One gradient step on a batch drawn from main and sil (needs main.valid + sil.valid > 0).
-UpdateStats update(Learner& L, const Replay& main, const Replay& sil);
+UpdateStats update(Learner& L, const ExperienceMemory& main, const ExperienceMemory& sil);
 
 // Runs the learner's products on pool (not owned; nullptr: the calling thread). The
 // results are bit-identical for any thread count (docs/nets.md "Threads").
@@ -151,9 +151,6 @@ void set_pool(Learner& L, nets::ThreadPool* pool);
 std::uint64_t learner_hash(const Learner& L);
 std::uint64_t weights_hash(const Learner& L);  // online + target (+ head) weights
 
-class Writer;
-class Reader;
-void learner_save(const Learner& L, Writer& w);
-void learner_load(Learner& L, Reader& r);
+// Its checkpoint bytes: learner_save / learner_load (agent/learner_checkpoint.h).
 
 }  // namespace agent

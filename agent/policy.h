@@ -31,7 +31,7 @@ struct CheckpointAgent {
 };
 
 // Reads the run header (read_run_header) and the learner section; the rest of the file
-// (loop state, replay) is not read. Throws FormatError with one line.
+// (loop state, experience memory) is not read. Throws FormatError with one line.
 std::unique_ptr<CheckpointAgent> load_checkpoint_agent(const std::string& checkpoint);
 
 // The kitchen configuration the agent was trained in (and its traces are recorded in).

@@ -48,12 +48,13 @@ void build_run(Run& run, const TrainConfig& config) {
   use_threads(run, c.threads);
   env_init(run.env, run.task, c.patch);
   env_init(run.eval_env, run.task, c.patch);
-  const ReplayLayout layout = env_layout(run.env, uses_pixels(run.spec), !uses_pixels(run.spec));
+  const MemoryLayout layout = env_layout(run.env, uses_pixels(run.spec), !uses_pixels(run.spec));
   check_observation_contract(run.learner->online.cfg, layout);
-  replay_init(run.main, layout, c.replay_frames,
-              static_cast<std::uint64_t>(c.replay_frames) * kObjectsPerFrameBudget, "replay");
-  replay_init(run.sil, layout, c.sil_frames,
-              static_cast<std::uint64_t>(c.sil_frames) * kObjectsPerFrameBudget, "sil replay");
+  memory_init(run.main, layout, c.replay_frames,
+              static_cast<std::uint64_t>(c.replay_frames) * kObjectsPerFrameBudget,
+              "replay buffer");
+  memory_init(run.sil, layout, c.sil_frames,
+              static_cast<std::uint64_t>(c.sil_frames) * kObjectsPerFrameBudget, "SIL buffer");
   run.st = TrainState{};
   run.st.episode_seeds = c.seed ^ 0x657069736f646573ull;  // "episodes"
   run.st.explore = engine::Rng::from_seed(c.seed, 0x6578706c6f7265ull /* "explore" */);
@@ -63,7 +64,7 @@ void start_episode(Run& run) {
   const std::uint64_t seed = engine::splitmix64(run.st.episode_seeds);
   env_reset(run.env, seed);
   if (run.episodes) episode_log_begin(*run.episodes, seed);  // episode log hook
-  run.st.episode_start = replay_begin(run.main, env_frame(run.env));
+  run.st.episode_start = memory_begin(run.main, env_frame(run.env));
   run.st.episode_return = 0.0;
 }
 
@@ -78,7 +79,7 @@ StepReport train_step(Run& run) {
   if (run.episodes) episode_log_action(*run.episodes, action);  // episode log hook
   const kitchen::StepResult r = env_step(run.env, action);
   out.result = r;
-  replay_step(run.main, action.type, action.target, r.reward, r.success, env_frame(run.env));
+  memory_step(run.main, action.type, action.target, r.reward, r.success, env_frame(run.env));
   st.episode_return += r.reward;
   ++st.step;
   if (r.done) {
@@ -88,7 +89,7 @@ StepReport train_step(Run& run) {
     ++st.episodes;
     if (r.success) {
       ++st.successes;
-      replay_copy_episode(run.main, st.episode_start, run.sil);
+      memory_copy_episode(run.main, st.episode_start, run.sil);
     }
     start_episode(run);
   }

@@ -1,5 +1,5 @@
 // One training run in memory, shared by the loop (train.cc), its checkpoint
-// (run_checkpoint.cc) and the slim checkpoint's replay rebuild (slim_checkpoint.cc).
+// (run_checkpoint.cc) and the slim checkpoint's memory rebuild (slim_checkpoint.cc).
 // Internal to agent/: the public API is agent/train.h.
 //
 //   agent::Run run;
@@ -16,14 +16,14 @@
 #include "agent/env.h"
 #include "agent/episode_log.h"
 #include "agent/learner.h"
-#include "agent/replay.h"
+#include "agent/memory.h"
 #include "agent/train_config.h"
 #include "engine/rng.h"
 #include "kitchen/trace.h"
 
 namespace agent {
 
-// Everything of the loop that is not in the learner, the env or the replay: one list for
+// Everything of the loop that is not in the learner, the env or the experience memory: one list for
 // save, load and hash.
 // clang-format off
 #define LK_TRAIN_STATE(X)                                                          \
@@ -32,7 +32,7 @@ namespace agent {
   X(successes, std::uint64_t)       /* ... of which successful */                  \
   X(episode_seeds, std::uint64_t)   /* splitmix state: one seed per episode */     \
   X(explore, engine::Rng)           /* epsilon-greedy draws */                     \
-  X(episode_start, std::uint64_t)   /* replay seq of the episode's first frame */  \
+  X(episode_start, std::uint64_t)   /* memory seq of the episode's first frame */  \
   X(episode_return, double)                                                        \
   X(loss_sum, double)               /* since the last metrics row */               \
   X(aux_sum, double)                                                               \
@@ -57,7 +57,7 @@ struct Run {
   Env env, eval_env;
   std::unique_ptr<nets::ThreadPool> pool;  // the learner's threads (none for one thread)
   std::unique_ptr<Learner> learner;
-  Replay main, sil;
+  ExperienceMemory main, sil;
   TrainState st;
   // training-episode log OUT/episodes.bin (kitchen/trace.h; set only when cfg.out is)
   std::unique_ptr<EpisodeLog> episodes;
@@ -73,7 +73,7 @@ std::unique_ptr<Learner> make_learner(const TrainConfig& c);
 void build_run(Run& run, const TrainConfig& config);
 // Runs the learner's products on `threads` threads (a pool owned by the run; 1: none).
 void use_threads(Run& run, int threads);
-// Resets the training kitchen with the next episode seed and opens its replay episode.
+// Resets the training kitchen with the next episode seed and opens its memory episode.
 void start_episode(Run& run);
 
 // What one train_step did.
@@ -86,7 +86,7 @@ struct StepReport {
   std::uint64_t update_allocs = 0;  // its malloc-level allocations (arena/alloc_counter.h)
 };
 // One env step of the training loop: an epsilon-greedy action (logged when the run has an
-// episode log), the kitchen step, the replay push; at the end of an episode its log
+// episode log), the kitchen step, the memory push; at the end of an episode its log
 // record, the SIL copy of a success and the next episode; then, from learn_start on, one
 // update every update_every steps (its losses summed into the state for the next row).
 // Shared by the loop and bench_train, so the bench times the loop's own body.

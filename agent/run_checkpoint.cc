@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "agent/learner_checkpoint.h"
 #include "agent/protocol.h"
 #include "agent/run.h"
 #include "agent/serialize.h"
@@ -145,8 +146,8 @@ CheckpointLearner read_checkpoint_learner(const std::string& checkpoint) {
   return p;
 }
 
-void write_checkpoint(const Run& run, const OpenEpisode& open, ReplayStorage storage,
-                      const std::string& path, const ReplaySummary* sums) {
+void write_checkpoint(const Run& run, const OpenEpisode& open, MemoryStorage storage,
+                      const std::string& path, const MemorySummary* sums) {
   Writer w;
   w.open(path);
   write_run_header(run.cfg, w);
@@ -156,15 +157,15 @@ void write_checkpoint(const Run& run, const OpenEpisode& open, ReplayStorage sto
   w.bytes(run.env.data.get(), sizeof(kitchen::Data));
   save_open_episode(open, w);
   w.pod(storage);
-  if (storage == ReplayStorage::Rebuilt) {
+  if (storage == MemoryStorage::Rebuilt) {
     w.pod(sums[0]);
     w.pod(sums[1]);
   }
   w.section_end();
-  if (storage == ReplayStorage::Stored) {
-    replay_save(run.main, w);
+  if (storage == MemoryStorage::Stored) {
+    memory_save(run.main, w);
     w.section_end();
-    replay_save(run.sil, w);
+    memory_save(run.sil, w);
     w.section_end();
   }
   w.commit();
@@ -174,7 +175,7 @@ void checkpoint_at_current_step(Run& run) {
   if (run.cfg.out.empty()) return;
   if (run.episodes) run.st.logged_episodes = run.episodes->next_index;
   write_checkpoint(run, run.episodes->episode[static_cast<int>(EpisodeKind::Training)],
-                   ReplayStorage::Stored, join(run.cfg.out, "checkpoint.bin"));
+                   MemoryStorage::Stored, join(run.cfg.out, "checkpoint.bin"));
 }
 
 void load_run(Run& run, const std::string& run_dir, bool progress, LoadedRun& out) {
@@ -197,41 +198,43 @@ void load_run(Run& run, const std::string& run_dir, bool progress, LoadedRun& ou
   load_open_episode(out.open, r);
   if (version >= 8) {
     r.pod(&out.storage);
-    if (out.storage != ReplayStorage::Stored && out.storage != ReplayStorage::Rebuilt)
-      throw FormatError(r.path() + ": malformed replay storage");
-    if (out.storage == ReplayStorage::Rebuilt) {
+    if (out.storage != MemoryStorage::Stored && out.storage != MemoryStorage::Rebuilt)
+      throw FormatError(r.path() + ": malformed experience memory storage");
+    if (out.storage == MemoryStorage::Rebuilt) {
       r.pod(&out.sums[0]);
       r.pod(&out.sums[1]);
     }
   }
   r.section_end();
-  if (out.storage == ReplayStorage::Stored) {
-    replay_load(run.main, r);
+  if (out.storage == MemoryStorage::Stored) {
+    memory_load(run.main, r);
     r.section_end();
-    replay_load(run.sil, r);
+    memory_load(run.sil, r);
     r.section_end();
   }
   r.expect_end();  // bytes after the last section: not this format, or appended to
   // every step pushes one frame and every episode one more for its reset, so a stored
-  // replay that does not fit the step count belongs to another state (a forged step)
-  if (out.storage == ReplayStorage::Stored &&
+  // replay buffer that does not fit the step count belongs to another state (a forged step)
+  if (out.storage == MemoryStorage::Stored &&
       (run.main.head < run.st.step + 1 || run.main.head > 2 * run.st.step + 1))
     throw FormatError(r.path() + ": malformed state (step " + std::to_string(run.st.step) +
-                      " does not fit the replay's " + std::to_string(run.main.head) +
+                      " does not fit the replay buffer's " + std::to_string(run.main.head) +
                       " frames pushed)");
-  if (out.storage == ReplayStorage::Rebuilt) {
-    for (const ReplaySummary& sum : out.sums)
+  if (out.storage == MemoryStorage::Rebuilt) {
+    for (const MemorySummary& sum : out.sums)
       if ((sum.record != kNoFrames && sum.record != kOpenRecord &&
            sum.record >= run.st.logged_episodes) ||
           sum.frame > static_cast<std::uint64_t>(kMaxEpisodeActions))
-        throw FormatError(r.path() + ": malformed replay summary");
+        throw FormatError(r.path() + ": malformed experience memory summary");
     if (progress)
-      std::fprintf(stderr, "resume: rebuilding the replay from %llu logged episodes\n",
+      std::fprintf(stderr,
+                   "resume: rebuilding the replay and SIL buffers from %llu logged episodes\n",
                    static_cast<unsigned long long>(run.st.logged_episodes));
     const std::string log = join(run_dir, "episodes.bin");
-    out.rebuild_seconds = rebuild_replay(run, log, out.open, out.sums[0], out.sums[1]);
+    out.rebuild_seconds = rebuild_memories(run, log, out.open, out.sums[0], out.sums[1]);
     if (!matches(run.main, out.sums[0]) || !matches(run.sil, out.sums[1]))
-      throw FormatError(log + ": the rebuilt replay differs from the checkpoint's summary");
+      throw FormatError(log +
+                        ": the rebuilt experience memory differs from the checkpoint's summary");
     if (kitchen::hash(*run.env.data) != kitchen::hash(*saved))
       throw FormatError(log + ": the rebuilt kitchen state differs from the checkpoint's");
   }

@@ -1,4 +1,4 @@
-// Slim checkpoints and the replay rebuild from the episode log (see slim_checkpoint.h).
+// Slim checkpoints and the experience memory rebuild from the episode log (see slim_checkpoint.h).
 #include "agent/slim_checkpoint.h"
 
 #include <algorithm>
@@ -37,19 +37,19 @@ void for_each_training_episode(const Run& run, const std::string& log_path, F&& 
 }  // namespace
 
 // Re-simulates the run's training episodes from its log (records before
-// logged_episodes; evaluation records never touch the replay), then the open episode,
+// logged_episodes; evaluation records never touch the memory), then the open episode,
 // pushing each buffer's frames from its summary's oldest frame on, as loop() pushed them:
-// replay_step per action into the main buffer, and a successful episode into the SIL
+// memory_step per action into the main buffer, and a successful episode into the SIL
 // buffer (played a second time here rather than copied, because the main buffer may not
 // hold all of it). Each episode must end at its last action in its recorded state, so a
 // log that is not this run's stops at the first episode that differs; the caller compares
 // the buffers with the summaries. Leaves run.env at the open episode's last step.
 // Returns the seconds it took.
-double rebuild_replay(Run& run, const std::string& log_path, const OpenEpisode& open,
-                      const ReplaySummary& main_sum, const ReplaySummary& sil_sum) {
+double rebuild_memories(Run& run, const std::string& log_path, const OpenEpisode& open,
+                        const MemorySummary& main_sum, const MemorySummary& sil_sum) {
   const double t0 = now_seconds();
-  auto start_at = [](Replay& r, const ReplaySummary& sum) {
-    replay_clear(r);
+  auto start_at = [](ExperienceMemory& r, const MemorySummary& sum) {
+    memory_clear(r);
     if (sum.record == kNoFrames) return;
     r.head = r.tail = sum.tail;
     r.obj_head = sum.obj_begin;
@@ -57,29 +57,30 @@ double rebuild_replay(Run& run, const std::string& log_path, const OpenEpisode& 
   start_at(run.main, main_sum);
   start_at(run.sil, sil_sum);
   auto fail = [&](const std::string& why) {
-    throw FormatError(log_path + ": " + why + "; the log does not rebuild this run's replay");
+    throw FormatError(log_path + ": " + why +
+                      "; the log does not rebuild this run's experience memory");
   };
   constexpr std::uint64_t kNone = ~0ull;
   // the first frame of the episode in `record` that a buffer holds
-  auto first_held = [](const ReplaySummary& sum, std::uint64_t record) {
+  auto first_held = [](const MemorySummary& sum, std::uint64_t record) {
     if (sum.record == kNoFrames || record < sum.record) return kNone;
     return record == sum.record ? sum.frame : 0;
   };
   // one episode from its reset, frames from `from` on pushed into `into`; false when an
   // action ends it before its last one
   std::uint64_t open_start = kNone;
-  auto play = [&](std::uint64_t seed, const kitchen::Action* actions, std::size_t n, Replay& into,
-                  std::uint64_t from, kitchen::StepResult* last) {
+  auto play = [&](std::uint64_t seed, const kitchen::Action* actions, std::size_t n,
+                  ExperienceMemory& into, std::uint64_t from, kitchen::StepResult* last) {
     env_reset(run.env, seed);
-    if (from == 0) open_start = replay_begin(into, env_frame(run.env));
+    if (from == 0) open_start = memory_begin(into, env_frame(run.env));
     for (std::size_t i = 0; i < n; ++i) {
       if (i > 0 && last->done) return false;
       const kitchen::Action a = actions[i];
       if (a.type >= kitchen::kNumActionTypes) return false;
       *last = env_step(run.env, a);
-      if (i + 1 == from) replay_begin(into, env_frame(run.env));
+      if (i + 1 == from) memory_begin(into, env_frame(run.env));
       if (from != kNone && i + 1 > from)
-        replay_step(into, a.type, a.target, last->reward, last->success, env_frame(run.env));
+        memory_step(into, a.type, a.target, last->reward, last->success, env_frame(run.env));
     }
     return true;
   };
@@ -118,8 +119,8 @@ double rebuild_replay(Run& run, const std::string& log_path, const OpenEpisode& 
   return now_seconds() - t0;
 }
 
-bool matches(const Replay& r, const ReplaySummary& sum) {
-  return replay_hash(r) == sum.hash && r.evicted_early == sum.evicted_early;
+bool matches(const ExperienceMemory& r, const MemorySummary& sum) {
+  return memory_hash(r) == sum.hash && r.evicted_early == sum.evicted_early;
 }
 
 namespace {
@@ -129,7 +130,7 @@ namespace {
 // one (main buffer: every episode, 1 + actions frames each; SIL buffer: the successful
 // ones, which a forward simulation of the log finds). Throws when the log begins after a
 // buffer's oldest frame.
-void summarize_for_rebuild(Run& run, const std::string& log_path, ReplaySummary sums[2]) {
+void summarize_for_rebuild(Run& run, const std::string& log_path, MemorySummary sums[2]) {
   struct Episode {
     std::uint64_t index, frames;
     bool success;
@@ -143,11 +144,11 @@ void summarize_for_rebuild(Run& run, const std::string& log_path, ReplaySummary 
     episodes.push_back({e.index, 1 + e.actions.size(), last.success});
   });
   *run.env.data = *saved;
-  const Replay* buffers[2] = {&run.main, &run.sil};
+  const ExperienceMemory* buffers[2] = {&run.main, &run.sil};
   for (int b = 0; b < 2; ++b) {
-    const Replay& r = *buffers[b];
-    ReplaySummary& sum = sums[b];
-    sum.hash = replay_hash(r);
+    const ExperienceMemory& r = *buffers[b];
+    MemorySummary& sum = sums[b];
+    sum.hash = memory_hash(r);
     sum.evicted_early = r.evicted_early;
     sum.tail = r.tail;
     sum.obj_begin = r.head > r.tail ? r.obj_start[slot(r, r.tail)] : r.obj_head;
@@ -188,15 +189,15 @@ SlimResult slim_checkpoint(const std::string& run_dir, const std::string& out_di
   LoadedRun loaded;
   load_run(run, run_dir, /*progress=*/false, loaded);
   const std::string log = join(run_dir, "episodes.bin");
-  if (loaded.storage == ReplayStorage::Stored) {
+  if (loaded.storage == MemoryStorage::Stored) {
     // prove the log rebuilds what the checkpoint holds before leaving the contents out
     summarize_for_rebuild(run, log, loaded.sums);
     const auto saved = std::make_unique<kitchen::Data>(*run.env.data);
-    res.rebuild_seconds = rebuild_replay(run, log, loaded.open, loaded.sums[0], loaded.sums[1]);
+    res.rebuild_seconds = rebuild_memories(run, log, loaded.open, loaded.sums[0], loaded.sums[1]);
     if (!matches(run.main, loaded.sums[0]) || !matches(run.sil, loaded.sums[1]) ||
         kitchen::hash(*run.env.data) != kitchen::hash(*saved))
-      throw FormatError(log + ": the rebuilt replay differs from the one in " + path +
-                        "; the log does not rebuild this run's replay");
+      throw FormatError(log + ": the rebuilt experience memory differs from the one in " + path +
+                        "; the log does not rebuild this run's experience memory");
   } else {
     res.rebuild_seconds = loaded.rebuild_seconds;
   }
@@ -215,7 +216,7 @@ SlimResult slim_checkpoint(const std::string& run_dir, const std::string& out_di
     episode_log_copy(log, join(out_dir, "episodes.bin"), episode_log_header(run),
                      static_cast<std::uint32_t>(run.st.logged_episodes));
   }
-  write_checkpoint(run, loaded.open, ReplayStorage::Rebuilt, join(out_dir, "checkpoint.bin"),
+  write_checkpoint(run, loaded.open, MemoryStorage::Rebuilt, join(out_dir, "checkpoint.bin"),
                    loaded.sums);
   res.step = run.st.step;
   res.episodes = run.st.logged_episodes;

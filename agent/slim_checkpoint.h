@@ -1,9 +1,9 @@
-// Slim run checkpoints: checkpoint.bin without the replay and SIL contents (~15 MB for
+// Slim run checkpoints: checkpoint.bin without the replay and SIL buffers' contents (~15 MB for
 // `compact` against ~3 GB), which resuming rebuilds by re-simulating the run's training
 // episodes from episodes.bin and checks against a summary kept in the checkpoint.
 //
 //   agent::SlimResult s = agent::slim_checkpoint("runs/x", "keep/x");
-//   agent::resume("keep/x");   // agent/train.h: rebuilds the replay, then continues
+//   agent::resume("keep/x");   // agent/train.h: rebuilds the experience memory, then continues
 #pragma once
 
 #include <cstdint>
@@ -27,17 +27,17 @@ SlimResult slim_checkpoint(const std::string& run_dir, const std::string& out_di
 
 // --- internal to agent/: the rebuild, also used when a slim checkpoint is loaded ---
 
-struct Replay;
+struct ExperienceMemory;
 
 // Re-simulates the run's training episodes from its log (records before
-// logged_episodes; evaluation records never touch the replay), then the open episode,
+// logged_episodes; evaluation records never touch the memory), then the open episode,
 // pushing each buffer's frames from its summary's oldest frame on, as the loop pushed
 // them. Each episode must end at its last action in its recorded state, so a log that is
 // not this run's stops at the first episode that differs (FormatError); the caller
 // compares the buffers with the summaries (matches). Leaves run.env at the open episode's
 // last step. Returns the seconds it took.
-double rebuild_replay(Run& run, const std::string& log_path, const OpenEpisode& open,
-                      const ReplaySummary& main_sum, const ReplaySummary& sil_sum);
-bool matches(const Replay& r, const ReplaySummary& sum);
+double rebuild_memories(Run& run, const std::string& log_path, const OpenEpisode& open,
+                        const MemorySummary& main_sum, const MemorySummary& sil_sum);
+bool matches(const ExperienceMemory& r, const MemorySummary& sum);
 
 }  // namespace agent

@@ -1,4 +1,4 @@
-// The training loop: epsilon-greedy acting in the kitchen, replay + SIL insertion, one
+// The training loop: epsilon-greedy acting in the kitchen, replay and SIL buffer insertion, one
 // gradient step every `update_every` environment steps, evaluation every `eval_every`
 // steps, metrics.csv rows and atomic checkpoints; resumable to the bit.
 //
@@ -56,7 +56,7 @@ TrainResult resume(const std::string& run_dir,
 // A signal that is ignored when it is called (a shell's background job and SIGINT) stays so.
 void install_stop_signals();
 
-// Speed of the training loop as configured (acting + stepping + rendering + replay +
+// Speed of the training loop as configured (acting + stepping + rendering + memory +
 // updates every c.update_every steps), after c.learn_start warm-up steps; no evaluation.
 // It runs the loop's own step (agent/run.h train_step).
 struct TrainBench {

@@ -5,7 +5,7 @@
 //   f[kitchen::oracle::kCooked] ...                         // named feature indices
 //   nets::ModelConfig c = agent::net_config("compact");     // shapes taken from here
 //
-// kitchen/observation.h lays the Observation out with these numbers, agent/replay.h stores
+// kitchen/observation.h lays the Observation out with these numbers, agent/memory.h stores
 // frames with them and agent/ builds every network's input shapes from them
 // (agent/train_config.h net_config); agent::Learner refuses a network configuration that
 // disagrees (std::invalid_argument naming the field). nets/ does not include kitchen/:

@@ -1,7 +1,7 @@
 // Golden regressions of learning (Box2D/Jolt style): the committed hash of every agent's
 // parameters (online + target + auxiliary head, agent::weights_hash) after 200 updates from
 // a fixed seed on fixed fill-cup frames, one line per agent slug. Any change in a layer, a
-// loss, Adam, the sampling, the replay or the frames changes them.
+// loss, Adam, the sampling, the experience memory or the frames changes them.
 //
 // GOLDEN VALUES: tests/agent/golden/params_200_updates.txt. When a change is intentional,
 // regenerate with scripts/regen_golden.sh (it runs this test with LOADKIT_REGEN_GOLDEN=1,
@@ -20,7 +20,7 @@
 #include "agent/agents.h"
 #include "agent/env.h"
 #include "agent/learner.h"
-#include "agent/replay.h"
+#include "agent/memory.h"
 #include "agent/train_config.h"
 #include "engine/fingerprint.h"
 #include "engine/hash.h"
@@ -29,7 +29,7 @@
 namespace {
 
 constexpr int kGoldenUpdates = 200;  // the 200 updates
-constexpr int kFrames = 600;         // random-policy frames in the replay (> one episode)
+constexpr int kFrames = 600;         // random-policy frames in the memory (> one episode)
 constexpr int kBatch = 8;            // small: COBRA decodes every patch twice per sample
 constexpr std::uint64_t kSeed = 1;
 
@@ -47,26 +47,26 @@ std::uint64_t params_after_updates(const agent::AgentSpec& spec) {
   agent::Learner L(net, spec, lc, kSeed);
   agent::Env env;
   agent::env_init(env, kitchen::TaskId::FillCup, net.patch);
-  const agent::ReplayLayout layout =
+  const agent::MemoryLayout layout =
       agent::env_layout(env, agent::uses_pixels(spec), !agent::uses_pixels(spec));
-  agent::Replay main, sil;
-  agent::replay_init(main, layout, 1024, 1024 * agent::kObjectsPerFrameBudget, "replay");
-  agent::replay_init(sil, layout, 1024, 1024 * agent::kObjectsPerFrameBudget, "sil replay");
+  agent::ExperienceMemory main, sil;
+  agent::memory_init(main, layout, 1024, 1024 * agent::kObjectsPerFrameBudget, "replay buffer");
+  agent::memory_init(sil, layout, 1024, 1024 * agent::kObjectsPerFrameBudget, "SIL buffer");
   engine::Rng explore = engine::Rng::from_seed(kSeed, 0x676f6c64ull /* "gold" */);
   std::uint64_t seeds = kSeed;
   agent::env_reset(env, engine::splitmix64(seeds));
-  std::uint64_t start = agent::replay_begin(main, agent::env_frame(env));
+  std::uint64_t start = agent::memory_begin(main, agent::env_frame(env));
   bool copied = false;
   for (int k = 0; k < kFrames; ++k) {
     const kitchen::Action a =
         agent::decode_action(agent::act(L, agent::env_frame(env), 1.0f, explore));
     const kitchen::StepResult r = agent::env_step(env, a);
-    agent::replay_step(main, a.type, a.target, r.reward, r.success, agent::env_frame(env));
+    agent::memory_step(main, a.type, a.target, r.reward, r.success, agent::env_frame(env));
     if (r.done) {
-      if (!copied) agent::replay_copy_episode(main, start, sil);
+      if (!copied) agent::memory_copy_episode(main, start, sil);
       copied = true;
       agent::env_reset(env, engine::splitmix64(seeds));
-      start = agent::replay_begin(main, agent::env_frame(env));
+      start = agent::memory_begin(main, agent::env_frame(env));
     }
   }
   for (int u = 0; u < kGoldenUpdates; ++u) agent::update(L, main, sil);

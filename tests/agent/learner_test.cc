@@ -22,15 +22,11 @@ using agent_test::FrameBuf;
 using agent_test::tiny_layout;
 using agent_test::tiny_net;
 
-agent::AgentSpec spec(const char* slug) {
-  agent::AgentSpec s;
-  EXPECT_TRUE(agent::parse_agent(slug, &s));
-  return s;
-}
+using agent_test::spec_of;
 
 // A contextual one-step task: two objects, one bright and one dark, in random slots.
 // Pickup on the bright one succeeds (+1, terminal); any other action ends with 0.
-FrameBuf bandit_frame(const agent::ReplayLayout& l, int bright_slot) {
+FrameBuf bandit_frame(const agent::MemoryLayout& l, int bright_slot) {
   FrameBuf f;
   f.count = 2;
   f.ego.assign(l.ego_bytes, 100);
@@ -60,8 +56,8 @@ TEST(Learner, ActionEncodingRoundTrips) {
 }
 
 TEST(Learner, RandomActionsNeverTargetAbsentObjects) {
-  agent::Learner L(tiny_net(), spec("aodqn"), fast_config(), 1);
-  const agent::ReplayLayout l = tiny_layout();
+  agent::Learner L(tiny_net(), spec_of("aodqn"), fast_config(), 1);
+  const agent::MemoryLayout l = tiny_layout();
   FrameBuf f = bandit_frame(l, 0);
   f.count = 1;
   engine::Rng rng = engine::Rng::from_seed(2);
@@ -75,10 +71,10 @@ TEST(Learner, RandomActionsNeverTargetAbsentObjects) {
 // values"), in the online and the target network alike; 0 is the standard init.
 TEST(Learner, InitialValueOffsetShiftsEveryActionOfBothNetworks) {
   agent::LearnerConfig c = fast_config();
-  agent::Learner plain(tiny_net(), spec("oracle"), c, 4);
+  agent::Learner plain(tiny_net(), spec_of("oracle"), c, 4);
   c.q_init = -4.0f;
-  agent::Learner low(tiny_net(), spec("oracle"), c, 4);
-  const agent::ReplayLayout l = tiny_layout(/*oracle=*/true);
+  agent::Learner low(tiny_net(), spec_of("oracle"), c, 4);
+  const agent::MemoryLayout l = tiny_layout(/*oracle=*/true);
   FrameBuf f = bandit_frame(l, 1);
   for (std::size_t i = 0; i < f.oracle.size(); ++i) f.oracle[i] = 0.1f * static_cast<float>(i % 7);
   std::vector<float> q0(static_cast<std::size_t>(agent::num_actions(2))), q1 = q0;
@@ -91,8 +87,8 @@ TEST(Learner, InitialValueOffsetShiftsEveryActionOfBothNetworks) {
 // explain's chooser must play exactly what training and evaluation play at any epsilon:
 // the same draws, the greedy action the argmax of the values it reports.
 TEST(Learner, ChoosingWithValuesPlaysTheActionsOfAct) {
-  agent::Learner L(tiny_net(), spec("aodqn"), fast_config(), 3);
-  const agent::ReplayLayout l = tiny_layout();
+  agent::Learner L(tiny_net(), spec_of("aodqn"), fast_config(), 3);
+  const agent::MemoryLayout l = tiny_layout();
   engine::Rng a_rng = engine::Rng::from_seed(9), c_rng = a_rng;
   std::vector<float> q(static_cast<std::size_t>(agent::num_actions(2))), q2 = q;
   int random = 0, greedy = 0;
@@ -117,11 +113,11 @@ TEST(Learner, ChoosingWithValuesPlaysTheActionsOfAct) {
 }
 
 TEST(Learner, DoubleDqnLearnsTheRewardingInteraction) {
-  const agent::ReplayLayout l = tiny_layout();
-  agent::Learner L(tiny_net(), spec("aodqn"), fast_config(), 7);
-  agent::Replay main, sil;
-  agent::replay_init(main, l, 4096, 4096 * 3, "main");
-  agent::replay_init(sil, l, 64, 192, "sil");
+  const agent::MemoryLayout l = tiny_layout();
+  agent::Learner L(tiny_net(), spec_of("aodqn"), fast_config(), 7);
+  agent::ExperienceMemory main, sil;
+  agent::memory_init(main, l, 4096, 4096 * 3, "main");
+  agent::memory_init(sil, l, 64, 192, "sil");
   engine::Rng env = engine::Rng::from_seed(11);
   const FrameBuf end = bandit_frame(l, 0);
   for (int i = 0; i < 1500; ++i) {
@@ -131,8 +127,8 @@ TEST(Learner, DoubleDqnLearnsTheRewardingInteraction) {
     const kitchen::Action act = agent::decode_action(a);
     const bool win =
         act.type == static_cast<int>(kitchen::ActionType::Pickup) && act.target == slot;
-    agent::replay_begin(main, f.view(l));
-    agent::replay_step(main, act.type, act.target, win ? 1.0f : 0.0f, true, end.view(l));
+    agent::memory_begin(main, f.view(l));
+    agent::memory_step(main, act.type, act.target, win ? 1.0f : 0.0f, true, end.view(l));
   }
   for (int u = 0; u < 600; ++u) agent::update(L, main, sil);
   int correct = 0;
@@ -147,19 +143,19 @@ TEST(Learner, DoubleDqnLearnsTheRewardingInteraction) {
 // Truncation is not terminal: a non-terminal transition bootstraps from the target net,
 // so with reward 0 its TD target is gamma * Q_target(s', a*) rather than 0.
 TEST(Learner, NonTerminalTransitionsBootstrap) {
-  const agent::ReplayLayout l = tiny_layout();
+  const agent::MemoryLayout l = tiny_layout();
   agent::LearnerConfig c = fast_config();
   c.adam.lr = 0.0f;  // keep the network fixed: we look at the loss only
-  agent::Learner L(tiny_net(), spec("aodqn"), c, 3);
-  agent::Replay a, b, sil;
-  agent::replay_init(a, l, 8, 24, "terminal");
-  agent::replay_init(b, l, 8, 24, "bootstrap");
-  agent::replay_init(sil, l, 8, 24, "sil");
+  agent::Learner L(tiny_net(), spec_of("aodqn"), c, 3);
+  agent::ExperienceMemory a, b, sil;
+  agent::memory_init(a, l, 8, 24, "terminal");
+  agent::memory_init(b, l, 8, 24, "bootstrap");
+  agent::memory_init(sil, l, 8, 24, "sil");
   const FrameBuf f = bandit_frame(l, 0), g = bandit_frame(l, 1);
-  agent::replay_begin(a, f.view(l));
-  agent::replay_step(a, 0, 0, 0.0f, true, g.view(l));
-  agent::replay_begin(b, f.view(l));
-  agent::replay_step(b, 0, 0, 0.0f, false, g.view(l));
+  agent::memory_begin(a, f.view(l));
+  agent::memory_step(a, 0, 0, 0.0f, true, g.view(l));
+  agent::memory_begin(b, f.view(l));
+  agent::memory_step(b, 0, 0, 0.0f, false, g.view(l));
   const float q = agent::update(L, a, sil).q_mean;
   const agent::UpdateStats st_a = agent::update(L, a, sil);
   const agent::UpdateStats st_b = agent::update(L, b, sil);
@@ -168,16 +164,16 @@ TEST(Learner, NonTerminalTransitionsBootstrap) {
 }
 
 TEST(Learner, SamplesSilSevenToOne) {
-  const agent::ReplayLayout l = tiny_layout();
-  agent::Learner L(tiny_net(), spec("aodqn"), fast_config(), 5);
-  agent::Replay main, sil;
-  agent::replay_init(main, l, 64, 192, "main");
-  agent::replay_init(sil, l, 64, 192, "sil");
+  const agent::MemoryLayout l = tiny_layout();
+  agent::Learner L(tiny_net(), spec_of("aodqn"), fast_config(), 5);
+  agent::ExperienceMemory main, sil;
+  agent::memory_init(main, l, 64, 192, "main");
+  agent::memory_init(sil, l, 64, 192, "sil");
   const FrameBuf f = bandit_frame(l, 0);
-  agent::replay_begin(main, f.view(l));
-  agent::replay_step(main, 0, 0, 0.0f, false, f.view(l));
-  agent::replay_begin(sil, f.view(l));
-  agent::replay_step(sil, 8, 0, 1.0f, true, f.view(l));
+  agent::memory_begin(main, f.view(l));
+  agent::memory_step(main, 0, 0, 0.0f, false, f.view(l));
+  agent::memory_begin(sil, f.view(l));
+  agent::memory_step(sil, 8, 0, 1.0f, true, f.view(l));
   int from_sil = 0, total = 0;
   for (int u = 0; u < 150; ++u) {
     from_sil += agent::update(L, main, sil).from_sil;
@@ -186,8 +182,8 @@ TEST(Learner, SamplesSilSevenToOne) {
   const double frac = static_cast<double>(from_sil) / total;
   EXPECT_NEAR(frac, 1.0 / 8.0, 0.02) << from_sil << " of " << total;
   // an empty SIL buffer is never drawn from
-  agent::Replay empty;
-  agent::replay_init(empty, l, 8, 24, "empty");
+  agent::ExperienceMemory empty;
+  agent::memory_init(empty, l, 8, 24, "empty");
   EXPECT_EQ(agent::update(L, main, empty).from_sil, 0);
 }
 
@@ -195,29 +191,29 @@ TEST(Learner, SamplesSilSevenToOne) {
 // return (q_init -50) each SIL target is the return of its transition; without it, the
 // bootstrapped y near -50. Regular samples are never bounded.
 TEST(Learner, SilReturnBoundLiftsTargetsToTheEpisodesReturn) {
-  const agent::ReplayLayout l = tiny_layout();
+  const agent::MemoryLayout l = tiny_layout();
   agent::LearnerConfig c = fast_config();
   c.adam.lr = 0.0f;  // look at the targets only
   c.q_init = -50.0f;
   c.sil_fraction = 1.0f;
-  agent::Replay main, sil;
-  agent::replay_init(main, l, 64, 192, "main");
-  agent::replay_init(sil, l, 64, 192, "sil");
+  agent::ExperienceMemory main, sil;
+  agent::memory_init(main, l, 64, 192, "main");
+  agent::memory_init(sil, l, 64, 192, "sil");
   const FrameBuf f = bandit_frame(l, 0);
-  agent::replay_begin(sil, f.view(l));
-  for (int t = 0; t < 3; ++t) agent::replay_step(sil, 0, 0, -0.04f, false, f.view(l));
-  agent::replay_step(sil, 8, 0, 1.0f, true, f.view(l));
-  agent::replay_begin(main, f.view(l));
-  agent::replay_step(main, 0, 0, -0.04f, false, f.view(l));
+  agent::memory_begin(sil, f.view(l));
+  for (int t = 0; t < 3; ++t) agent::memory_step(sil, 0, 0, -0.04f, false, f.view(l));
+  agent::memory_step(sil, 8, 0, 1.0f, true, f.view(l));
+  agent::memory_begin(main, f.view(l));
+  agent::memory_step(main, 0, 0, -0.04f, false, f.view(l));
   std::vector<float> returns;
   for (std::uint64_t seq = 0; seq < 4; ++seq) {
     float g = 0;
-    ASSERT_TRUE(agent::replay_return_to_success(sil, seq, c.gamma, &g));
+    ASSERT_TRUE(agent::memory_return_to_success(sil, seq, c.gamma, &g));
     returns.push_back(g);
   }
   for (bool bound : {false, true}) {
     c.sil_return_bound = bound;
-    agent::Learner L(tiny_net(), spec("aodqn"), c, 3);
+    agent::Learner L(tiny_net(), spec_of("aodqn"), c, 3);
     agent::update(L, main, sil);  // warm-up
     arena::AllocGuard guard;      // the return walk is in the hot path: no heap
     const agent::UpdateStats st = agent::update(L, main, sil);
@@ -238,29 +234,29 @@ TEST(Learner, SilReturnBoundLiftsTargetsToTheEpisodesReturn) {
   }
   // regular samples: the bound never applies
   c.sil_fraction = 0.0f;
-  agent::Learner R(tiny_net(), spec("aodqn"), c, 3);
+  agent::Learner R(tiny_net(), spec_of("aodqn"), c, 3);
   EXPECT_EQ(agent::update(R, main, sil).bound_lifts, 0);
 }
 
 class LearnerPerAgent : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(LearnerPerAgent, UpdatesDeterministicallyWithoutAllocating) {
-  const agent::AgentSpec s = spec(GetParam());
+  const agent::AgentSpec s = spec_of(GetParam());
   const bool oracle = !agent::uses_pixels(s);
-  const agent::ReplayLayout l = tiny_layout(oracle);
-  agent::Replay main, sil;
-  agent::replay_init(main, l, 256, 768, "main");
-  agent::replay_init(sil, l, 64, 192, "sil");
+  const agent::MemoryLayout l = tiny_layout(oracle);
+  agent::ExperienceMemory main, sil;
+  agent::memory_init(main, l, 256, 768, "main");
+  agent::memory_init(sil, l, 64, 192, "sil");
   engine::Rng env = engine::Rng::from_seed(4);
-  agent::replay_begin(main, agent_test::make_frame(l, 2, 0).view(l));
+  agent::memory_begin(main, agent_test::make_frame(l, 2, 0).view(l));
   for (int t = 1; t < 200; ++t) {
     const FrameBuf f = agent_test::make_frame(l, 1 + static_cast<int>(env.below(3)), t);
     const int a = static_cast<int>(env.below(agent::num_actions(1)));
     const kitchen::Action act = agent::decode_action(a);
-    agent::replay_step(main, act.type, act.target, -0.04f, t % 50 == 0, f.view(l));
-    if (t % 50 == 0) agent::replay_begin(main, f.view(l));
+    agent::memory_step(main, act.type, act.target, -0.04f, t % 50 == 0, f.view(l));
+    if (t % 50 == 0) agent::memory_begin(main, f.view(l));
   }
-  agent::replay_copy_episode(main, 100, sil);
+  agent::memory_copy_episode(main, 100, sil);
   std::uint64_t hashes[2];
   for (int run = 0; run < 2; ++run) {
     agent::Learner L(tiny_net(), s, fast_config(), 9);
@@ -269,7 +265,7 @@ TEST_P(LearnerPerAgent, UpdatesDeterministicallyWithoutAllocating) {
     float aux = 0.0f;
     for (int u = 0; u < 5; ++u) aux += agent::update(L, main, sil).aux_loss;
     engine::Rng explore = engine::Rng::from_seed(1);
-    for (int i = 0; i < 5; ++i) agent::act(L, agent::replay_frame(main, 10), 0.5f, explore);
+    for (int i = 0; i < 5; ++i) agent::act(L, agent::memory_frame(main, 10), 0.5f, explore);
     EXPECT_EQ(guard.allocations(), 0u) << GetParam();
     if (s.aux != agent::Aux::kNone) {
       EXPECT_GT(aux, 0.0f) << "auxiliary loss not wired";
@@ -284,14 +280,14 @@ TEST_P(LearnerPerAgent, UpdatesDeterministicallyWithoutAllocating) {
 // fewer objects than the batch rows had must not change (no state of the batch-50 forward
 // may leak into the batch-1 one).
 TEST_P(LearnerPerAgent, ActingAfterAnUpdateSeesTheSameNetwork) {
-  const agent::AgentSpec s = spec(GetParam());
-  const agent::ReplayLayout l = tiny_layout(!agent::uses_pixels(s));
-  agent::Replay main, sil;
-  agent::replay_init(main, l, 256, 768, "main");
-  agent::replay_init(sil, l, 64, 192, "sil");
-  agent::replay_begin(main, agent_test::make_frame(l, 3, 0).view(l));
+  const agent::AgentSpec s = spec_of(GetParam());
+  const agent::MemoryLayout l = tiny_layout(!agent::uses_pixels(s));
+  agent::ExperienceMemory main, sil;
+  agent::memory_init(main, l, 256, 768, "main");
+  agent::memory_init(sil, l, 64, 192, "sil");
+  agent::memory_begin(main, agent_test::make_frame(l, 3, 0).view(l));
   for (int t = 1; t < 60; ++t)
-    agent::replay_step(main, 8, static_cast<std::uint8_t>(t % 3), -0.04f, false,
+    agent::memory_step(main, 8, static_cast<std::uint8_t>(t % 3), -0.04f, false,
                        agent_test::make_frame(l, 3, t).view(l));
   agent::LearnerConfig c = fast_config();
   c.adam.lr = 0.0f;
@@ -310,21 +306,22 @@ TEST_P(LearnerPerAgent, ActingAfterAnUpdateSeesTheSameNetwork) {
 // product the split rules allow is split: threshold 0) and at the compact preset (the real
 // shapes, default threshold). A warmed-up update at 2 threads still makes no allocation on
 // any thread (the pool adds its workers' counts to the guard).
-void fill_replay(const agent::ReplayLayout& l, agent::Replay& main, agent::Replay& sil) {
-  agent::replay_init(main, l, 256, 256 * l.max_objects, "main");
-  agent::replay_init(sil, l, 64, 64 * l.max_objects, "sil");
+void fill_memories(const agent::MemoryLayout& l, agent::ExperienceMemory& main,
+                   agent::ExperienceMemory& sil) {
+  agent::memory_init(main, l, 256, 256 * l.max_objects, "main");
+  agent::memory_init(sil, l, 64, 64 * l.max_objects, "sil");
   engine::Rng env = engine::Rng::from_seed(4);
-  agent::replay_begin(main, agent_test::make_frame(l, 2, 0).view(l));
+  agent::memory_begin(main, agent_test::make_frame(l, 2, 0).view(l));
   for (int t = 1; t < 120; ++t) {
     const int count = 1 + static_cast<int>(env.below(static_cast<std::uint64_t>(l.max_objects)));
     const FrameBuf f = agent_test::make_frame(l, count, t);
     const kitchen::Action act =
         agent::decode_action(static_cast<int>(env.below(agent::num_actions(1))));
-    agent::replay_step(main, act.type, act.target, t % 40 == 0 ? 1.0f : -0.04f, t % 40 == 0,
+    agent::memory_step(main, act.type, act.target, t % 40 == 0 ? 1.0f : -0.04f, t % 40 == 0,
                        f.view(l));
-    if (t % 40 == 0) agent::replay_begin(main, f.view(l));
+    if (t % 40 == 0) agent::memory_begin(main, f.view(l));
   }
-  agent::replay_copy_episode(main, 60, sil);
+  agent::memory_copy_episode(main, 60, sil);
 }
 
 std::vector<std::uint8_t> every_parameter_byte(const agent::Learner& L) {
@@ -343,14 +340,14 @@ std::vector<std::uint8_t> every_parameter_byte(const agent::Learner& L) {
 }
 
 void expect_thread_invariant(const char* slug, const nets::ModelConfig& net, int updates) {
-  const agent::AgentSpec s = spec(slug);
-  agent::ReplayLayout l;
+  const agent::AgentSpec s = spec_of(slug);
+  agent::MemoryLayout l;
   l.ego_bytes = net.ego_size * net.ego_size;
   l.patch_bytes = agent::uses_pixels(s) ? net.patch * net.patch : 0;
   l.oracle = !agent::uses_pixels(s);
   l.max_objects = net.max_objects;
-  agent::Replay main, sil;
-  fill_replay(l, main, sil);
+  agent::ExperienceMemory main, sil;
+  fill_memories(l, main, sil);
   agent::LearnerConfig c = agent::learner_config_for(net);
   c.adam.lr = 1e-3f;  // large steps: a one-ulp difference anywhere grows visibly
   std::vector<std::uint8_t> first;
@@ -421,7 +418,7 @@ TEST(Learner, RefusesANetworkThatDisagreesWithTheObservation) {
   }
   auto refused = [](nets::ModelConfig net, const char* field) {
     try {
-      agent::Learner L(net, spec("oracle"), fast_config(), 1);
+      agent::Learner L(net, spec_of("oracle"), fast_config(), 1);
     } catch (const std::invalid_argument& e) {
       EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
       return true;
@@ -444,8 +441,8 @@ TEST(Learner, RefusesANetworkThatDisagreesWithTheObservation) {
 TEST(Learner, ObservationContractComparesTheNetworkWithItsFrames) {
   agent::Env env;
   agent::env_init(env, kitchen::TaskId::FillCup, kitchen::kPatchSmall);
-  const agent::ReplayLayout pixels = agent::env_layout(env, true, false);
-  const agent::ReplayLayout oracle = agent::env_layout(env, false, true);
+  const agent::MemoryLayout pixels = agent::env_layout(env, true, false);
+  const agent::MemoryLayout oracle = agent::env_layout(env, false, true);
   nets::ModelConfig net = agent::net_config("tiny");
   EXPECT_NO_THROW(agent::check_observation_contract(net, pixels));
   nets::ModelConfig ego = net;

@@ -187,7 +187,7 @@ TEST(RunCheckpoint, CheckpointLearnerHasTheRunsSettings) {
 
 // What the file says is checked before it is used: with the section checksums recomputed,
 // a header asking for huge buffers or a huge budget, a state step beyond the budget or one
-// that the stored replay contradicts, and bytes after the last section are refused in one
+// that the stored replay buffer contradicts, and bytes after the last section are refused in one
 // line (the reader used to allocate ~74 TB for the first, run forever on the second and
 // accept the rest).
 TEST(RunCheckpoint, ForgedCountsStepsAndTrailingBytesAreRefused) {
@@ -197,7 +197,7 @@ TEST(RunCheckpoint, ForgedCountsStepsAndTrailingBytesAreRefused) {
   const std::string path = dir + "/checkpoint.bin";
   const std::string good = agent_test::read_bytes(path);
   const std::vector<std::size_t> ends = agent_test::section_ends(good);
-  ASSERT_EQ(ends.size(), 5u);  // header, learner, state, replay, SIL
+  ASSERT_EQ(ends.size(), 5u);  // header, learner, state, replay buffer, SIL buffer
   const auto refusal = [&](const std::string& bytes) -> std::string {
     agent_test::write_bytes(path, bytes);
     try {

@@ -2,10 +2,12 @@
 #pragma once
 
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
-#include "agent/replay.h"
+#include "agent/agents.h"
+#include "agent/memory.h"
 #include "agent/train.h"
 #include "nets/models.h"
 
@@ -50,8 +52,8 @@ inline agent::TrainConfig tiny_train_config(const std::string& agent_slug, const
   return c;
 }
 
-inline agent::ReplayLayout tiny_layout(bool oracle = false) {
-  agent::ReplayLayout l;
+inline agent::MemoryLayout tiny_layout(bool oracle = false) {
+  agent::MemoryLayout l;
   l.ego_bytes = 12 * 12;
   l.patch_bytes = oracle ? 0 : 8 * 8;
   l.oracle = oracle;
@@ -64,7 +66,7 @@ struct FrameBuf {
   std::vector<std::uint8_t> ego, patches;
   std::vector<float> loc, oracle;
   int count = 0;
-  agent::FrameView view(const agent::ReplayLayout& l) const {
+  agent::FrameView view(const agent::MemoryLayout& l) const {
     agent::FrameView f;
     f.ego = ego.data();
     f.loc = loc.data();
@@ -78,7 +80,7 @@ struct FrameBuf {
 };
 
 // Frame whose every byte derives from `tag` (so frames can be told apart after a copy).
-inline FrameBuf make_frame(const agent::ReplayLayout& l, int count, int tag) {
+inline FrameBuf make_frame(const agent::MemoryLayout& l, int count, int tag) {
   FrameBuf b;
   b.count = count;
   b.ego.resize(l.ego_bytes);
@@ -91,6 +93,22 @@ inline FrameBuf make_frame(const agent::ReplayLayout& l, int count, int tag) {
   b.oracle.resize(static_cast<std::size_t>(l.max_objects) * agent::kOracleFloats);
   for (std::size_t i = 0; i < b.oracle.size(); ++i) b.oracle[i] = static_cast<float>(tag * 100 + i);
   return b;
+}
+
+// The agent of a slug; an unknown slug throws, so a typo cannot test another agent.
+inline agent::AgentSpec spec_of(const char* slug) {
+  agent::AgentSpec s;
+  if (!agent::parse_agent(slug, &s)) throw std::invalid_argument(std::string("agent ") + slug);
+  return s;
+}
+
+// Pushes `frames` synthetic frames into r: an episode start, then frames - 1 transitions
+// (every ninth one terminal, object counts 0..3).
+inline void push_frames(agent::ExperienceMemory& r, const agent::MemoryLayout& l, int frames) {
+  agent::memory_begin(r, make_frame(l, 2, 0).view(l));
+  for (int t = 1; t < frames; ++t)
+    agent::memory_step(r, static_cast<std::uint8_t>(t % 16), 0, -0.04f, t % 9 == 0,
+                       make_frame(l, t % 4, t).view(l));
 }
 
 }  // namespace agent_test

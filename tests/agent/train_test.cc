@@ -183,9 +183,9 @@ TEST(Train, StopSignalCheckpointsBetweenRowsAndResumesBitIdentically) {
   }
 }
 
-// A run long enough for its replay ring to wrap (1024 frames) and for successful episodes
+// A run long enough for its replay buffer to wrap (1024 frames) and for successful episodes
 // to reach the SIL buffer (toast-bread, seed 4: one of its first five episodes succeeds), so a
-// rebuilt replay is compared where eviction and SIL copies happen.
+// rebuilt experience memory is compared where eviction and SIL copies happen.
 agent::TrainConfig slim_run(const std::string& out) {
   agent::TrainConfig c = tiny_run("load", out);
   c.task = "toast-bread";
@@ -211,8 +211,8 @@ long successes_at(const std::string& dir, std::uint64_t step) {
   return -1;
 }
 
-// A killed run, copied without its replay and resumed, ends as the uninterrupted run: the
-// replay rebuilt from episodes.bin is the one the loop filled, to the bit.
+// A killed run, copied without its experience memory and resumed, ends as the uninterrupted run:
+// the memory rebuilt from episodes.bin is the one the loop filled, to the bit.
 TEST(Train, SlimCheckpointResumesBitIdentically) {
   const std::string whole = fresh_dir("slim_whole"), killed = fresh_dir("slim_killed"),
                     slim = fresh_dir("slim_copy");
@@ -224,7 +224,7 @@ TEST(Train, SlimCheckpointResumesBitIdentically) {
   const agent::SlimResult s = agent::slim_checkpoint(killed, slim);
   EXPECT_EQ(s.step, 2400u);
   EXPECT_GT(s.episodes, 0u);
-  EXPECT_LT(s.slim_bytes * 4, s.full_bytes);  // the replay is most of a checkpoint
+  EXPECT_LT(s.slim_bytes * 4, s.full_bytes);  // the memory is most of a checkpoint
   // the copy is cut at the checkpoint: rows to 2400, the records it counts
   EXPECT_EQ(successes_at(slim, 3600), -1);
   EXPECT_LT(file_bytes(slim + "/episodes.bin").size(), file_bytes(killed + "/episodes.bin").size());
@@ -261,7 +261,7 @@ TEST(Train, SlimCheckpointRebuildsFromALogThatBeginsAfterStepZero) {
   EXPECT_EQ(a.weights_hash, b.weights_hash);
   EXPECT_EQ(deterministic_metrics(copy), deterministic_metrics(whole));
 
-  // a replay of 4096 frames still holds step 0's frame at 2400: the later log cannot say it
+  // a replay buffer of 4096 frames still holds step 0's frame at 2400: the later log cannot say it
   agent::TrainConfig c = slim_run(big);
   c.replay_frames = 4096;
   c.steps = 2400;
@@ -270,7 +270,7 @@ TEST(Train, SlimCheckpointRebuildsFromALogThatBeginsAfterStepZero) {
   agent::resume(big, {}, 0, false, /*threads=*/1, /*new_episode_log=*/true);
   try {
     agent::slim_checkpoint(big, fresh_dir("slim_cut_big_copy"));
-    ADD_FAILURE() << "slim accepted a log that begins after the replay's oldest frame";
+    ADD_FAILURE() << "slim accepted a log that begins after the replay buffer's oldest frame";
   } catch (const agent::FormatError& e) {
     EXPECT_NE(std::string(e.what()).find("begins after the oldest frame of the replay buffer"),
               std::string::npos)

@@ -1,4 +1,4 @@
-#include "agent/replay.h"
+#include "agent/memory.h"
 
 #include <algorithm>
 #include <cstring>
@@ -12,25 +12,26 @@ namespace agent {
 
 namespace {
 
-std::size_t frame_bytes(const ReplayLayout& l) {
+std::size_t frame_bytes(const MemoryLayout& l) {
   return static_cast<std::size_t>(l.ego_bytes) + sizeof(float) * kLocFloats +
          sizeof(std::uint64_t) + 3 + sizeof(float) + 1;
 }
 
-void evict_oldest(Replay& r) {
+void evict_oldest(ExperienceMemory& r) {
   if (r.flags[slot(r, r.tail)] & kValid) --r.valid;
   ++r.tail;
 }
 
-std::uint64_t push_frame(Replay& r, const FrameView& f) {
+std::uint64_t push_frame(ExperienceMemory& r, const FrameView& f) {
   const int n = f.count;
   if (n < 0 || n > r.layout.max_objects)
-    arena::throw_capacity("replay frame objects (ReplayLayout::max_objects)", r.layout.max_objects);
+    arena::throw_capacity("experience memory frame objects (MemoryLayout::max_objects)",
+                          r.layout.max_objects);
   if (r.head - r.tail >= r.frames) evict_oldest(r);
   // object records are contiguous per frame: skip the ring's tail end when it is too short.
-  // The skipped records stay inside the live range that replay_save writes and replay_hash
+  // The skipped records stay inside the live range that memory_save writes and memory_hash
   // covers, so they are zeroed: every byte saved or hashed was written first, whatever the
-  // allocator left there (and a rebuilt replay zeroes the same records).
+  // allocator left there (and a rebuilt memory zeroes the same records).
   const std::uint64_t pos = r.obj_head % r.records;
   if (pos + static_cast<std::uint64_t>(n) > r.records) {
     std::memset(r.objs + pos * r.record_bytes, 0, (r.records - pos) * r.record_bytes);
@@ -73,10 +74,10 @@ std::uint64_t push_frame(Replay& r, const FrameView& f) {
 
 }  // namespace
 
-void replay_init(Replay& r, const ReplayLayout& layout, std::uint32_t frames, std::uint64_t records,
-                 const char* name) {
+void memory_init(ExperienceMemory& r, const MemoryLayout& layout, std::uint32_t frames,
+                 std::uint64_t records, const char* name) {
   if (frames < 2 || records < static_cast<std::uint64_t>(layout.max_objects))
-    throw std::invalid_argument(std::string("replay ") + name + ": capacity too small");
+    throw std::invalid_argument(std::string(name) + ": capacity too small");
   r.layout = layout;
   r.record_bytes =
       layout.patch_bytes + (layout.oracle ? static_cast<int>(sizeof(float)) * kOracleFloats : 0);
@@ -84,7 +85,8 @@ void replay_init(Replay& r, const ReplayLayout& layout, std::uint32_t frames, st
   r.frames = frames;
   r.records = records;
   if (layout.patch_bytes % 4 != 0)
-    throw std::invalid_argument("replay: patch bytes must be a multiple of 4 (float rows follow)");
+    throw std::invalid_argument(
+        "experience memory: patch bytes must be a multiple of 4 (float rows follow)");
   const std::size_t bytes = frames * frame_bytes(layout) +
                             records * static_cast<std::size_t>(r.record_bytes) + 10 * arena::kAlign;
   r.mem.init(bytes, name);
@@ -97,20 +99,20 @@ void replay_init(Replay& r, const ReplayLayout& layout, std::uint32_t frames, st
   r.reward = LK_ALLOC(r.mem, float, frames);
   r.flags = LK_ALLOC(r.mem, std::uint8_t, frames);
   r.objs = LK_ALLOC(r.mem, std::uint8_t, records * static_cast<std::size_t>(r.record_bytes));
-  replay_clear(r);
+  memory_clear(r);
 }
 
-void replay_clear(Replay& r) {
+void memory_clear(ExperienceMemory& r) {
   r.head = r.tail = r.obj_head = r.valid = r.evicted_early = 0;
 }
 
-std::uint64_t replay_begin(Replay& r, const FrameView& first) {
+std::uint64_t memory_begin(ExperienceMemory& r, const FrameView& first) {
   return push_frame(r, first);
 }
 
-std::uint64_t replay_step(Replay& r, std::uint8_t type, std::uint8_t target, float reward,
+std::uint64_t memory_step(ExperienceMemory& r, std::uint8_t type, std::uint8_t target, float reward,
                           bool terminal, const FrameView& next) {
-  if (r.head == r.tail) throw std::logic_error("replay_step before replay_begin");
+  if (r.head == r.tail) throw std::logic_error("memory_step before memory_begin");
   const std::uint64_t prev = r.head - 1;
   // push first: if pushing evicts `prev` (a ring of 1 frame) the transition is dropped
   const std::uint64_t seq = push_frame(r, next);
@@ -125,7 +127,7 @@ std::uint64_t replay_step(Replay& r, std::uint8_t type, std::uint8_t target, flo
   return seq;
 }
 
-bool replay_sample(const Replay& r, engine::Rng& rng, std::uint64_t* seq) {
+bool memory_sample(const ExperienceMemory& r, engine::Rng& rng, std::uint64_t* seq) {
   if (r.valid == 0) return false;
   const std::uint32_t live = static_cast<std::uint32_t>(r.head - r.tail);
   // rejection: invalid frames are one per episode (its last), so this ends in ~1 draw
@@ -145,7 +147,7 @@ bool replay_sample(const Replay& r, engine::Rng& rng, std::uint64_t* seq) {
   return false;
 }
 
-FrameView replay_frame(const Replay& r, std::uint64_t seq) {
+FrameView memory_frame(const ExperienceMemory& r, std::uint64_t seq) {
   const std::uint32_t s = slot(r, seq);
   FrameView f;
   f.ego = r.ego + static_cast<std::size_t>(s) * r.layout.ego_bytes;
@@ -159,19 +161,20 @@ FrameView replay_frame(const Replay& r, std::uint64_t seq) {
   return f;
 }
 
-void replay_copy_episode(const Replay& src, std::uint64_t from, Replay& dst) {
+void memory_copy_episode(const ExperienceMemory& src, std::uint64_t from, ExperienceMemory& dst) {
   if (from < src.tail) from = src.tail;
   if (from >= src.head) return;
-  replay_begin(dst, replay_frame(src, from));
+  memory_begin(dst, memory_frame(src, from));
   for (std::uint64_t s = from; s + 1 < src.head; ++s) {
     const std::uint32_t k = slot(src, s);
     if (!(src.flags[k] & kValid)) break;
-    replay_step(dst, src.act_type[k], src.act_target[k], src.reward[k],
-                (src.flags[k] & kTerminal) != 0, replay_frame(src, s + 1));
+    memory_step(dst, src.act_type[k], src.act_target[k], src.reward[k],
+                (src.flags[k] & kTerminal) != 0, memory_frame(src, s + 1));
   }
 }
 
-bool replay_return_to_success(const Replay& r, std::uint64_t seq, float gamma, float* ret) {
+bool memory_return_to_success(const ExperienceMemory& r, std::uint64_t seq, float gamma,
+                              float* ret) {
   if (seq < r.tail) return false;
   double g = 0.0, discount = 1.0;  // in double: up to 500 terms
   for (std::uint64_t s = seq; s + 1 < r.head; ++s) {
@@ -191,7 +194,7 @@ namespace {
 
 // Calls f(ptr, bytes) for the live part of a per-slot array of `stride` bytes per slot.
 template <class F>
-void live_slots(const Replay& r, const void* base, std::size_t stride, F&& f) {
+void live_slots(const ExperienceMemory& r, const void* base, std::size_t stride, F&& f) {
   const auto* b = static_cast<const std::uint8_t*>(base);
   std::uint64_t s = r.tail;
   while (s < r.head) {
@@ -203,7 +206,7 @@ void live_slots(const Replay& r, const void* base, std::size_t stride, F&& f) {
 }
 
 template <class F>
-void live_records(const Replay& r, F&& f) {
+void live_records(const ExperienceMemory& r, F&& f) {
   if (r.head == r.tail) return;
   std::uint64_t s = r.obj_start[slot(r, r.tail)];
   while (s < r.obj_head) {
@@ -215,7 +218,7 @@ void live_records(const Replay& r, F&& f) {
 }
 
 template <class F>
-void for_each_live(const Replay& r, F&& f) {
+void for_each_live(const ExperienceMemory& r, F&& f) {
   live_slots(r, r.ego, r.layout.ego_bytes, f);
   live_slots(r, r.loc, sizeof(float) * kLocFloats, f);
   live_slots(r, r.obj_start, sizeof(std::uint64_t), f);
@@ -229,7 +232,7 @@ void for_each_live(const Replay& r, F&& f) {
 
 }  // namespace
 
-void replay_save(const Replay& r, Writer& w) {
+void memory_save(const ExperienceMemory& r, Writer& w) {
   w.pod(r.layout);
   w.pod(r.frames);
   w.pod(r.records);
@@ -241,22 +244,23 @@ void replay_save(const Replay& r, Writer& w) {
   for_each_live(r, [&](const void* p, std::size_t n) { w.bytes(p, n); });
 }
 
-void replay_load(Replay& r, Reader& rd) {
-  ReplayLayout l;
+void memory_load(ExperienceMemory& r, Reader& rd) {
+  MemoryLayout l;
   std::uint32_t frames = 0;
   std::uint64_t records = 0;
   rd.pod(&l);
   rd.pod(&frames);
   rd.pod(&records);
   if (!(l == r.layout) || frames != r.frames || records != r.records)
-    throw FormatError(rd.path() + ": replay layout differs from this run's configuration");
+    throw FormatError(rd.path() +
+                      ": experience memory layout differs from this run's configuration");
   rd.pod(&r.head);
   rd.pod(&r.tail);
   rd.pod(&r.obj_head);
   rd.pod(&r.valid);
   rd.pod(&r.evicted_early);
   if (r.tail > r.head || r.head - r.tail > r.frames)
-    throw FormatError(rd.path() + ": malformed replay counters");
+    throw FormatError(rd.path() + ": malformed experience memory counters");
   // per-slot arrays first (obj_start is needed to locate the records)
   auto read_slots = [&](void* base, std::size_t stride) {
     live_slots(r, base, stride,
@@ -272,11 +276,11 @@ void replay_load(Replay& r, Reader& rd) {
   read_slots(r.flags, 1);
   if (r.head > r.tail && (r.obj_start[slot(r, r.tail)] > r.obj_head ||
                           r.obj_head - r.obj_start[slot(r, r.tail)] > r.records))
-    throw FormatError(rd.path() + ": malformed replay records");
+    throw FormatError(rd.path() + ": malformed experience memory records");
   live_records(r, [&](const void* p, std::size_t n) { rd.bytes(const_cast<void*>(p), n); });
 }
 
-std::uint64_t replay_hash(const Replay& r) {
+std::uint64_t memory_hash(const ExperienceMemory& r) {
   engine::Hasher h;
   h.add_pod(r.head);
   h.add_pod(r.tail);

@@ -1,4 +1,4 @@
-#include "agent/replay.h"
+#include "agent/memory.h"
 
 #include <gtest/gtest.h>
 
@@ -16,21 +16,21 @@ using agent_test::make_frame;
 using agent_test::tiny_layout;
 
 // Frame tag of a stored frame, read back from its location (make_frame writes tag there).
-int tag_of(const agent::Replay& r, std::uint64_t seq) {
-  return static_cast<int>(agent::replay_frame(r, seq).loc[0]);
+int tag_of(const agent::ExperienceMemory& r, std::uint64_t seq) {
+  return static_cast<int>(agent::memory_frame(r, seq).loc[0]);
 }
 
-TEST(Replay, StoresFramesAndTransitionsByIndex) {
-  const agent::ReplayLayout l = tiny_layout();
-  agent::Replay r;
-  agent::replay_init(r, l, 16, 64, "test replay");
+TEST(ExperienceMemory, StoresFramesAndTransitionsByIndex) {
+  const agent::MemoryLayout l = tiny_layout();
+  agent::ExperienceMemory r;
+  agent::memory_init(r, l, 16, 64, "test memory");
   auto f0 = make_frame(l, 2, 0), f1 = make_frame(l, 3, 1), f2 = make_frame(l, 0, 2);
-  agent::replay_begin(r, f0.view(l));
-  agent::replay_step(r, 8, 1, -0.04f, false, f1.view(l));
-  agent::replay_step(r, 3, 0, 0.96f, true, f2.view(l));
+  agent::memory_begin(r, f0.view(l));
+  agent::memory_step(r, 8, 1, -0.04f, false, f1.view(l));
+  agent::memory_step(r, 3, 0, 0.96f, true, f2.view(l));
   EXPECT_EQ(r.valid, 2u);
   EXPECT_EQ(agent::live_frames(r), 3u);
-  const agent::FrameView v1 = agent::replay_frame(r, 1);
+  const agent::FrameView v1 = agent::memory_frame(r, 1);
   EXPECT_EQ(v1.count, 3);
   EXPECT_EQ(0, std::memcmp(v1.ego, f1.ego.data(), l.ego_bytes));
   for (int k = 0; k < 3; ++k)
@@ -44,13 +44,13 @@ TEST(Replay, StoresFramesAndTransitionsByIndex) {
   EXPECT_FALSE(r.flags[agent::slot(r, 2)] & agent::kValid);  // last frame: no transition
 }
 
-TEST(Replay, OracleFeaturesRoundTrip) {
-  const agent::ReplayLayout l = tiny_layout(true);
-  agent::Replay r;
-  agent::replay_init(r, l, 8, 32, "oracle replay");
+TEST(ExperienceMemory, OracleFeaturesRoundTrip) {
+  const agent::MemoryLayout l = tiny_layout(true);
+  agent::ExperienceMemory r;
+  agent::memory_init(r, l, 8, 32, "oracle memory");
   auto f = make_frame(l, 3, 5);
-  agent::replay_begin(r, f.view(l));
-  const agent::FrameView v = agent::replay_frame(r, 0);
+  agent::memory_begin(r, f.view(l));
+  const agent::FrameView v = agent::memory_frame(r, 0);
   ASSERT_NE(v.oracle, nullptr);
   for (int k = 0; k < 3; ++k)
     for (int j = 0; j < agent::kOracleFloats; ++j)
@@ -59,19 +59,19 @@ TEST(Replay, OracleFeaturesRoundTrip) {
                 f.oracle[k * agent::kOracleFloats + j]);
 }
 
-TEST(Replay, EvictsOldestAndNeverSamplesEpisodeEnds) {
-  const agent::ReplayLayout l = tiny_layout();
-  agent::Replay r;
-  agent::replay_init(r, l, 10, 40, "ring");
+TEST(ExperienceMemory, EvictsOldestAndNeverSamplesEpisodeEnds) {
+  const agent::MemoryLayout l = tiny_layout();
+  agent::ExperienceMemory r;
+  agent::memory_init(r, l, 10, 40, "ring");
   int tag = 0;
   // episodes of 4 frames (3 transitions) with mixed object counts
   for (int ep = 0; ep < 7; ++ep) {
     auto f = make_frame(l, tag % 4, tag);
-    agent::replay_begin(r, f.view(l));
+    agent::memory_begin(r, f.view(l));
     ++tag;
     for (int t = 0; t < 3; ++t, ++tag) {
       auto g = make_frame(l, tag % 4, tag);
-      agent::replay_step(r, static_cast<std::uint8_t>(t), 0, -0.04f, false, g.view(l));
+      agent::memory_step(r, static_cast<std::uint8_t>(t), 0, -0.04f, false, g.view(l));
     }
   }
   EXPECT_EQ(agent::live_frames(r), 10u);
@@ -80,46 +80,46 @@ TEST(Replay, EvictsOldestAndNeverSamplesEpisodeEnds) {
   engine::Rng rng = engine::Rng::from_seed(3);
   for (int i = 0; i < 500; ++i) {
     std::uint64_t seq = 0;
-    ASSERT_TRUE(agent::replay_sample(r, rng, &seq));
+    ASSERT_TRUE(agent::memory_sample(r, rng, &seq));
     ASSERT_GE(seq, r.tail);
     ASSERT_LT(seq + 1, r.head);
     EXPECT_NE(seq % 4, 3u) << "sampled the last frame of an episode";
     EXPECT_EQ(tag_of(r, seq + 1), tag_of(r, seq) + 1);
-    EXPECT_EQ(agent::replay_frame(r, seq).count, tag_of(r, seq) % 4);
+    EXPECT_EQ(agent::memory_frame(r, seq).count, tag_of(r, seq) % 4);
   }
 }
 
-TEST(Replay, ObjectBudgetEvictsEarlyButKeepsContentsIntact) {
-  const agent::ReplayLayout l = tiny_layout();
-  agent::Replay r;
-  agent::replay_init(r, l, 50, 7, "small pool");  // 7 records for up to 50 frames
+TEST(ExperienceMemory, ObjectBudgetEvictsEarlyButKeepsContentsIntact) {
+  const agent::MemoryLayout l = tiny_layout();
+  agent::ExperienceMemory r;
+  agent::memory_init(r, l, 50, 7, "small pool");  // 7 records for up to 50 frames
   auto f = make_frame(l, 3, 0);
-  agent::replay_begin(r, f.view(l));
+  agent::memory_begin(r, f.view(l));
   for (int t = 1; t < 20; ++t) {
     auto g = make_frame(l, 3, t);
-    agent::replay_step(r, 0, 0, 0.0f, false, g.view(l));
+    agent::memory_step(r, 0, 0, 0.0f, false, g.view(l));
   }
   EXPECT_GT(r.evicted_early, 0u);
   EXPECT_LE(agent::live_frames(r), 2u);  // 3 records per frame, 7 records
-  const agent::FrameView v = agent::replay_frame(r, r.head - 1);
+  const agent::FrameView v = agent::memory_frame(r, r.head - 1);
   auto want = make_frame(l, 3, 19);
   EXPECT_EQ(0, std::memcmp(v.patches + 2 * v.patch_stride, want.patches.data() + 2 * l.patch_bytes,
                            l.patch_bytes));
 }
 
-TEST(Replay, CopyEpisodeIntoSilBuffer) {
-  const agent::ReplayLayout l = tiny_layout();
-  agent::Replay main, sil;
-  agent::replay_init(main, l, 32, 128, "main");
-  agent::replay_init(sil, l, 32, 128, "sil");
+TEST(ExperienceMemory, CopyEpisodeIntoSilBuffer) {
+  const agent::MemoryLayout l = tiny_layout();
+  agent::ExperienceMemory main, sil;
+  agent::memory_init(main, l, 32, 128, "main");
+  agent::memory_init(sil, l, 32, 128, "sil");
   auto f = make_frame(l, 1, 0);
-  agent::replay_begin(main, f.view(l));
+  agent::memory_begin(main, f.view(l));
   auto g = make_frame(l, 2, 1);
-  agent::replay_step(main, 0, 0, -0.04f, false, g.view(l));
-  const std::uint64_t start = agent::replay_begin(main, make_frame(l, 2, 10).view(l));
+  agent::memory_step(main, 0, 0, -0.04f, false, g.view(l));
+  const std::uint64_t start = agent::memory_begin(main, make_frame(l, 2, 10).view(l));
   for (int t = 11; t < 14; ++t)
-    agent::replay_step(main, 9, 1, t == 13 ? 0.96f : -0.04f, t == 13, make_frame(l, 2, t).view(l));
-  agent::replay_copy_episode(main, start, sil);
+    agent::memory_step(main, 9, 1, t == 13 ? 0.96f : -0.04f, t == 13, make_frame(l, 2, t).view(l));
+  agent::memory_copy_episode(main, start, sil);
   EXPECT_EQ(agent::live_frames(sil), 4u);
   EXPECT_EQ(sil.valid, 3u);
   EXPECT_EQ(tag_of(sil, 0), 10);
@@ -128,102 +128,99 @@ TEST(Replay, CopyEpisodeIntoSilBuffer) {
 
 // The SIL return bound's input: the discounted return from a transition to its episode's
 // success, defined only where a success ends the recorded episode.
-TEST(Replay, ReturnToSuccessSumsTheEpisodesDiscountedRewards) {
-  const agent::ReplayLayout l = tiny_layout();
-  agent::Replay r;
-  agent::replay_init(r, l, 16, 64, "test replay");
+TEST(ExperienceMemory, ReturnToSuccessSumsTheEpisodesDiscountedRewards) {
+  const agent::MemoryLayout l = tiny_layout();
+  agent::ExperienceMemory r;
+  agent::memory_init(r, l, 16, 64, "test memory");
   auto f = make_frame(l, 1, 0);
-  agent::replay_begin(r, f.view(l));                      // seq 0
-  agent::replay_step(r, 0, 0, -0.04f, false, f.view(l));  // 0 -> 1
-  agent::replay_step(r, 0, 0, -0.04f, false, f.view(l));  // 1 -> 2
-  agent::replay_step(r, 8, 0, 1.0f, true, f.view(l));     // 2 -> 3, success
-  agent::replay_begin(r, f.view(l));                      // seq 4: an open episode
-  agent::replay_step(r, 0, 0, -0.04f, false, f.view(l));  // 4 -> 5
+  agent::memory_begin(r, f.view(l));                      // seq 0
+  agent::memory_step(r, 0, 0, -0.04f, false, f.view(l));  // 0 -> 1
+  agent::memory_step(r, 0, 0, -0.04f, false, f.view(l));  // 1 -> 2
+  agent::memory_step(r, 8, 0, 1.0f, true, f.view(l));     // 2 -> 3, success
+  agent::memory_begin(r, f.view(l));                      // seq 4: an open episode
+  agent::memory_step(r, 0, 0, -0.04f, false, f.view(l));  // 4 -> 5
   const float g = 0.9f;
   float ret = 123.0f;
-  ASSERT_TRUE(agent::replay_return_to_success(r, 2, g, &ret));
+  ASSERT_TRUE(agent::memory_return_to_success(r, 2, g, &ret));
   EXPECT_FLOAT_EQ(ret, 1.0f);
-  ASSERT_TRUE(agent::replay_return_to_success(r, 0, g, &ret));
+  ASSERT_TRUE(agent::memory_return_to_success(r, 0, g, &ret));
   EXPECT_FLOAT_EQ(ret, static_cast<float>(-0.04 - 0.04 * 0.9 + 0.81));
   ret = 123.0f;
-  EXPECT_FALSE(agent::replay_return_to_success(r, 3, g, &ret));  // the episode's last frame
-  EXPECT_FALSE(agent::replay_return_to_success(r, 4, g, &ret));  // no success recorded
+  EXPECT_FALSE(agent::memory_return_to_success(r, 3, g, &ret));  // the episode's last frame
+  EXPECT_FALSE(agent::memory_return_to_success(r, 4, g, &ret));  // no success recorded
   EXPECT_EQ(ret, 123.0f);
 }
 
-TEST(Replay, InsertAndSampleDoNotAllocate) {
-  const agent::ReplayLayout l = tiny_layout();
-  agent::Replay r;
-  agent::replay_init(r, l, 64, 128, "alloc");
+TEST(ExperienceMemory, InsertAndSampleDoNotAllocate) {
+  const agent::MemoryLayout l = tiny_layout();
+  agent::ExperienceMemory r;
+  agent::memory_init(r, l, 64, 128, "alloc");
   auto f = make_frame(l, 3, 1);
   const agent::FrameView v = f.view(l);
   engine::Rng rng = engine::Rng::from_seed(1);
-  agent::replay_begin(r, v);
-  for (int i = 0; i < 100; ++i) agent::replay_step(r, 1, 0, 0.0f, false, v);  // warm up
+  agent::memory_begin(r, v);
+  for (int i = 0; i < 100; ++i) agent::memory_step(r, 1, 0, 0.0f, false, v);  // warm up
   arena::AllocGuard guard;
   std::uint64_t seq = 0;
   for (int i = 0; i < 1000; ++i) {
-    agent::replay_step(r, 1, 0, 0.0f, i % 50 == 0, v);
-    if (i % 50 == 0) agent::replay_begin(r, v);
-    agent::replay_sample(r, rng, &seq);
+    agent::memory_step(r, 1, 0, 0.0f, i % 50 == 0, v);
+    if (i % 50 == 0) agent::memory_begin(r, v);
+    agent::memory_sample(r, rng, &seq);
   }
   EXPECT_EQ(guard.allocations(), 0u);
 }
 
-TEST(Replay, SaveLoadRoundTripsLiveContents) {
-  const agent::ReplayLayout l = tiny_layout();
-  agent::Replay a, b;
-  agent::replay_init(a, l, 12, 20, "a");
-  agent::replay_init(b, l, 12, 20, "b");
-  agent::replay_begin(a, make_frame(l, 2, 0).view(l));
-  for (int t = 1; t < 30; ++t)
-    agent::replay_step(a, static_cast<std::uint8_t>(t % 16), 0, -0.04f, t % 9 == 0,
-                       make_frame(l, t % 4, t).view(l));
+TEST(ExperienceMemory, SaveLoadRoundTripsLiveContents) {
+  const agent::MemoryLayout l = tiny_layout();
+  agent::ExperienceMemory a, b;
+  agent::memory_init(a, l, 12, 20, "a");
+  agent::memory_init(b, l, 12, 20, "b");
+  agent_test::push_frames(a, l, 30);
   const std::string path = ::testing::TempDir() + "replay_roundtrip.bin";
   {
     agent::Writer w;
     w.open(path);
-    agent::replay_save(a, w);
+    agent::memory_save(a, w);
     w.section_end();
     w.commit();
   }
   {
     agent::Reader rd(path);
-    agent::replay_load(b, rd);
+    agent::memory_load(b, rd);
     rd.section_end();
   }
-  EXPECT_EQ(agent::replay_hash(a), agent::replay_hash(b));
+  EXPECT_EQ(agent::memory_hash(a), agent::memory_hash(b));
   EXPECT_EQ(tag_of(b, b.head - 1), 29);
   // a flipped byte is refused by the checksum
   std::FILE* fp = std::fopen(path.c_str(), "r+b");
   std::fseek(fp, 100, SEEK_SET);
   std::fputc(0x5a, fp);
   std::fclose(fp);
-  agent::Replay c;
-  agent::replay_init(c, l, 12, 20, "c");
+  agent::ExperienceMemory c;
+  agent::memory_init(c, l, 12, 20, "c");
   EXPECT_THROW(
       {
         agent::Reader rd(path);
-        agent::replay_load(c, rd);
+        agent::memory_load(c, rd);
         rd.section_end();
       },
       std::runtime_error);
   std::remove(path.c_str());
 }
 
-// Two replays whose storage starts with different garbage (what malloc hands out varies
+// Two memories whose storage starts with different garbage (what malloc hands out varies
 // with MALLOC_PERTURB_ and heap history) hash and save the same bytes once the same frames
 // went in: the records skipped at the ring's short tail are zeroed, not left as found.
-void fill_storage(agent::Replay& r, int byte) {
+void fill_storage(agent::ExperienceMemory& r, int byte) {
   std::memset(r.objs, byte, r.records * static_cast<std::size_t>(r.record_bytes));
   std::memset(r.ego, byte, static_cast<std::size_t>(r.frames) * r.layout.ego_bytes);
 }
 
-std::string saved_bytes(const agent::Replay& r, const std::string& path) {
+std::string saved_bytes(const agent::ExperienceMemory& r, const std::string& path) {
   {
     agent::Writer w;
     w.open(path);
-    agent::replay_save(r, w);
+    agent::memory_save(r, w);
     w.commit();
   }
   std::FILE* f = std::fopen(path.c_str(), "rb");
@@ -234,23 +231,23 @@ std::string saved_bytes(const agent::Replay& r, const std::string& path) {
   return bytes;
 }
 
-TEST(Replay, SkippedRecordsAreWrittenBeforeTheyAreSavedOrHashed) {
-  agent::ReplayLayout none = tiny_layout(true);
+TEST(ExperienceMemory, SkippedRecordsAreWrittenBeforeTheyAreSavedOrHashed) {
+  agent::MemoryLayout none = tiny_layout(true);
   none.oracle = false;  // neither patches nor oracle: one placeholder byte per record
-  for (const agent::ReplayLayout& l : {tiny_layout(), tiny_layout(true), none}) {
-    agent::Replay a, b;
-    agent::replay_init(a, l, 12, 10, "a");
-    agent::replay_init(b, l, 12, 10, "b");
+  for (const agent::MemoryLayout& l : {tiny_layout(), tiny_layout(true), none}) {
+    agent::ExperienceMemory a, b;
+    agent::memory_init(a, l, 12, 10, "a");
+    agent::memory_init(b, l, 12, 10, "b");
     fill_storage(a, 0x00);
     fill_storage(b, 0x5a);
-    for (agent::Replay* r : {&a, &b}) {
-      agent::replay_begin(*r, make_frame(l, 3, 0).view(l));
+    for (agent::ExperienceMemory* r : {&a, &b}) {
+      agent::memory_begin(*r, make_frame(l, 3, 0).view(l));
       // 3 + 3 + 3 records leave a 1-record tail that the next 3-object frame skips
       for (int t = 1; t < 7; ++t)
-        agent::replay_step(*r, 1, 0, -0.04f, false, make_frame(l, 3, t).view(l));
+        agent::memory_step(*r, 1, 0, -0.04f, false, make_frame(l, 3, t).view(l));
     }
     ASSERT_GT(a.obj_head, 21u);  // the tail was skipped
-    EXPECT_EQ(agent::replay_hash(a), agent::replay_hash(b)) << l.patch_bytes << l.oracle;
+    EXPECT_EQ(agent::memory_hash(a), agent::memory_hash(b)) << l.patch_bytes << l.oracle;
     const std::string dir = ::testing::TempDir();
     EXPECT_EQ(saved_bytes(a, dir + "replay_garbage_a.bin"),
               saved_bytes(b, dir + "replay_garbage_b.bin"))
