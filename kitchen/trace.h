@@ -30,6 +30,8 @@
 
 namespace kitchen {
 
+// The trace format's version (kitchen/trace_file.h); part of trace_layout_hash.
+inline constexpr std::uint32_t kTraceVersion = 1;
 // Steps per trace: 100 episodes at the paper's 500-step limit; loading refuses more and
 // recording throws past it.
 inline constexpr std::uint32_t kMaxTraceSteps = 50000;

@@ -21,7 +21,6 @@
 
 namespace kitchen {
 
-inline constexpr std::uint32_t kTraceVersion = 1;
 // Trace files larger than this are refused before reading: kMaxTraceSteps records with a
 // generous 1 KiB of delta each (a random-policy step changes ~100 bytes of Data).
 inline constexpr std::uint64_t kMaxTraceFileBytes = 64ull << 20;

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "agent/serialize.h"
+#include "tests/agent/sealed_sections.h"
 #include "tests/agent/tiny_config.h"
 
 namespace {
@@ -46,18 +47,21 @@ void load(agent::Learner& L, const std::string& path) {
   r.expect_end();
 }
 
+// Gradients are not saved (every update recomputes them from zero), so the loaded learner
+// is compared by the bytes it saves again and by what it computes next.
 TEST(LearnerCheckpoint, RestoresEveryPartBitForBit) {
   for (const char* slug : {"aodqn", "load"}) {
     agent::Learner a(tiny_net(), spec_of(slug), agent::LearnerConfig{}, 1);
     train_a_little(a);
-    const std::string path = temp_path(std::string(slug) + ".bin");
+    const std::string path = temp_path(std::string("restores_") + slug + ".bin");
     save(a, path);
     agent::Learner b(tiny_net(), spec_of(slug), agent::LearnerConfig{}, 2);  // other init, rng
-    ASSERT_NE(agent::learner_hash(a), agent::learner_hash(b)) << slug;
+    ASSERT_NE(agent::weights_hash(a), agent::weights_hash(b)) << slug;
     load(b, path);
-    EXPECT_EQ(agent::learner_hash(a), agent::learner_hash(b)) << slug;
     EXPECT_EQ(agent::weights_hash(a), agent::weights_hash(b)) << slug;
     EXPECT_EQ(a.updates, b.updates) << slug;
+    save(b, path + ".again");
+    EXPECT_EQ(agent_test::read_bytes(path), agent_test::read_bytes(path + ".again")) << slug;
     // and they go on to compute the same thing
     train_a_little(a);
     train_a_little(b);
@@ -67,7 +71,7 @@ TEST(LearnerCheckpoint, RestoresEveryPartBitForBit) {
 
 TEST(LearnerCheckpoint, AnotherNetworkOrAgentIsRefused) {
   agent::Learner a(tiny_net(), spec_of("load"), agent::LearnerConfig{}, 1);
-  const std::string path = temp_path("load.bin");
+  const std::string path = temp_path("refused_load.bin");
   save(a, path);
   nets::ModelConfig wider = tiny_net();
   wider.q_hidden = 32;

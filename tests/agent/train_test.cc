@@ -280,7 +280,7 @@ TEST(Train, SlimCheckpointRebuildsFromALogThatBeginsAfterStepZero) {
 
 // A log that is not the run's own is refused in one line, by slim before it writes, and
 // by resume before it trains.
-TEST(Train, SlimCheckpointRefusesALogThatDoesNotRebuildItsReplay) {
+TEST(Train, SlimCheckpointRefusesALogThatDoesNotRebuildItsMemory) {
   const std::string a = fresh_dir("slim_a"), b = fresh_dir("slim_b"), copy = fresh_dir("slim_c");
   // two finished training episodes each: their records are what the rebuild replays
   agent::TrainConfig c = slim_run(a);
