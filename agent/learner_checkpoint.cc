@@ -28,6 +28,27 @@ void load_params(nets::Params& p, Reader& r, bool moments) {
   }
   std::memset(p.g, 0, p.total * sizeof(float));
 }
+// An auxiliary head (object model or COBRA; null when the agent has none): a presence
+// byte, then its parameters with moments, its Adam state and its RNG.
+template <class Head>
+void save_aux(const Head* head, const nets::AdamState& adam, Writer& w) {
+  w.pod(static_cast<std::uint8_t>(head != nullptr));
+  if (head == nullptr) return;
+  save_params(head->params, w, true);
+  w.pod(adam);
+  w.pod(head->rng);
+}
+template <class Head>
+void load_aux(Head* head, nets::AdamState& adam, Reader& r, const char* what) {
+  std::uint8_t present = 0;
+  r.pod(&present);
+  if ((present != 0) != (head != nullptr))
+    throw FormatError(r.path() + ": " + what + " differs from this run's agent");
+  if (head == nullptr) return;
+  load_params(head->params, r, true);
+  r.pod(&adam);
+  r.pod(&head->rng);
+}
 }  // namespace
 
 void learner_save(const Learner& L, Writer& w) {
@@ -37,18 +58,8 @@ void learner_save(const Learner& L, Writer& w) {
   w.pod(L.adam);
   w.pod(L.rng);
   w.pod(L.updates);
-  w.pod(static_cast<std::uint8_t>(L.head != nullptr));
-  if (L.head != nullptr) {
-    save_params(L.head->params, w, true);
-    w.pod(L.head_adam);
-    w.pod(L.head->rng);
-  }
-  w.pod(static_cast<std::uint8_t>(L.cobra != nullptr));
-  if (L.cobra != nullptr) {
-    save_params(L.cobra->params, w, true);
-    w.pod(L.cobra_adam);
-    w.pod(L.cobra->rng);
-  }
+  save_aux(L.head.get(), L.head_adam, w);
+  save_aux(L.cobra.get(), L.cobra_adam, w);
 }
 
 void learner_load(Learner& L, Reader& r) {
@@ -61,24 +72,8 @@ void learner_load(Learner& L, Reader& r) {
   r.pod(&L.adam);
   r.pod(&L.rng);
   r.pod(&L.updates);
-  std::uint8_t has_head = 0;
-  r.pod(&has_head);
-  if ((has_head != 0) != (L.head != nullptr))
-    throw FormatError(r.path() + ": auxiliary head differs from this run's agent");
-  if (L.head != nullptr) {
-    load_params(L.head->params, r, true);
-    r.pod(&L.head_adam);
-    r.pod(&L.head->rng);
-  }
-  std::uint8_t has_cobra = 0;
-  r.pod(&has_cobra);
-  if ((has_cobra != 0) != (L.cobra != nullptr))
-    throw FormatError(r.path() + ": COBRA head differs from this run's agent");
-  if (L.cobra != nullptr) {
-    load_params(L.cobra->params, r, true);
-    r.pod(&L.cobra_adam);
-    r.pod(&L.cobra->rng);
-  }
+  load_aux(L.head.get(), L.head_adam, r, "auxiliary head");
+  load_aux(L.cobra.get(), L.cobra_adam, r, "COBRA head");
 }
 
 }  // namespace agent

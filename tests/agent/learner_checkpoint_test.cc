@@ -1,5 +1,5 @@
 // agent/learner_checkpoint.h: a learner's checkpoint section restores it bit for bit (weights,
-// target, moments, RNGs, update count, auxiliary head), and bytes of another network or agent
+// target, moments, RNGs, update count, auxiliary heads), and bytes of another network or agent
 // are refused with one line.
 #include "agent/learner_checkpoint.h"
 
@@ -50,7 +50,7 @@ void load(agent::Learner& L, const std::string& path) {
 // Gradients are not saved (every update recomputes them from zero), so the loaded learner
 // is compared by the bytes it saves again and by what it computes next.
 TEST(LearnerCheckpoint, RestoresEveryPartBitForBit) {
-  for (const char* slug : {"aodqn", "load"}) {
+  for (const char* slug : {"aodqn", "load", "cobra"}) {
     agent::Learner a(tiny_net(), spec_of(slug), agent::LearnerConfig{}, 1);
     train_a_little(a);
     const std::string path = temp_path(std::string("restores_") + slug + ".bin");

@@ -1,4 +1,4 @@
-// kitchen/trace_file.h: a trace's bytes parse back to a trace that replays, the loader
+// kitchen/trace_file.h: record -> file -> load round trips on every task and replays, the loader
 // refuses damaged bytes with a reason, and the kitchen config flags word leaves a default
 // trace's bytes as they were.
 #include "kitchen/trace_file.h"
@@ -28,6 +28,31 @@ std::string temp_path(const std::string& name) {
 void reseal(std::vector<std::uint8_t>& b) {
   const std::uint64_t sum = engine::hash_bytes(b.data(), b.size() - 8);
   std::memcpy(b.data() + b.size() - 8, &sum, 8);
+}
+
+TEST(TraceFile, RecordSaveLoadReplayEveryTask) {
+  for (int ti = 0; ti < kNumTasks; ++ti) {
+    const TaskId task = static_cast<TaskId>(ti);
+    const Trace t = record_random(trace_header(task, {}, 11 + ti), 120);
+    ASSERT_EQ(t.steps.size(), 120u);
+    const std::string path = temp_path(std::string(task_slug(task)) + ".trace");
+    save_trace(t, path);
+    EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+    Trace u;
+    std::string err;
+    ASSERT_TRUE(load_trace(path, &u, &err)) << err;
+    EXPECT_EQ(u.header.task, task);
+    EXPECT_EQ(u.header.seed, 11u + ti);
+    ASSERT_EQ(u.steps.size(), t.steps.size());
+    for (std::size_t k = 0; k < t.steps.size(); ++k) {
+      EXPECT_EQ(u.steps[k].data_hash, t.steps[k].data_hash);
+      EXPECT_EQ(u.steps[k].obs_hash, t.steps[k].obs_hash);
+      EXPECT_EQ(u.steps[k].action.type, t.steps[k].action.type);
+    }
+    const ReplayResult r = replay_trace(u, {});
+    EXPECT_FALSE(r.diverged) << task_slug(task) << "\n" << r.report;
+    EXPECT_EQ(r.steps, 120);
+  }
 }
 
 TEST(TraceFile, RenderedVisibilityRoundTrips) {

@@ -1,16 +1,15 @@
-// kitchen/trace.h: record -> file -> load round trips on every task, scripted and random
-// recordings replay, and the deltas rebuild every recorded state (the loader's refusals:
-// trace_file_test.cc).
+// kitchen/trace.h: scripted and random recordings replay, episodes restart inside a trace,
+// and the deltas rebuild every recorded state (files and the loader: trace_file_test.cc).
 #include "kitchen/trace.h"
 
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <cstring>
-#include <filesystem>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "arena/alloc_counter.h"
 #include "engine/hash.h"
@@ -22,37 +21,6 @@
 
 namespace kitchen {
 namespace {
-
-std::string temp_path(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "loadkit_trace_test";
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
-}
-
-TEST(Trace, RecordSaveLoadReplayEveryTask) {
-  for (int ti = 0; ti < kNumTasks; ++ti) {
-    const TaskId task = static_cast<TaskId>(ti);
-    const Trace t = record_random(trace_header(task, {}, 11 + ti), 120);
-    ASSERT_EQ(t.steps.size(), 120u);
-    const std::string path = temp_path(std::string(task_slug(task)) + ".trace");
-    save_trace(t, path);
-    EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
-    Trace u;
-    std::string err;
-    ASSERT_TRUE(load_trace(path, &u, &err)) << err;
-    EXPECT_EQ(u.header.task, task);
-    EXPECT_EQ(u.header.seed, 11u + ti);
-    ASSERT_EQ(u.steps.size(), t.steps.size());
-    for (std::size_t k = 0; k < t.steps.size(); ++k) {
-      EXPECT_EQ(u.steps[k].data_hash, t.steps[k].data_hash);
-      EXPECT_EQ(u.steps[k].obs_hash, t.steps[k].obs_hash);
-      EXPECT_EQ(u.steps[k].action.type, t.steps[k].action.type);
-    }
-    const ReplayResult r = replay_trace(u, {});
-    EXPECT_FALSE(r.diverged) << task_slug(task) << "\n" << r.report;
-    EXPECT_EQ(r.steps, 120);
-  }
-}
 
 // `loadkit record --policy scripted`: the solver's hook records every step it takes; the
 // trace replays with 0 divergences and ends in the task's success, and recording does not
@@ -66,11 +34,10 @@ TEST(Trace, ScriptedPolicyEveryTaskReplaysToSuccess) {
     ASSERT_TRUE(solved.success) << task_slug(task) << ": " << solved.failure;
     EXPECT_EQ(t.header.policy, TracePolicy::Scripted);
     ASSERT_EQ(static_cast<int>(t.steps.size()), solved.steps) << task_slug(task);
-    const std::string path = temp_path(std::string(task_slug(task)) + "_scripted.trace");
-    save_trace(t, path);
+    const std::vector<std::uint8_t> bytes = serialize_trace(t);  // what save_trace writes
     Trace u;
     std::string err;
-    ASSERT_TRUE(load_trace(path, &u, &err)) << err;
+    ASSERT_TRUE(parse_trace(bytes.data(), bytes.size(), &u, &err)) << err;
     bool ended_in_success = false;
     ReplayOptions opt;
     opt.ctx = &ended_in_success;
