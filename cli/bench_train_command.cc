@@ -1,5 +1,6 @@
 // `loadkit bench train`: speed and allocations of the training loop as `loadkit train`
-// runs it (acting, kitchen step, rendering, replay, an update every --update-every steps).
+// runs it (acting, kitchen step, rendering, experience memory, an update every --update-every
+// steps).
 //
 //   loadkit bench train --json --agent load --preset compact [--steps 400 --task fill-cup]
 //

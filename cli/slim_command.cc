@@ -1,11 +1,11 @@
-// `loadkit slim`: a run's resumable state without its replay contents, small enough to
-// keep (commit, copy to another machine) where the ~3 GB checkpoint is not.
+// `loadkit slim`: a run's resumable state without its replay and SIL buffers' contents,
+// small enough to keep (commit, copy to another machine) where the ~3 GB checkpoint is not.
 //
 //   loadkit slim runs/fill-cup-load-1 --out keep/fill-cup-load-1   # a resumable copy
-//   loadkit train --resume keep/fill-cup-load-1                     # rebuilds the replay
+//   loadkit train --resume keep/fill-cup-load-1                     # rebuilds the buffers
 //   loadkit slim runs/fill-cup-load-1                               # shrink in place
 //
-// The replay is rebuilt by re-simulating the run's logged training episodes
+// The experience memory is rebuilt by re-simulating the run's logged training episodes
 // (episodes.bin); slim checks that it is, before writing (agent/train.h slim_checkpoint).
 #include <cstdio>
 #include <memory>
@@ -18,7 +18,9 @@ namespace cli {
 
 void add_slim_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
-      "slim", "Copy a run's checkpoint without its replay (rebuilt from episodes.bin on resume)");
+      "slim",
+      "Copy a run's checkpoint without its replay and SIL buffers (rebuilt from episodes.bin "
+      "on resume)");
   struct Opts {
     std::string run, out;
   };
@@ -31,7 +33,7 @@ void add_slim_command(CLI::App& app) {
     const agent::SlimResult r = agent::slim_checkpoint(o->run, out);
     std::printf(
         "slim: step %llu, %llu logged episodes; checkpoint %.1f MB -> %.1f MB; the log rebuilt "
-        "the replay in %.0f s -> %s\n",
+        "the replay and SIL buffers in %.0f s -> %s\n",
         static_cast<unsigned long long>(r.step), static_cast<unsigned long long>(r.episodes),
         r.full_bytes / 1e6, r.slim_bytes / 1e6, r.rebuild_seconds, out.c_str());
   });
