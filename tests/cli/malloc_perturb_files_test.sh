@@ -4,7 +4,8 @@
 # heap memory with 0x5a (MALLOC_PERTURB_=165), give the same bytes; the checkpoints differ
 # at most in their wall-clock field (TrainState::seconds, 8 bytes) and the checksum of the
 # section holding it (8 bytes), metrics.csv only in its steps_per_sec column. A slim copy
-# then resumes under MALLOC_PERTURB_ (its rebuilt replay must match the stored summary).
+# then resumes under MALLOC_PERTURB_ (its rebuilt replay and SIL buffers must match the
+# stored summaries).
 #   tests/cli/malloc_perturb_files_test.sh LOADKIT WORKDIR
 set -eu
 L="$1"
