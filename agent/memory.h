@@ -56,7 +56,9 @@ struct FrameView {
 struct MemoryLayout {
   int ego_bytes = kitchen::kEgoSize * kitchen::kEgoSize;
   int patch_bytes = 32 * 32;  // 0 when the agent does not see pixels of objects
-  bool oracle = false;        // store the kOracleFloats ground-truth features per object
+  // 1: store the kOracleFloats ground-truth features per object. A byte, not a bool: it is
+  // read back from files, and a bool holding any other byte value is undefined behaviour.
+  std::uint8_t oracle = 0;
   std::uint8_t reserved[3] = {};
   int max_objects = kitchen::kMaxVisible;
 };
