@@ -7,6 +7,7 @@
 #include "engine/fingerprint.h"
 #include "engine/hash.h"
 #include "engine/rng.h"
+#include "kitchen/data_check.h"
 #include "kitchen/step.h"
 #include "kitchen/trace.h"
 
@@ -219,7 +220,21 @@ void set_state(EnvCore& e, const std::uint8_t* bytes, std::size_t size) {
   std::memcpy(&sum, bytes + kStateBytes - 8, 8);
   if (sum != engine::hash_bytes(bytes, kStateBytes - 8, kStateHashSeed))
     throw StateError("state bytes are damaged (checksum mismatch)");
-  std::memcpy(e.data.get(), bytes + sizeof h, sizeof(kitchen::Data));
+  if (h.started > 1 || h.over > 1 || (h.over && !h.started))
+    throw StateError("state bytes hold no valid environment state (its flags)");
+  // the checksum proves the bytes are the ones written, not that they hold a kitchen state
+  auto d = std::make_unique<kitchen::Data>();
+  std::memcpy(d.get(), bytes + sizeof h, sizeof(kitchen::Data));
+  std::string why;
+  if (!h.started) {  // before the first reset the Data is as core_init cleared it
+    kitchen::Data zero;
+    kitchen::clear(zero);
+    if (std::memcmp(&zero, d.get(), sizeof zero) != 0)
+      throw StateError("state bytes hold no valid environment state (data before a reset)");
+  } else if (!kitchen::check_data(*e.model, *d, &why)) {
+    throw StateError("state bytes hold no valid kitchen state: " + why);
+  }
+  *e.data = *d;
   e.seed_chain = h.seed_chain;
   e.started = h.started != 0;
   e.over = h.over != 0;

@@ -3,10 +3,14 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstddef>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include "arena/alloc_counter.h"
+#include "engine/hash.h"
 #include "kitchen/step.h"
 
 namespace python {
@@ -96,6 +100,50 @@ TEST(PythonEnvCore, RefusesStatesOfAnotherTaskOrDamagedBytes) {
   s[100] ^= 1;
   EXPECT_THROW(set_state(a, s.data(), s.size()), StateError);
   EXPECT_THROW(set_state(a, s.data(), s.size() - 1), StateError);
+}
+
+// Bytes that pass the checksum (resealed here, as anyone can) but hold no kitchen state are
+// refused in one line, and the environment keeps its state.
+TEST(PythonEnvCore, ForgedStatesBehindTheChecksumAreRefused) {
+  EnvCore e;
+  core_init(e, {kitchen::TaskId::SliceBread, 32, 500});
+  core_reset(e, 4);
+  for (int k = 0; k < 20; ++k) core_step(e, action_at(k));
+  const std::vector<std::uint8_t> good = get_state(e);
+  constexpr std::size_t kHeader = 56;                            // env_core.cc: StateHeader
+  constexpr std::uint64_t kStateHashSeed = 0x4C4B5354415445ull;  // env_core.cc: "LKSTATE"
+  auto forged = [&](std::size_t offset, const void* value, std::size_t n) {
+    std::vector<std::uint8_t> s = good;
+    std::memcpy(s.data() + kHeader + offset, value, n);
+    const std::uint64_t sum = engine::hash_bytes(s.data(), s.size() - 8, kStateHashSeed);
+    std::memcpy(s.data() + s.size() - 8, &sum, 8);
+    return s;
+  };
+  const std::uint16_t bad_parent = 300;
+  const float nan = std::nanf("");
+  const std::int8_t off_grid = 60;
+  const std::uint8_t two = 2;
+  const std::vector<std::vector<std::uint8_t>> cases = {
+      forged(offsetof(kitchen::Data, parent) + 2 * 3, &bad_parent, 2),
+      forged(offsetof(kitchen::Data, pose) + sizeof(engine::Pose) * 4, &nan, 4),
+      forged(offsetof(kitchen::Data, agent_ix), &off_grid, 1),
+      forged(offsetof(kitchen::Data, held) + 5, &two, 1),
+  };
+  for (const std::vector<std::uint8_t>& s : cases) {
+    try {
+      set_state(e, s.data(), s.size());
+      ADD_FAILURE() << "a forged state was accepted";
+    } catch (const StateError& err) {
+      EXPECT_NE(std::string(err.what()).find("no valid kitchen state"), std::string::npos)
+          << err.what();
+    }
+    EXPECT_EQ(get_state(e), good);
+  }
+  // the same bytes resealed unchanged are accepted
+  const std::uint8_t same = good[kHeader];
+  const std::vector<std::uint8_t> resealed = forged(0, &same, 1);
+  EXPECT_EQ(resealed, good);
+  set_state(e, resealed.data(), resealed.size());
 }
 
 TEST(PythonEnvCore, BadActionsAndOrderAreErrors) {
