@@ -2,11 +2,12 @@
 #include "agent/sweep_manifest.h"
 
 #include <algorithm>
-#include <fstream>
+#include <filesystem>
 #include <set>
 #include <sstream>
 
 #include "agent/agents.h"
+#include "engine/binary_io.h"
 #include "kitchen/model.h"
 
 namespace agent {
@@ -17,6 +18,9 @@ constexpr const char* kMagic = "# loadkit sweep manifest v1";
 constexpr const char* kColumns = "index\ttask\tagent\tseed\trun_dir\tcommand";
 // seeds are decimal with at most this many digits: below 2^63, so no overflow on reading
 constexpr std::size_t kMaxSeedDigits = 18;
+// A manifest's size: kMaxSweepCells lines of at most 4 KiB each (a planned line is ~150
+// bytes); a larger file is refused before it is read.
+constexpr std::uint64_t kMaxManifestBytes = kMaxSweepCells * 4096;
 
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> out;
@@ -42,6 +46,31 @@ bool parse_decimal(const std::string& s, std::uint64_t* out) {
   }
   *out = v;
   return true;
+}
+
+// The manifest's numbers are written by std::to_string: no sign, no leading zero.
+bool parse_canonical(const std::string& s, std::uint64_t* out) {
+  return !(s.size() > 1 && s[0] == '0') && parse_decimal(s, out);
+}
+
+// Input text as a message shows it: on one line (control and non-ASCII bytes as \xNN),
+// at most kShownBytes of it.
+constexpr std::size_t kShownBytes = 64;  // enough to recognise a list or a field
+std::string shown(const std::string& s) {
+  static const char* const kHex = "0123456789abcdef";
+  std::string out;
+  for (std::size_t i = 0; i < s.size() && i < kShownBytes; ++i) {
+    const unsigned char ch = static_cast<unsigned char>(s[i]);
+    if (ch < 0x20 || ch >= 0x7f || ch == '\\') {
+      out += "\\x";
+      out += kHex[ch >> 4];
+      out += kHex[ch & 15];
+    } else {
+      out += static_cast<char>(ch);
+    }
+  }
+  if (s.size() > kShownBytes) out += "...";
+  return out;
 }
 
 std::string run_dir_name(const std::string& task, const std::string& agent, std::uint64_t seed) {
@@ -72,14 +101,17 @@ std::vector<std::uint64_t> parse_seed_list(const std::string& text) {
                         : parse_decimal(item.substr(0, dash), &lo) &&
                               parse_decimal(item.substr(dash + 1), &hi) && lo <= hi;
     if (!ok)
-      throw SweepError("bad seed list '" + text +
+      throw SweepError("bad seed list '" + shown(text) +
                        "' (expected e.g. 1-5 or 1,3,7: ascending numbers)");
     if (hi - lo >= kMaxSweepCells)
-      throw SweepError("seed range '" + item + "' has more than " + std::to_string(kMaxSweepCells) +
-                       " seeds");
+      throw SweepError("seed range '" + shown(item) + "' has more than " +
+                       std::to_string(kMaxSweepCells) + " seeds");
     for (std::uint64_t s = lo; s <= hi; ++s) {
+      if (out.size() == kMaxSweepCells)
+        throw SweepError("the seed list has more than " + std::to_string(kMaxSweepCells) +
+                         " seeds");
       if (!out.empty() && s <= out.back())
-        throw SweepError("bad seed list '" + text + "': seeds must ascend without repeats");
+        throw SweepError("bad seed list '" + shown(text) + "': seeds must ascend without repeats");
       out.push_back(s);
     }
   }
@@ -90,8 +122,8 @@ std::vector<std::string> parse_name_list(const std::string& text, const std::str
   std::vector<std::string> out = split(text, ',');
   std::set<std::string> seen;
   for (const std::string& n : out) {
-    if (n.empty()) throw SweepError("empty name in the " + what + " list '" + text + "'");
-    if (!seen.insert(n).second) throw SweepError(what + " '" + n + "' is listed twice");
+    if (n.empty()) throw SweepError("empty name in the " + what + " list '" + shown(text) + "'");
+    if (!seen.insert(n).second) throw SweepError(what + " '" + shown(n) + "' is listed twice");
   }
   return out;
 }
@@ -169,18 +201,21 @@ std::vector<SweepCell> parse_manifest(const std::string& text, const std::string
       throw SweepError(at + "expected 6 tab-separated fields, found " + std::to_string(f.size()));
     SweepCell c;
     std::uint64_t index = 0;
-    if (!parse_decimal(f[0], &index) || index != cells.size())
-      throw SweepError(at + "index '" + f[0] + "' should be " + std::to_string(cells.size()));
+    if (!parse_canonical(f[0], &index) || index != cells.size())
+      throw SweepError(at + "index '" + shown(f[0]) + "' should be " +
+                       std::to_string(cells.size()));
     c.index = static_cast<int>(index);
     kitchen::TaskId task;
-    if (!kitchen::parse_task(f[1], &task)) throw SweepError(at + "unknown task '" + f[1] + "'");
+    if (!kitchen::parse_task(f[1], &task))
+      throw SweepError(at + "unknown task '" + shown(f[1]) + "'");
     c.task = f[1];
     AgentSpec spec;
-    if (!parse_agent(f[2], &spec)) throw SweepError(at + "unknown agent '" + f[2] + "'");
+    if (!parse_agent(f[2], &spec)) throw SweepError(at + "unknown agent '" + shown(f[2]) + "'");
     c.agent = f[2];
-    if (!parse_decimal(f[3], &c.seed)) throw SweepError(at + "seed '" + f[3] + "' is not a number");
+    if (!parse_canonical(f[3], &c.seed))
+      throw SweepError(at + "seed '" + shown(f[3]) + "' is not a number without leading zeros");
     if (f[4] != run_dir_name(c.task, c.agent, c.seed))
-      throw SweepError(at + "run directory '" + f[4] + "' should be " +
+      throw SweepError(at + "run directory '" + shown(f[4]) + "' should be " +
                        run_dir_name(c.task, c.agent, c.seed));
     c.run_dir = f[4];
     if (!dirs.insert(c.run_dir).second)
@@ -191,7 +226,8 @@ std::vector<SweepCell> parse_manifest(const std::string& text, const std::string
     c.train_args.assign(words.begin() + 2, words.end());
     for (const std::string& w : c.train_args)
       if (!is_safe_token(w))
-        throw SweepError(at + "command word '" + w + "' is empty or has an unsafe character");
+        throw SweepError(at + "command word '" + shown(w) +
+                         "' is empty or has an unsafe character");
     const std::pair<const char*, std::string> must[] = {
         {"--task", c.task}, {"--agent", c.agent}, {"--seed", f[3]}, {"--out", c.run_dir}};
     for (const auto& [flag, want] : must) {
@@ -213,12 +249,12 @@ std::vector<SweepCell> parse_manifest(const std::string& text, const std::string
 
 std::vector<SweepCell> read_manifest(const std::string& sweep_dir) {
   const std::string path = sweep_dir + "/manifest.tsv";
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec))
     throw SweepError("cannot read " + path + " (not a sweep directory? see loadkit sweep plan)");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return parse_manifest(s.str(), path);
+  std::string text, err;  // a bounded read: a link to /dev/zero or a FIFO is refused at once
+  if (!engine::read_text_capped(path, kMaxManifestBytes, &text, &err)) throw SweepError(err);
+  return parse_manifest(text, path);
 }
 
 std::string sbatch_text(const std::string& name, const std::string& loadkit_path) {

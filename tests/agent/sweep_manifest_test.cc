@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -131,6 +132,58 @@ TEST(SweepManifest, HandEditedManifestsAreRefusedWithTheLine) {
   const std::string header_only = two.substr(0, two.find('\n', two.find('\n') + 1) + 1);
   EXPECT_NE(refusal(header_only).find("no cells"), std::string::npos);
   EXPECT_EQ(refusal(two), "ACCEPTED");
+}
+
+// What the sweep_manifest fuzz target found: a list or field with a newline gave a
+// two-line message; leading zeros made an accepted manifest that is not what plan writes.
+TEST(SweepManifest, RefusalsStayOnOneLineAndNumbersAreCanonical) {
+  for (const std::string& bad : {std::string("1\n2"), std::string("\n\0\x01 12-13", 9)}) {
+    try {
+      agent::parse_seed_list(bad);
+      ADD_FAILURE() << "accepted";
+    } catch (const agent::SweepError& e) {
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("\\x0a"), std::string::npos) << e.what();
+    }
+  }
+  try {
+    agent::parse_name_list("a\n,a\n", "task");
+    ADD_FAILURE() << "accepted";
+  } catch (const agent::SweepError& e) {
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos) << e.what();
+  }
+  // the total count is capped, not only each range
+  EXPECT_THROW(agent::parse_seed_list("0-4000,5000-9000"), agent::SweepError);
+  const std::string cmd =
+      "loadkit train --task fill-cup --agent load --seed 1 --out fill-cup-load-1";
+  EXPECT_NE(refusal(edited(3, "00\tfill-cup\tload\t1\tfill-cup-load-1\t" + cmd))
+                .find("index '00' should be 0"),
+            std::string::npos);
+  const std::string cmd7 =
+      "loadkit train --task fill-cup --agent load --seed 07 --out fill-cup-load-7";
+  EXPECT_NE(refusal(edited(3, "0\tfill-cup\tload\t07\tfill-cup-load-7\t" + cmd7))
+                .find("seed '07' is not a number without leading zeros"),
+            std::string::npos);
+}
+
+// A manifest.tsv that links to /dev/zero is refused at once, not read until memory runs out.
+TEST(SweepManifest, ReadIsBoundedToRegularFiles) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(testing::TempDir()) / "sweep_manifest_read";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  auto message = [&] {
+    try {
+      agent::read_manifest(dir.string());
+    } catch (const agent::SweepError& e) {
+      return std::string(e.what());
+    }
+    return std::string("ACCEPTED");
+  };
+  EXPECT_NE(message().find("not a sweep directory"), std::string::npos);
+  fs::create_symlink("/dev/zero", dir / "manifest.tsv");
+  EXPECT_NE(message().find("is not a regular file"), std::string::npos) << message();
+  fs::remove_all(dir);
 }
 
 TEST(SweepManifest, SbatchSignalsBeforeTheLimitAndRequeues) {
