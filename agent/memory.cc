@@ -1,6 +1,7 @@
 #include "agent/memory.h"
 
 #include <algorithm>
+#include <cstddef>
 #include <cstring>
 #include <stdexcept>
 #include <string>
@@ -278,6 +279,58 @@ void memory_load(ExperienceMemory& r, Reader& rd) {
                           r.obj_head - r.obj_start[slot(r, r.tail)] > r.records))
     throw FormatError(rd.path() + ": malformed experience memory records");
   live_records(r, [&](const void* p, std::size_t n) { rd.bytes(const_cast<void*>(p), n); });
+}
+
+void memory_skip(Reader& rd) {
+  // the layout as bytes: its bool is not trusted before it is checked
+  std::uint8_t raw[sizeof(MemoryLayout)];
+  rd.bytes(raw, sizeof raw);
+  std::int32_t ego = 0, patch = 0;
+  std::memcpy(&ego, raw + offsetof(MemoryLayout, ego_bytes), 4);
+  std::memcpy(&patch, raw + offsetof(MemoryLayout, patch_bytes), 4);
+  const std::uint8_t oracle = raw[offsetof(MemoryLayout, oracle)];
+  std::uint32_t frames = 0;
+  std::uint64_t records = 0, head = 0, tail = 0, obj_head = 0, valid = 0, evicted = 0;
+  rd.pod(&frames);
+  rd.pod(&records);
+  rd.pod(&head);
+  rd.pod(&tail);
+  rd.pod(&obj_head);
+  rd.pod(&valid);
+  rd.pod(&evicted);
+  if (ego < 0 || patch < 0 || oracle > 1 || tail > head || head - tail > frames)
+    throw FormatError(rd.path() + ": malformed experience memory counters");
+  const std::uint64_t live = head - tail;
+  // bytes per live frame in save order: ego, loc, obj_start, obj_count, act_type,
+  // act_target, reward, flags (obj_start is read apart: the records start at its first)
+  const std::uint64_t before = static_cast<std::uint64_t>(ego) + sizeof(float) * kLocFloats;
+  const std::uint64_t after = 1 + 1 + 1 + sizeof(float) + 1;
+  if (live > rd.remaining() / (before + sizeof(std::uint64_t) + after))
+    throw FormatError(rd.path() + ": truncated file");
+  std::uint8_t chunk[1 << 14];
+  auto skip = [&](std::uint64_t n) {
+    while (n > 0) {
+      const std::size_t k = static_cast<std::size_t>(std::min<std::uint64_t>(n, sizeof chunk));
+      rd.bytes(chunk, k);
+      n -= k;
+    }
+  };
+  skip(live * before);
+  std::uint64_t first_record = 0;
+  for (std::uint64_t k = 0; k < live; ++k) {
+    std::uint64_t v = 0;
+    rd.pod(&v);
+    if (k == 0) first_record = v;
+  }
+  skip(live * after);
+  if (live == 0) return;
+  std::uint64_t record_bytes =
+      static_cast<std::uint64_t>(patch) + (oracle ? sizeof(float) * kOracleFloats : 0);
+  if (record_bytes == 0) record_bytes = 1;
+  if (first_record > obj_head || obj_head - first_record > records ||
+      obj_head - first_record > rd.remaining() / record_bytes)
+    throw FormatError(rd.path() + ": malformed experience memory records");
+  skip((obj_head - first_record) * record_bytes);
 }
 
 std::uint64_t memory_hash(const ExperienceMemory& r) {

@@ -131,7 +131,11 @@ bool memory_return_to_success(const ExperienceMemory& r, std::uint64_t seq, floa
 class Writer;
 class Reader;
 void memory_save(const ExperienceMemory& r, Writer& w);
-void memory_load(ExperienceMemory& r, Reader& rd);     // r must be initialized with the same layout
+void memory_load(ExperienceMemory& r, Reader& rd);  // r must be initialized with the same layout
+// Reads one memory section as memory_save wrote it without keeping it (no buffer is sized
+// from the file): what a reader that only verifies the checksums and the end of a
+// checkpoint uses. FormatError when the counters cannot be this format's.
+void memory_skip(Reader& rd);
 std::uint64_t memory_hash(const ExperienceMemory& r);  // hash of the live contents
 
 }  // namespace agent

@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <stdexcept>
 #include <type_traits>
 
@@ -136,13 +137,54 @@ TrainConfig read_run_header(Reader& r, std::uint32_t* version_out) {
   return c;
 }
 
+namespace {
+
+// The sections after the learner (state, then the replay and SIL experience memories when
+// stored), read as load_run reads them but kept nowhere: every
+// checksum is verified and no byte may follow the last section, so a policy reader refuses
+// the damage that resume would refuse.
+void verify_after_learner(Reader& r, std::uint32_t version) {
+  TrainState st;
+  load_state(st, r);
+  auto saved = std::make_unique<kitchen::Data>();
+  r.bytes(saved.get(), sizeof(kitchen::Data));
+  auto open = std::make_unique<OpenEpisode>();
+  load_open_episode(*open, r);
+  MemoryStorage storage = MemoryStorage::Stored;
+  if (version >= 8) {
+    std::uint8_t raw = 0;
+    r.pod(&raw);
+    if (raw != static_cast<std::uint8_t>(MemoryStorage::Stored) &&
+        raw != static_cast<std::uint8_t>(MemoryStorage::Rebuilt))
+      throw FormatError(r.path() + ": malformed experience memory storage");
+    storage = static_cast<MemoryStorage>(raw);
+    if (storage == MemoryStorage::Rebuilt) {
+      MemorySummary sums[2];
+      r.pod(&sums[0]);
+      r.pod(&sums[1]);
+    }
+  }
+  r.section_end();
+  if (storage == MemoryStorage::Stored) {
+    memory_skip(r);
+    r.section_end();
+    memory_skip(r);
+    r.section_end();
+  }
+  r.expect_end();  // bytes after the last section: not this format, or appended to
+}
+
+}  // namespace
+
 CheckpointLearner read_checkpoint_learner(const std::string& checkpoint) {
   Reader r(checkpoint);
   CheckpointLearner p;
-  p.cfg = read_run_header(r);  // validated: task, agent and preset parse
+  std::uint32_t version = 0;
+  p.cfg = read_run_header(r, &version);  // validated: task, agent and preset parse
   p.learner = make_learner(p.cfg);
   learner_load(*p.learner, r);
   r.section_end();
+  verify_after_learner(r, version);
   return p;
 }
 

@@ -49,8 +49,10 @@ void write_run_header(const TrainConfig& c, Writer& w);
 // the file's version.
 TrainConfig read_run_header(Reader& r, std::uint32_t* version = nullptr);
 
-// A checkpoint's configuration and trained learner (the rest of the file is not read):
-// what `loadkit eval`, `record --policy`, `explain` and the probe act or encode with.
+// A checkpoint's configuration and trained learner: what `loadkit eval`, `record --policy`,
+// `explain` and the probe act or encode with. The rest of the file is read too, without
+// keeping it, so every section checksum is verified and trailing bytes are refused, as
+// `train --resume` refuses them (FormatError, one line naming the file).
 struct CheckpointLearner {
   TrainConfig cfg;
   std::unique_ptr<Learner> learner;  // agent/run.h make_learner, then the saved weights

@@ -12,6 +12,7 @@
 
 #include "agent/run.h"
 #include "agent/serialize.h"
+#include "agent/slim_checkpoint.h"
 #include "agent/train.h"
 #include "engine/fingerprint.h"
 #include "tests/agent/sealed_sections.h"
@@ -243,6 +244,46 @@ TEST(RunCheckpoint, ForgedCountsStepsAndTrailingBytesAreRefused) {
   }
   EXPECT_NE(refusal(good + std::string(8, '\0')).find("8 trailing bytes"), std::string::npos);
   EXPECT_EQ(refusal(good), "accepted");
+}
+
+// The policy reader (eval, explain, record --policy, probe) verifies the whole file as
+// resume does: damage after the learner section and bytes after the last section are refused
+// in one line naming the file, for a full and a slim checkpoint.
+TEST(RunCheckpoint, PolicyReaderVerifiesTheWholeFile) {
+  const std::string dir = fresh_dir("policy_whole") + "/run";
+  agent::TrainConfig c = agent_test::tiny_train_config("aodqn", dir);
+  agent::train(c);
+  const std::string slim = fresh_dir("policy_whole_slim") + "/run";
+  agent::slim_checkpoint(dir, slim);
+  for (const std::string& run : {dir, slim}) {
+    const std::string path = run + "/checkpoint.bin";
+    const std::string good = agent_test::read_bytes(path);
+    const std::vector<std::size_t> ends = agent_test::section_ends(good);
+    ASSERT_GE(ends.size(), 3u);
+    const auto refusal = [&](const std::string& bytes) -> std::string {
+      agent_test::write_bytes(path, bytes);
+      try {
+        agent::read_checkpoint_learner(path);
+      } catch (const agent::FormatError& e) {
+        EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+        EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+        return e.what();
+      }
+      return "accepted";
+    };
+    // a flipped bit in the last section (the SIL buffer, or a slim copy's state) and in the
+    // state section just after the learner
+    for (const std::size_t at : {ends.back() - 1, agent_test::section_begin(ends, 2) + 3}) {
+      std::string b = good;
+      b[at] = static_cast<char>(b[at] ^ 0x10);
+      EXPECT_NE(refusal(b).find("checksum mismatch"), std::string::npos) << run << " " << at;
+    }
+    EXPECT_NE(refusal(good + std::string(1, '\0')).find("1 trailing bytes"), std::string::npos)
+        << run;
+    EXPECT_NE(refusal(good + good).find("trailing bytes"), std::string::npos) << run;
+    EXPECT_NE(refusal(good.substr(0, good.size() - 9)).find("truncated"), std::string::npos) << run;
+    EXPECT_EQ(refusal(good), "accepted") << run;
+  }
 }
 
 }  // namespace
