@@ -190,6 +190,19 @@ std::uint64_t checked_prefix(const std::string& path, const EpisodeLogHeader& h,
     end += kEpisodeRecordFixedBytes + 2 * c->episodes[k].actions.size() + 8;
   return end;
 }
+
+// One line saying what a resume cuts or a copy leaves out past the first `keep` records.
+std::string cut_note(const std::string& path, const EpisodeLogContents& c, std::uint32_t keep,
+                     const char* records_verb, const char* torn_verb) {
+  std::string note;
+  if (keep < c.episodes.size())
+    note = path + ": " + records_verb + " " + std::to_string(c.episodes.size() - keep) +
+           " record(s) written after the checkpoint";
+  if (c.torn_bytes > 0)
+    note += std::string(note.empty() ? path + ": " : "; ") + torn_verb + " a torn last record (" +
+            std::to_string(c.torn_bytes) + " bytes at byte " + std::to_string(c.valid_bytes) + ")";
+  return note;
+}
 }  // namespace
 
 std::string episode_log_resume(EpisodeLog& log, const std::string& path, const EpisodeLogHeader& h,
@@ -197,13 +210,7 @@ std::string episode_log_resume(EpisodeLog& log, const std::string& path, const E
   episode_log_close(log);
   EpisodeLogContents c;
   const std::uint64_t end = checked_prefix(path, h, keep, &c);
-  std::string note;
-  if (keep < c.episodes.size())
-    note = path + ": dropped " + std::to_string(c.episodes.size() - keep) +
-           " record(s) written after the checkpoint";
-  if (c.torn_bytes > 0)
-    note += std::string(note.empty() ? path + ": " : "; ") + "cut a torn last record (" +
-            std::to_string(c.torn_bytes) + " bytes at byte " + std::to_string(c.valid_bytes) + ")";
+  const std::string note = cut_note(path, c, keep, "dropped", "cut");
   std::uint64_t size = 0;
   std::string err;
   if (!engine::regular_file_size(path, &size, &err)) throw FormatError(err);
@@ -218,8 +225,8 @@ std::string episode_log_resume(EpisodeLog& log, const std::string& path, const E
   return note;
 }
 
-void episode_log_copy(const std::string& from, const std::string& to, const EpisodeLogHeader& h,
-                      std::uint32_t keep) {
+std::string episode_log_copy(const std::string& from, const std::string& to,
+                             const EpisodeLogHeader& h, std::uint32_t keep) {
   EpisodeLogContents c;
   const std::uint64_t end = checked_prefix(from, h, keep, &c);
   std::vector<std::uint8_t> bytes;
@@ -231,6 +238,7 @@ void episode_log_copy(const std::string& from, const std::string& to, const Epis
   } catch (const engine::IoError& e) {
     throw FormatError(e.what());
   }
+  return cut_note(from, c, keep, "left out", "left out");
 }
 
 void episode_log_begin(EpisodeLog& log, std::uint64_t seed, EpisodeKind kind) {

@@ -90,9 +90,10 @@ void episode_log_create(EpisodeLog& log, const std::string& path, const EpisodeL
 std::string episode_log_resume(EpisodeLog& log, const std::string& path, const EpisodeLogHeader& h,
                                std::uint32_t keep);
 // Writes the header and first `keep` records of the log at FROM to TO, atomically (a slim copy
-// of a run). Refused like episode_log_resume; FROM is not changed.
-void episode_log_copy(const std::string& from, const std::string& to, const EpisodeLogHeader& h,
-                      std::uint32_t keep);
+// of a run). Refused like episode_log_resume; FROM is not changed. Returns a one-line note of
+// what the copy leaves out (later records, a torn tail), "" when nothing.
+std::string episode_log_copy(const std::string& from, const std::string& to,
+                             const EpisodeLogHeader& h, std::uint32_t keep);
 void episode_log_begin(EpisodeLog& log, std::uint64_t seed,
                        EpisodeKind kind = EpisodeKind::Training);
 void episode_log_action(EpisodeLog& log, kitchen::Action a,

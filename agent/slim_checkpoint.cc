@@ -213,8 +213,8 @@ SlimResult slim_checkpoint(const std::string& run_dir, const std::string& out_di
     write_file_atomic(join(out_dir, "config.txt"), cfg_text);
     copy_metrics(join(run_dir, "metrics.csv"), join(out_dir, "metrics.csv"), run.st.step);
     // the records the checkpoint counts (a torn tail and later records are left out)
-    episode_log_copy(log, join(out_dir, "episodes.bin"), episode_log_header(run),
-                     static_cast<std::uint32_t>(run.st.logged_episodes));
+    res.log_note = episode_log_copy(log, join(out_dir, "episodes.bin"), episode_log_header(run),
+                                    static_cast<std::uint32_t>(run.st.logged_episodes));
   }
   write_checkpoint(run, loaded.open, MemoryStorage::Rebuilt, join(out_dir, "checkpoint.bin"),
                    loaded.sums);

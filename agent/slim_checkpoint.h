@@ -22,6 +22,7 @@ struct SlimResult {
   std::uint64_t episodes = 0;  // log records it counts (training and evaluation)
   std::uint64_t full_bytes = 0, slim_bytes = 0;
   double rebuild_seconds = 0;  // the check's re-simulation
+  std::string log_note;        // what the copy of the log left out, one line ("" when nothing)
 };
 SlimResult slim_checkpoint(const std::string& run_dir, const std::string& out_dir);
 

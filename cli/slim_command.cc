@@ -31,6 +31,8 @@ void add_slim_command(CLI::App& app) {
   cmd->callback([o] {
     const std::string out = o->out.empty() ? o->run : o->out;
     const agent::SlimResult r = agent::slim_checkpoint(o->run, out);
+    // a torn tail after a kill is not copied, as resume cuts it: said in one line
+    if (!r.log_note.empty()) std::fprintf(stderr, "slim: %s\n", r.log_note.c_str());
     std::printf(
         "slim: step %llu, %llu logged episodes; checkpoint %.1f MB -> %.1f MB; the log rebuilt "
         "the replay and SIL buffers in %.0f s -> %s\n",

@@ -257,11 +257,22 @@ TEST(EpisodeLog, CopyWritesTheCountedRecordsAtomically) {
   const EpisodeLogHeader h = header(kitchen::TaskId::ApplePlateTable, short_kitchen());
   write_log(from, h, 3);
   std::filesystem::remove(to);
-  episode_log_copy(from, to, h, 2);
+  const std::string note = episode_log_copy(from, to, h, 2);
   EXPECT_EQ(std::filesystem::file_size(to),
             record_at(std::filesystem::file_size(from), 2) - record_at(0, 3));
   EXPECT_FALSE(std::filesystem::exists(to + ".tmp"));
+  EXPECT_NE(note.find("left out 1 record(s) written after the checkpoint"), std::string::npos)
+      << note;
+  EXPECT_EQ(episode_log_copy(from, to, h, 3), "");
   EXPECT_THROW(episode_log_copy(from, to, h, 4), FormatError);
+  // a torn tail (a kill mid-write) is not copied, and the copy says so in one line
+  std::vector<std::uint8_t> torn = file_bytes(from);
+  torn.push_back(0);
+  put_bytes(from, torn);
+  const std::string cut = episode_log_copy(from, to, h, 3);
+  EXPECT_NE(cut.find("left out a torn last record (1 bytes"), std::string::npos) << cut;
+  EXPECT_EQ(cut.find('\n'), std::string::npos);
+  EXPECT_EQ(std::filesystem::file_size(to), torn.size() - 1);
 }
 
 TEST(EpisodeLog, EndOnSuccessIsPartOfTheHeader) {
