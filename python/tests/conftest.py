@@ -18,12 +18,12 @@ def cli_path():
     return p
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def cli():
     return cli_path()
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def checkpoint(tmp_path_factory, cli):
     """A LOAD agent trained for 120 steps (tiny preset): enough weights to act with."""
     out = tmp_path_factory.mktemp("run") / "fill-cup-load"
