@@ -14,7 +14,11 @@ with bad fields, and abusive flag values. Every run is counted as
 - unclear refusal: a non-zero exit whose stderr is not exactly one "loadkit: ..." line;
 - refused: a non-zero exit with one line.
 
-and the test requires 0 crashes, hangs, silent acceptances and unclear refusals.
+and the test requires 0 crashes, hangs, silent acceptances and unclear refusals. One class
+is accepted by design: bytes after the episode log's last record are a torn tail (a kill
+mid-write), which `train --resume` cuts and reports in one line with exit 0; that case
+counts as "cut-reported" only when stderr is exactly that line and the log still holds
+every valid record, and as a silent acceptance otherwise.
 
 Classes listed in tests/cli/damage_corpus_pending.txt are known to be accepted today (their
 readers do not yet validate what they read); they are not run unless --run-pending is
@@ -169,6 +173,36 @@ class Corpus:
         if outcome in ("crash", "hang", "accepted", "unclear"):
             self.examples.setdefault((cls, outcome), (args, err.decode(errors="replace")[-300:]))
 
+    def run_torn_tail(self, cls, args, cwd, log_path, valid, phrase):
+        """A torn tail is cut by design: exit 0 is right when stderr is exactly the one line
+        that reports the cut (holding `phrase`) and the log at `log_path` still starts with
+        every valid record (`valid`, the bytes before the damage); a refusal must be clean
+        as elsewhere."""
+        if cls in self.pending and not RUN_PENDING:
+            self.skipped[cls] = self.skipped.get(cls, 0) + 1
+            return
+        try:
+            p = subprocess.run([BINARY] + args, cwd=cwd, capture_output=True, timeout=TIMEOUT)
+            rc, err = p.returncode, p.stderr
+            lines = err.decode(errors="replace").splitlines()
+            if rc < 0 or any(m in err for m in SANITIZER_MARKS):
+                outcome = "crash"
+            elif rc == 0:
+                reported = len(lines) == 1 and phrase in lines[0]
+                kept = read(log_path).startswith(valid)
+                outcome = "cut-reported" if reported and kept else "accepted"
+                if not kept:
+                    err += b" (valid records were lost)"
+            else:
+                clear = len(lines) == 1 and lines[0].startswith("loadkit: ")
+                outcome = "refused" if clear else "unclear"
+        except subprocess.TimeoutExpired:
+            outcome, err = "hang", b""
+        c = self.counts.setdefault(cls, {})
+        c[outcome] = c.get(outcome, 0) + 1
+        if outcome in ("crash", "hang", "accepted", "unclear"):
+            self.examples.setdefault((cls, outcome), (args, err.decode(errors="replace")[-300:]))
+
     def fresh(self, name):
         self.case += 1
         d = os.path.join(SCRATCH, "cases", f"{self.case:05d}-{name}")
@@ -251,9 +285,16 @@ def main():
         # the last record cannot be read past damage before it (records are read in order)
         if not appended:
             c.run("episode-log-replay", ["replay", "run", "--episode", "3"], d)
-        c.run("episode-log-torn-tail" if appended else "episode-log-resume",
-              ["train", "--resume", "run", "--quiet"], d)
-        c.run("episode-log-slim", ["slim", "run", "--out", "copy"], d)
+        if appended:  # a torn tail after a kill: cut, reported in one line, exit 0
+            # slim first: it reads the log as found (resume would cut the tail)
+            c.run_torn_tail("episode-log-torn-tail", ["slim", "run", "--out", "copy"], d,
+                            os.path.join(d, "copy", "episodes.bin"), log,
+                            "left out a torn last record")
+            c.run_torn_tail("episode-log-torn-tail", ["train", "--resume", "run", "--quiet"], d,
+                            os.path.join(run_dir, "episodes.bin"), log, "cut a torn last record")
+        else:
+            c.run("episode-log-resume", ["train", "--resume", "run", "--quiet"], d)
+            c.run("episode-log-slim", ["slim", "run", "--out", "copy"], d)
     d = c.fresh("log-missing")
     copy_run(good["run"], os.path.join(d, "run"))
     os.remove(os.path.join(d, "run", "episodes.bin"))
