@@ -61,11 +61,13 @@ fuzz_runs() {
   case "$1" in
     trace_load) echo 200000 ;;
     arena_ops) echo 50000 ;;
-    episode_log | run_text) echo 20000 ;;
+    episode_log | run_text | sweep_manifest) echo 20000 ;;
     dataset) echo 500 ;;
     # each input builds a whole run (and slim rebuilds its replay): a few per second
     run_checkpoint) echo 20 ;;
     slim_checkpoint) echo 5 ;;
+    # each input restores, draws and steps a rendered kitchen: ~50 per second under ASan
+    python_state) echo 500 ;;
     *) echo 2000 ;;
   esac
 }
