@@ -176,6 +176,9 @@ void stage_frame(const Learner& L, const FrameView& f, StagedBatch& out, int b) 
   for (int i = 0; i < ego; ++i) e[i] = static_cast<float>(f.ego[i]) * k255;
   std::memcpy(out.loc + b * kLocFloats, f.loc, sizeof(float) * kLocFloats);
   const int n = f.count < N ? f.count : N;
+  // rows at or past a row's count are zero (allocated zeroed, cleared when the count drops),
+  // so only the slots the previous frame used need clearing
+  const int prev = out.count[b];
   out.count[b] = n;
   float* o = out.objects + static_cast<std::size_t>(b) * N * of;
   const bool pixels = L.online.cfg.objects == nets::ObjectInput::kPixels;
@@ -183,7 +186,7 @@ void stage_frame(const Learner& L, const FrameView& f, StagedBatch& out, int b) 
     float* row = o + static_cast<std::size_t>(k) * of;
     out.mask[b * N + k] = k < n ? 1.0f : 0.0f;
     if (k >= n) {
-      std::memset(row, 0, sizeof(float) * of);
+      if (k < prev) std::memset(row, 0, sizeof(float) * of);
     } else if (pixels) {
       const std::uint8_t* p = f.patches + static_cast<std::size_t>(k) * f.patch_stride;
       for (int i = 0; i < of; ++i) row[i] = static_cast<float>(p[i]) * k255;

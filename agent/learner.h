@@ -65,7 +65,8 @@ struct UpdateStats {
   int bound_lifts = 0;   // ... whose TD target the return bound raised (sil_return_bound)
 };
 
-// Float batch of frames in the network's input layout.
+// Float batch of frames in the network's input layout. Written only by stage_frame, which
+// keeps the object rows at or past a row's count zero (it clears only the slots it vacates).
 struct StagedBatch {
   float* ego = nullptr;      // [B, S*S]
   float* loc = nullptr;      // [B, 6]

@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#if defined(__AVX__)
+#include <immintrin.h>
+#endif
 
 #include "engine/detmath.h"
 #include "nets/gemm.h"
@@ -20,10 +23,32 @@ using MMap = Eigen::Map<MatR, Eigen::Unaligned>;
 using CVec = Eigen::Map<const Eigen::VectorXf, Eigen::Unaligned>;
 using MVec = Eigen::Map<Eigen::VectorXf, Eigen::Unaligned>;
 
+// n floats from s to d. The convolutions' rows are short (4 to 64 floats for the presets'
+// first layers) and a libc call per row cost more than the copy: those widths get copies of
+// a size the compiler knows, which it inlines.
+inline void copy_floats(float* d, const float* s, int n) {
+  switch (n) {
+    case 4:
+      std::memcpy(d, s, 4 * sizeof(float));
+      return;
+    case 8:
+      std::memcpy(d, s, 8 * sizeof(float));
+      return;
+    default:
+      break;
+  }
+  if (n % 8 == 0 && n <= 64) {
+    for (int i = 0; i < n; i += 8) std::memcpy(d + i, s + i, 8 * sizeof(float));
+    return;
+  }
+  std::memcpy(d, s, sizeof(float) * n);
+}
+
 // One im2col row: output position (oy, ox) of an NHWC image -> k*k*cin values, zero padding.
 void im2col_row(const Conv2d& c, const float* img, int oy, int ox, float* out) {
   const int kc = c.k * c.cin;
   const int iy0 = oy * c.stride - c.pad, ix0 = ox * c.stride - c.pad;
+  const bool inside_x = ix0 >= 0 && ix0 + c.k <= c.win;
   for (int ky = 0; ky < c.k; ++ky) {
     float* dst = out + ky * kc;
     const int iy = iy0 + ky;
@@ -31,9 +56,8 @@ void im2col_row(const Conv2d& c, const float* img, int oy, int ox, float* out) {
       std::memset(dst, 0, sizeof(float) * kc);
       continue;
     }
-    if (ix0 >= 0 && ix0 + c.k <= c.win) {
-      std::memcpy(dst, img + (static_cast<std::int64_t>(iy) * c.win + ix0) * c.cin,
-                  sizeof(float) * kc);
+    if (inside_x) {
+      copy_floats(dst, img + (static_cast<std::int64_t>(iy) * c.win + ix0) * c.cin, kc);
       continue;
     }
     for (int kx = 0; kx < c.k; ++kx) {
@@ -41,8 +65,8 @@ void im2col_row(const Conv2d& c, const float* img, int oy, int ox, float* out) {
       if (ix < 0 || ix >= c.win)
         std::memset(dst + kx * c.cin, 0, sizeof(float) * c.cin);
       else
-        std::memcpy(dst + kx * c.cin, img + (static_cast<std::int64_t>(iy) * c.win + ix) * c.cin,
-                    sizeof(float) * c.cin);
+        copy_floats(dst + kx * c.cin, img + (static_cast<std::int64_t>(iy) * c.win + ix) * c.cin,
+                    c.cin);
     }
   }
 }
@@ -52,10 +76,19 @@ void im2col_row(const Conv2d& c, const float* img, int oy, int ox, float* out) {
 void im2col_rows(const Conv2d& c, const float* x, std::int64_t r0, std::int64_t r1, float* cols) {
   const std::int64_t pos = static_cast<std::int64_t>(c.hout) * c.wout;
   const std::int64_t row_len = static_cast<std::int64_t>(c.k) * c.k * c.cin;
+  const std::int64_t img_floats = in_size(c);
+  // walk the positions instead of dividing per row
+  std::int64_t i = r0 / pos;
+  int oy = static_cast<int>((r0 % pos) / c.wout), ox = static_cast<int>((r0 % pos) % c.wout);
   for (std::int64_t r = r0; r < r1; ++r) {
-    const std::int64_t i = r / pos, q = r % pos;
-    im2col_row(c, x + i * in_size(c), static_cast<int>(q / c.wout), static_cast<int>(q % c.wout),
-               cols + r * row_len);
+    im2col_row(c, x + i * img_floats, oy, ox, cols + r * row_len);
+    if (++ox == c.wout) {
+      ox = 0;
+      if (++oy == c.hout) {
+        oy = 0;
+        ++i;
+      }
+    }
   }
 }
 
@@ -272,12 +305,28 @@ void backward(Params& p, const Conv2d& c, const float* x, const float* dy, int n
 
 // ---- element-wise ----
 
+// std::max(v, 0.01 v) is v for v > 0 (and for +-0, +inf, NaN: the same bits as the branch)
+// and 0.01 v otherwise; unlike the branch, the compiler vectorizes it.
 void leaky_relu(float* x, std::int64_t n) {
-  for (std::int64_t i = 0; i < n; ++i) x[i] = x[i] > 0.0f ? x[i] : x[i] * kLeakySlope;
+  for (std::int64_t i = 0; i < n; ++i) {
+    const float v = x[i];
+    x[i] = std::max(v, v * kLeakySlope);
+  }
 }
 
+// dy > 0 ? dy : 0.01 dy, eight at a time (the compiler keeps the branch of the scalar loop):
+// an ordered compare is false for NaN as `>` is, and the products are the scalar ones.
 void leaky_relu_backward(const float* y, float* dy, std::int64_t n) {
-  for (std::int64_t i = 0; i < n; ++i) dy[i] = y[i] > 0.0f ? dy[i] : dy[i] * kLeakySlope;
+  std::int64_t i = 0;
+#if defined(__AVX__)
+  const __m256 zero = _mm256_setzero_ps(), slope = _mm256_set1_ps(kLeakySlope);
+  for (; i + 8 <= n; i += 8) {
+    const __m256 d = _mm256_loadu_ps(dy + i);
+    const __m256 pos = _mm256_cmp_ps(_mm256_loadu_ps(y + i), zero, _CMP_GT_OQ);
+    _mm256_storeu_ps(dy + i, _mm256_blendv_ps(_mm256_mul_ps(d, slope), d, pos));
+  }
+#endif
+  for (; i < n; ++i) dy[i] = y[i] > 0.0f ? dy[i] : dy[i] * kLeakySlope;
 }
 
 void upsample2x(const float* x, int n, int h, int w, int c, float* y) {

@@ -84,6 +84,7 @@ double clip_grad_norm(Params* const* sets, int n, float max_norm) {
   double coef = static_cast<double>(max_norm) / (total + 1e-6);
   if (coef > 1.0) coef = 1.0;
   const float c = static_cast<float>(coef);
+  if (c == 1.0f) return total;  // g * 1 == g: the usual case (the norm is under the cap)
   for (int k = 0; k < n; ++k)
     for (std::size_t i = 0; i < sets[k]->total; ++i) sets[k]->g[i] *= c;
   return total;
