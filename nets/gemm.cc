@@ -65,6 +65,46 @@ void RowSplit::range(int task, std::int64_t* r0, std::int64_t* r1) const {
   *r1 = j + 1 == p ? base + rows : base + (((j + 1) * rows / p) & ~std::int64_t{3});
 }
 
+std::int64_t min_range_rows(std::int64_t in, std::int64_t out) {
+  const std::int64_t lazy = 20 - in - out;  // Eigen: rows + cols + depth < 20 is coefficient-wise
+  return std::max<std::int64_t>(4, (lazy + 3) & ~std::int64_t{3});
+}
+
+int needed_row_ranges(const float* need, std::int64_t m, std::int64_t min_rows, RowRange* out) {
+  int n = 0;
+  for (std::int64_t base = 0; base < m; base += kGemmChunk) {
+    const std::int64_t end = std::min(m, base + kGemmChunk);
+    const int first = n;
+    for (std::int64_t g = base; g < end; g += 4) {
+      const std::int64_t ge = std::min(end, g + 4);
+      bool any = false;
+      for (std::int64_t r = g; r < ge; ++r) any = any || need[r] != 0.0f;
+      if (!any) continue;
+      if (n > first && out[n - 1].r1 == g)
+        out[n - 1].r1 = ge;
+      else
+        out[n++] = RowRange{g, ge};
+    }
+    // lengthen short ranges: forward by whole groups to the block's end, then backward
+    for (int i = first; i < n; ++i) {
+      RowRange& r = out[i];
+      if (r.r1 - r.r0 < min_rows) r.r1 = std::min(end, r.r0 + ((min_rows + 3) & ~std::int64_t{3}));
+      if (r.r1 - r.r0 < min_rows) r.r0 = std::max(base, (r.r1 - min_rows) & ~std::int64_t{3});
+      if (r.r0 < base) r.r0 = base;
+    }
+    // merge ranges that now overlap or touch (ranges stay ordered by start)
+    int w = first;
+    for (int i = first; i < n; ++i) {
+      if (w > first && out[i].r0 <= out[w - 1].r1)
+        out[w - 1].r1 = std::max(out[w - 1].r1, out[i].r1);
+      else
+        out[w++] = out[i];
+    }
+    n = w;
+  }
+  return n;
+}
+
 void gemm_xwt_rows(const float* x, const float* w, float* y, std::int64_t k, std::int64_t n,
                    std::int64_t r0, std::int64_t r1, bool accumulate) {
   CMap W(w, n, k);

@@ -68,6 +68,23 @@ void gemm_dyw_rows(const float* dy, const float* w, float* dx, std::int64_t n, s
 void gemm_dytx_rows(const float* dy, const float* x, float* dw, std::int64_t m, std::int64_t n,
                     std::int64_t k, std::int64_t r0, std::int64_t r1);
 
+// Only some rows of a product needed (e.g. the Q_int head on present objects): the rows r
+// with need[r] != 0 covered by ranges cut as the single-threaded product cuts its calls, so
+// each computed row gets exactly its bits in the whole product. Each range lies in one
+// kGemmChunk block, starts at a multiple of 4 from it and ends at one (or at the block's end),
+// and is at least min_rows long (or the whole block); adjacent ranges are merged. `out` holds
+// at least max_row_ranges(m) entries; returns how many it wrote.
+struct RowRange {
+  std::int64_t r0 = 0, r1 = 0;
+};
+inline std::int64_t max_row_ranges(std::int64_t m) {
+  return m / 4 + m / kGemmChunk + 2;
+}
+// min_rows for a layer of `in` inputs and `out` outputs: 4, or more where Eigen would switch
+// to its coefficient-wise product (rows + cols + depth < 20).
+std::int64_t min_range_rows(std::int64_t in, std::int64_t out);
+int needed_row_ranges(const float* need, std::int64_t m, std::int64_t min_rows, RowRange* out);
+
 // Whole products, split over pool (nullptr: this thread).
 void gemm_xwt(ThreadPool* pool, const float* x, const float* w, float* y, std::int64_t m,
               std::int64_t k, std::int64_t n, bool accumulate);

@@ -166,6 +166,25 @@ void forward(const Params& p, const Linear& l, const float* x, int rows, float* 
   });
 }
 
+void forward_ranges(const Params& p, const Linear& l, const float* x, int rows, float* y,
+                    const RowRange* ranges, int nranges, Act act, ThreadPool* pool) {
+  const float* w = value(p, l.w);
+  const float* b = value(p, l.b);
+  // the rows between ranges (and after the last) are zero
+  std::int64_t done = 0;
+  for (int i = 0; i <= nranges; ++i) {
+    const std::int64_t r0 = i < nranges ? ranges[i].r0 : rows;
+    if (r0 > done) std::memset(y + done * l.out, 0, sizeof(float) * (r0 - done) * l.out);
+    if (i < nranges) done = ranges[i].r1;
+  }
+  parallel_for(pool, nranges, [&](int t, int) {
+    const std::int64_t r0 = ranges[t].r0, r1 = ranges[t].r1;
+    set_bias_rows(y, b, l.out, r0, r1);
+    gemm_xwt_rows(x, w, y, l.in, l.out, r0, r1, true);
+    activate_rows(act, y, l.out, r0, r1);
+  });
+}
+
 void backward(Params& p, const Linear& l, const float* x, const float* dy, int rows, float* dx,
               bool accumulate, ThreadPool* pool) {
   // one region: the weight gradient split by its rows, the bias gradient (a reduction over

@@ -21,6 +21,7 @@
 
 #include "arena/arena.h"
 #include "engine/rng.h"
+#include "nets/gemm.h"
 #include "nets/params.h"
 #include "nets/thread_pool.h"
 
@@ -51,6 +52,11 @@ void forward(const Params& p, const Linear& l, const float* x, int rows, float* 
              Act act = Act::kNone, ThreadPool* pool = nullptr);
 void backward(Params& p, const Linear& l, const float* x, const float* dy, int rows, float* dx,
               bool accumulate, ThreadPool* pool = nullptr);
+// The forward pass on the rows of `ranges` only (nets::needed_row_ranges of this layer's
+// rows; each range one task): those rows get the bits of the whole forward pass, every other
+// row of y is set to 0.
+void forward_ranges(const Params& p, const Linear& l, const float* x, int rows, float* y,
+                    const RowRange* ranges, int nranges, Act act, ThreadPool* pool = nullptr);
 
 struct Conv2d {
   int cin = 0, cout = 0, k = 0, stride = 1, pad = 0;

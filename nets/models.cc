@@ -95,6 +95,8 @@ std::size_t scratch_floats(const Model& m) {
   t += BN * (3 * m.cfg.d_k + N + m.d_o) + B * (m.cfg.d_k + N + m.d_o);
   t += BN * (m.d_int_in + 2 * m.cfg.q_hidden + m.cfg.n_int);
   t += B * (m.d_nav_in + 2 * m.cfg.q_hidden + m.cfg.n_nav);
+  t += static_cast<std::size_t>(max_row_ranges(static_cast<std::int64_t>(BN))) *
+       (sizeof(RowRange) / sizeof(float));  // the Q_int head's row ranges
   const std::size_t slack = 256 * (arena::kAlign / sizeof(float));
   // attention backward's dS, one slot per pool thread (any pool attached later)
   const std::size_t ds = static_cast<std::size_t>(kMaxThreads) * ((N * N + 15) & ~std::size_t{15});
@@ -144,6 +146,24 @@ void head_forward(const Params& p, const Linear* fc, const float* x, int rows, f
   h[1] = alloc(scratch, static_cast<std::size_t>(rows) * fc[1].out);
   forward(p, fc[1], h[0], rows, h[1], Act::kLeaky, pool);
   forward(p, fc[2], h[1], rows, q, Act::kNone, pool);
+}
+
+// The Q_int head on the rows of present objects only (mask != 0), cut so that each of them
+// gets the bits of the whole head (nets/gemm.h needed_row_ranges); the other rows of h and q
+// are 0. Backward is the whole head's: an absent row's gradient is 0, so its activations add
+// nothing to any sum, whatever they are (0 here, computed values before).
+// h[0], h[1] and q are the caller's (allocated before this call's scratch mark).
+void head_forward_present(const Params& p, const Linear* fc, const float* x, const float* mask,
+                          int rows, float* const* h, float* q, arena::Arena& scratch,
+                          ThreadPool* pool) {
+  arena::Mark mark(scratch);
+  RowRange* ranges = LK_ALLOC(scratch, RowRange, max_row_ranges(rows));
+  std::int64_t min_rows = 4;
+  for (int i = 0; i < 3; ++i) min_rows = std::max(min_rows, min_range_rows(fc[i].in, fc[i].out));
+  const int n = needed_row_ranges(mask, rows, min_rows, ranges);
+  forward_ranges(p, fc[0], x, rows, h[0], ranges, n, Act::kLeaky, pool);
+  forward_ranges(p, fc[1], h[0], rows, h[1], ranges, n, Act::kLeaky, pool);
+  forward_ranges(p, fc[2], h[1], rows, q, ranges, n, Act::kNone, pool);
 }
 
 float* head_backward(Params& p, const Linear* fc, const float* x, float* const* h, const float* dq,
@@ -354,7 +374,8 @@ QOut forward(Model& m, const Batch& in) {
     std::memcpy(row, t.ctx + static_cast<std::size_t>(r / N) * m.d_ctx, sizeof(float) * m.d_ctx);
   }
   t.q_int = alloc(s, static_cast<std::size_t>(BN) * m.cfg.n_int);
-  head_forward(p, m.q_int_fc, t.int_in, BN, t.int_h, t.q_int, s, pool);
+  for (int i = 0; i < 2; ++i) t.int_h[i] = alloc(s, static_cast<std::size_t>(BN) * m.cfg.q_hidden);
+  head_forward_present(p, m.q_int_fc, t.int_in, in.mask, BN, t.int_h, t.q_int, s, pool);
 
   // Q_nav = f_nav([z_ctx, A(z_ctx, Z)])  (eq. 3)
   t.nav_in = alloc(s, static_cast<std::size_t>(B) * m.d_nav_in);

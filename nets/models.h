@@ -19,7 +19,8 @@
 //   E = cfg.ego_size, L = cfg.loc_in, F = cfg.oracle_features.
 // Every call uses the fixed shape [B <= max_batch, N]. Absent objects are not encoded
 // (their z is 0), never attended to, and their rows of dq_int are ignored by backward;
-// their Q_int rows are computed but meaningless.
+// the Q_int head runs only on row ranges that cover the present objects, so an absent
+// object's Q_int row is 0 or a meaningless value (when it shares a range with present ones).
 // The outputs and the activations ("tape") stay valid until the next forward() on this
 // model. Aux heads read the tape through z_objects()/attention_objects() and hand their
 // gradients back through ExtraGrads.

@@ -148,4 +148,51 @@ TEST(Gemm, RowSplitsCoverEveryRowOnceOnAlignedBoundaries) {
   }
 }
 
+// Rows computed on needed_row_ranges only (the Q_int head on present objects) carry the bits
+// of the whole product, for masks from dense to one row in twenty, and every needed row is
+// covered by a range that follows the cut's rules.
+TEST(Gemm, NeededRowRangesGiveTheWholeProductsBits) {
+  engine::pin_eigen_cache_sizes();
+  engine::Rng rng = engine::Rng::from_seed(26);
+  int compared = 0;
+  for (const Shape& sh : shapes()) {
+    const std::int64_t m = sh.m, k = sh.k, n = sh.n;
+    const std::vector<float> x = random_floats(m * k, 1), w = random_floats(n * k, 2);
+    std::vector<float> ref(m * n, 0.0f);
+    reference_xwt(x.data(), w.data(), ref.data(), m, k, n);
+    const std::int64_t min_rows = nets::min_range_rows(k, n);
+    for (std::uint64_t density : {1u, 3u, 10u, 20u}) {
+      std::vector<float> need(m);
+      for (float& v : need) v = rng.below(density) == 0 ? 1.0f : 0.0f;
+      std::vector<nets::RowRange> ranges(nets::max_row_ranges(m));
+      const int nr = nets::needed_row_ranges(need.data(), m, min_rows, ranges.data());
+      std::vector<float> y(m * n, 0.0f);
+      std::vector<char> covered(m, 0);
+      for (int i = 0; i < nr; ++i) {
+        const nets::RowRange r = ranges[i];
+        const std::int64_t base = r.r0 / nets::kGemmChunk * nets::kGemmChunk;
+        const std::int64_t end = std::min(m, base + nets::kGemmChunk);
+        ASSERT_LT(r.r0, r.r1);
+        ASSERT_LE(r.r1, end);  // inside one call
+        ASSERT_EQ((r.r0 - base) % 4, 0);
+        ASSERT_TRUE((r.r1 - base) % 4 == 0 || r.r1 == end);
+        ASSERT_TRUE(r.r1 - r.r0 >= min_rows || (r.r0 == base && r.r1 == end));
+        if (i > 0) {
+          ASSERT_GE(r.r0, ranges[i - 1].r1);  // ordered, disjoint
+        }
+        nets::gemm_xwt_rows(x.data(), w.data(), y.data(), k, n, r.r0, r.r1, true);
+        for (std::int64_t j = r.r0; j < r.r1; ++j) covered[j] = 1;
+      }
+      for (std::int64_t j = 0; j < m; ++j) {
+        if (need[j] == 0.0f) continue;
+        ASSERT_TRUE(covered[j]) << "row " << j << " of " << m;
+        ASSERT_EQ(std::memcmp(&y[j * n], &ref[j * n], sizeof(float) * n), 0)
+            << "row " << j << ", m " << m << " k " << k << " n " << n << " density " << density;
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(compared, 10000);
+}
+
 }  // namespace
