@@ -4,6 +4,29 @@
 #include "engine/raster.h"
 
 namespace engine {
+namespace {
+
+// Rounded division by the area `total` (<= 2^20) as a multiply and shift:
+// q = (n * ceil(2^48 / total)) >> 48 equals floor(n / total) for every n < 256 * total
+// (the multiplier's excess e < total gives n * e < 2^48, less than one step of n / total),
+// and n * magic < 2^57 fits in 64 bits.
+constexpr int kMagicShift = 48;
+
+// One output row of the horizontal pass with a fixed tap count (kTaps = 0: taps at run time).
+template <int kTaps>
+void horizontal(const std::uint32_t* acc, const std::uint16_t* first, const std::uint32_t* weight,
+                int dw, int taps, std::uint32_t total, std::uint64_t magic, std::uint8_t* out) {
+  const int n = kTaps > 0 ? kTaps : taps;
+  for (int k = 0; k < dw; ++k) {
+    const std::uint32_t* a = acc + first[k];
+    const std::uint32_t* wp = weight + k * n;
+    std::uint32_t sum = 0;
+    for (int t = 0; t < n; ++t) sum += wp[t] * a[t];
+    out[k] = static_cast<std::uint8_t>(((sum + total / 2) * magic) >> kMagicShift);
+  }
+}
+
+}  // namespace
 
 void gray_from_rgb(const std::uint8_t* rgb, int n, std::uint8_t* gray) {
   for (int i = 0; i < n; ++i) gray[i] = luma_bt601(rgb[3 * i], rgb[3 * i + 1], rgb[3 * i + 2]);
@@ -16,25 +39,34 @@ void resize_area(const std::uint8_t* src, int stride, Rect r, std::uint8_t* dst,
   // In units where a source pixel is dw (x) / dh (y) long and a destination pixel r.w / r.h,
   // destination pixel i covers [i*S, (i+1)*S) and source pixel j covers [j*D, (j+1)*D).
   const std::uint32_t total = static_cast<std::uint32_t>(r.w) * static_cast<std::uint32_t>(r.h);
-  std::uint32_t acc[kMaxImageSide];
-  // horizontal taps, the same for every output row: computed once per call.
-  // Output k reads source columns first[k] .. first[k] + count[k] - 1 with the next
-  // count[k] entries of `weight`; in all at most r.w + dw - 1 taps.
-  static constexpr int kMaxTapsTotal = 2 * kMaxImageSide;
-  std::uint16_t first[kMaxImageSide], count[kMaxImageSide];
+  // horizontal taps, the same for every output row: computed once per call. Output k reads
+  // source columns first[k] .. first[k] + taps - 1 with weights weight[k * taps ..]; every
+  // output gets the same number of taps (the largest needed, zero weights past its own
+  // coverage), so the inner loop has one trip count. taps <= r.w / dw + 2, so all the
+  // weights fit in r.w + 2 * dw entries and the columns read stay below r.w + taps.
+  static constexpr int kMaxTapsTotal = 3 * kMaxImageSide;
+  std::uint16_t first[kMaxImageSide];
   std::uint32_t weight[kMaxTapsTotal];
-  int nw = 0;
+  std::uint32_t acc[2 * kMaxImageSide + 2];
+  int taps = 1;
+  for (int k = 0; k < dw; ++k) {
+    const int l = k * r.w, h = (k + 1) * r.w;
+    const int n = (h - 1) / dw - l / dw + 1;
+    if (n > taps) taps = n;
+  }
   for (int k = 0; k < dw; ++k) {
     const int l = k * r.w, h = (k + 1) * r.w;
     const int q0 = l / dw, q1 = (h - 1) / dw;
     first[k] = static_cast<std::uint16_t>(q0);
-    count[k] = static_cast<std::uint16_t>(q1 - q0 + 1);
-    for (int q = q0; q <= q1; ++q) {
+    for (int t = 0; t < taps; ++t) {
+      const int q = q0 + t;
       const int a = q * dw > l ? q * dw : l;
       const int b = (q + 1) * dw < h ? (q + 1) * dw : h;
-      weight[nw++] = static_cast<std::uint32_t>(b - a);
+      weight[k * taps + t] = q <= q1 ? static_cast<std::uint32_t>(b - a) : 0;
     }
   }
+  for (int x = r.w; x < r.w + taps; ++x) acc[x] = 0;  // read with zero weights only
+  const std::uint64_t magic = ((std::uint64_t{1} << kMagicShift) + total - 1) / total;
   for (int i = 0; i < dh; ++i) {
     // vertical pass: weighted sum of the covered source rows, across the whole width
     const int lo = i * r.h, hi = (i + 1) * r.h;
@@ -49,13 +81,28 @@ void resize_area(const std::uint8_t* src, int stride, Rect r, std::uint8_t* dst,
     }
     // horizontal pass
     std::uint8_t* out = dst + static_cast<long>(i) * dw;
-    const std::uint32_t* wp = weight;
-    for (int k = 0; k < dw; ++k) {
-      const std::uint32_t* a = acc + first[k];
-      std::uint32_t sum = 0;
-      for (int q = 0; q < count[k]; ++q) sum += wp[q] * a[q];
-      wp += count[k];
-      out[k] = static_cast<std::uint8_t>((sum + total / 2) / total);
+    switch (taps) {  // the usual tap counts unrolled, any other through the generic loop
+      case 1:
+        horizontal<1>(acc, first, weight, dw, taps, total, magic, out);
+        break;
+      case 2:
+        horizontal<2>(acc, first, weight, dw, taps, total, magic, out);
+        break;
+      case 3:
+        horizontal<3>(acc, first, weight, dw, taps, total, magic, out);
+        break;
+      case 4:
+        horizontal<4>(acc, first, weight, dw, taps, total, magic, out);
+        break;
+      case 5:
+        horizontal<5>(acc, first, weight, dw, taps, total, magic, out);
+        break;
+      case 6:
+        horizontal<6>(acc, first, weight, dw, taps, total, magic, out);
+        break;
+      default:
+        horizontal<0>(acc, first, weight, dw, taps, total, magic, out);
+        break;
     }
   }
 }

@@ -164,18 +164,21 @@ void draw_triangle(Raster& r, const std::int32_t fx[3], const std::int32_t fy[3]
       std::uint16_t* trow = tag + y * w;
       std::uint8_t* grow = gray + y * w;
       const float base = zc + zb * static_cast<float>(y);
-      int x = x0;
-      // 8 pixels per step with AVX2 (x86-64-v3 is the fixed ISA): the same mul-then-add
-      // per lane as the scalar tail, so the bits do not depend on where a span starts
+      // 8 pixels per step with AVX2 (x86-64-v3 is the fixed ISA), the last step masked to
+      // the span: every pixel gets the same mul-then-add whatever the span's alignment.
+      // The lanes past x1 rewrite the values they read (the buffers have kFramePad spare
+      // elements at the end, so the last row's step stays inside them).
       const __m256 vza = _mm256_set1_ps(za), vbase = _mm256_set1_ps(base);
       const __m256i iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
       const __m128i vt = _mm_set1_epi16(static_cast<short>(t0));
       const __m128i vg = _mm_set1_epi8(static_cast<char>(g0));
-      for (; x + 8 <= x1 + 1; x += 8) {
-        const __m256 xs = _mm256_cvtepi32_ps(_mm256_add_epi32(_mm256_set1_epi32(x), iota));
-        const __m256 z = _mm256_add_ps(vbase, _mm256_mul_ps(vza, xs));
+      for (int x = x0; x <= x1; x += 8) {
+        const __m256i lanes = _mm256_add_epi32(_mm256_set1_epi32(x), iota);
+        const __m256 z = _mm256_add_ps(vbase, _mm256_mul_ps(vza, _mm256_cvtepi32_ps(lanes)));
         const __m256 d = _mm256_loadu_ps(drow + x);
-        const __m256 m = _mm256_cmp_ps(z, d, _CMP_GT_OQ);
+        const __m256 in_span =
+            _mm256_castsi256_ps(_mm256_cmpgt_epi32(_mm256_set1_epi32(x1 + 1), lanes));
+        const __m256 m = _mm256_and_ps(_mm256_cmp_ps(z, d, _CMP_GT_OQ), in_span);
         _mm256_storeu_ps(drow + x, _mm256_blendv_ps(d, z, m));
         const __m256i mi = _mm256_castps_si256(m);
         const __m128i m16 =
@@ -185,14 +188,6 @@ void draw_triangle(Raster& r, const std::int32_t fx[3], const std::int32_t fy[3]
         const __m128i m8 = _mm_packs_epi16(m16, m16);
         __m128i* gp = reinterpret_cast<__m128i*>(grow + x);
         _mm_storel_epi64(gp, _mm_blendv_epi8(_mm_loadl_epi64(gp), vg, m8));
-      }
-      for (; x <= x1; ++x) {
-        const float z = base + za * static_cast<float>(x);
-        const float d = drow[x];
-        const bool nearer = z > d;
-        drow[x] = nearer ? z : d;
-        trow[x] = nearer ? t0 : trow[x];
-        grow[x] = nearer ? g0 : grow[x];
       }
     });
     return;
@@ -264,7 +259,7 @@ void mesh_finish(Mesh& mesh, Vec3* normals_out) {
 }
 
 std::size_t raster_bytes(int width, int height) {
-  const std::size_t px = static_cast<std::size_t>(width) * height;
+  const std::size_t px = static_cast<std::size_t>(width) * height + kFramePad;
   auto up = [](std::size_t b) { return (b + arena::kAlign - 1) / arena::kAlign * arena::kAlign; };
   return up(px * sizeof(float)) + up(px * sizeof(std::uint16_t)) + up(px) +
          up(std::size_t{2} * (kMaxFrameTriangles + 1) * 3) +
@@ -279,7 +274,7 @@ void raster_init(Raster& r, arena::Arena& mem, int width, int height) {
     throw arena::CapacityError("raster_init: frame size must be within 1..4096 pixels");
   r.width = width;
   r.height = height;
-  const std::size_t px = static_cast<std::size_t>(width) * height;
+  const std::size_t px = static_cast<std::size_t>(width) * height + kFramePad;
   r.inv_depth = LK_ALLOC_ZEROED(mem, float, px);
   r.tag = LK_ALLOC_ZEROED(mem, std::uint16_t, px);
   r.gray = LK_ALLOC_ZEROED(mem, std::uint8_t, px);

@@ -32,6 +32,9 @@ inline constexpr int kSubpixelBits = 8;
 // Tags hold a 15-bit triangle slot; past this many drawn triangles per frame,
 // raster_draw throws arena::CapacityError (the whole kitchen is a few thousand).
 inline constexpr int kMaxFrameTriangles = 32767;
+// Spare elements after the depth, tag and gray buffers (never part of the frame): vector
+// loops may read or rewrite up to 16 elements past the end of the last row.
+inline constexpr int kFramePad = 16;
 // Largest mesh a single draw may have (vertices are transformed into fixed scratch).
 inline constexpr int kMaxMeshVertices = 4096;
 

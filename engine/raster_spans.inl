@@ -2,21 +2,41 @@
 //
 // Pixel (x, y) is covered iff every edge function E(p) = dx*(py - ya) - dy*(px - xa),
 // evaluated at the pixel centre in fixed point, is > 0, or == 0 on a top or left edge
-// (the top-left rule). Each row's covered interval is solved from the three edge
-// inequalities directly; a double estimate of the bound is corrected with exact int64
-// checks, so the span is the same set the per-pixel test would give, on any machine.
+// (the top-left rule). Along a row E is k + a*x, so each edge bounds the row's span by
+// ceil(-k/a) (a > 0) or floor(-k/a) (a < 0). Those bounds are stepped from row to row as
+// an exact integer quotient and remainder (k changes by a constant per row), so the span
+// is the same set the per-pixel test would give, on any machine, for a few adds per edge.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 
 namespace engine {
 namespace raster_detail {
 
+inline std::int64_t floor_div(std::int64_t a, std::int64_t b) {  // b > 0
+  std::int64_t q = a / b;
+  if ((a % b) != 0 && a < 0) --q;
+  return q;
+}
+
+// q = floor(n / d), m = n - q*d (0 <= m < d) for d > 0 and |n| < 2^53: a double quotient
+// (exact operands, correctly rounded) corrected by exact integer checks, so no int64
+// division per edge.
+inline void floor_divmod(std::int64_t n, std::int64_t d, std::int64_t& q, std::int64_t& m) {
+  q = static_cast<std::int64_t>(std::floor(static_cast<double>(n) / static_cast<double>(d)));
+  m = n - q * d;
+  while (m < 0) m += d, --q;
+  while (m >= d) m -= d, ++q;
+}
+
+// One edge's bound on the span, stepped exactly from row to row.
 struct Edge {
-  std::int64_t k;     // E at (x = 0) of the current row, plus the top-left bias
-  std::int64_t a;     // dE/dx per pixel
-  std::int64_t step;  // dE per row
-  double inv_a;       // 1 / a, for the bound estimate (0 if a == 0)
+  // kind > 0: x >= ceil(-k/a); kind < 0: x <= floor(k/-a); kind 0 (a == 0): the row is
+  // empty when k < 0. q, m: floor quotient and remainder (0 <= m < den) of the bound's
+  // numerator (for kind 0, q is k itself); dq, dm: their change per row.
+  int kind;
+  std::int64_t q, m, den, dq, dm;
 };
 
 inline Edge make_edge(std::int64_t xa, std::int64_t ya, std::int64_t xb, std::int64_t yb,
@@ -25,42 +45,43 @@ inline Edge make_edge(std::int64_t xa, std::int64_t ya, std::int64_t xb, std::in
   constexpr std::int64_t kHalf = kOne / 2;
   const std::int64_t dx = xb - xa, dy = yb - ya;
   const bool top_left = dy < 0 || (dy == 0 && dx > 0);
+  const std::int64_t a = -dy * kOne;  // dE/dx per pixel
+  const std::int64_t k = dx * (py0 - ya) - dy * (kHalf - xa) + (top_left ? 0 : -1);
+  const std::int64_t step = dx * kOne;  // dE per row
   Edge e;
-  e.a = -dy * kOne;
-  e.k = dx * (py0 - ya) - dy * (kHalf - xa) + (top_left ? 0 : -1);
-  e.step = dx * kOne;
-  e.inv_a = e.a != 0 ? 1.0 / static_cast<double>(e.a) : 0.0;
+  if (a == 0) {
+    e.kind = 0;
+    e.q = k, e.dq = step, e.m = e.dm = 0, e.den = 1;
+    return e;
+  }
+  // numerator n over den > 0: -k / a for a > 0, k / -a for a < 0
+  e.kind = a > 0 ? 1 : -1;
+  e.den = a > 0 ? a : -a;
+  const std::int64_t n = a > 0 ? -k : k, dn = a > 0 ? -step : step;
+  floor_divmod(n, e.den, e.q, e.m);
+  floor_divmod(dn, e.den, e.dq, e.dm);
   return e;
 }
 
-// Narrows [lo, hi] to the x with k + a*x >= 0.
-inline void clip_span(const Edge& e, int& lo, int& hi) {
-  if (e.a == 0) {
-    if (e.k < 0) hi = lo - 1;
-    return;
-  }
-  const double est = -static_cast<double>(e.k) * e.inv_a;
-  if (e.a > 0) {  // x >= -k / a
-    double c = est < lo ? lo : (est > hi + 1 ? hi + 1 : est);
-    int x = static_cast<int>(c);
-    if (x < lo) x = lo;
-    while (x > lo && e.k + e.a * (x - 1) >= 0) --x;
-    while (x <= hi && e.k + e.a * x < 0) ++x;
-    lo = x;
-  } else {  // x <= -k / a  (a < 0)
-    double c = est < lo - 1 ? lo - 1 : (est > hi ? hi : est);
-    int x = static_cast<int>(c);
-    if (c < 0 && x > c) --x;  // truncation toward zero -> floor
-    while (x < hi && e.k + e.a * (x + 1) >= 0) ++x;
-    while (x >= lo && e.k + e.a * x < 0) --x;
-    hi = x;
+// Narrows [lo, hi] to the x with k + a*x >= 0 on the current row.
+inline void clip_span(const Edge& e, std::int64_t& lo, std::int64_t& hi) {
+  if (e.kind > 0) {
+    const std::int64_t x = e.q + (e.m != 0 ? 1 : 0);  // ceil
+    if (x > lo) lo = x;
+  } else if (e.kind < 0) {
+    if (e.q < hi) hi = e.q;
+  } else if (e.q < 0) {
+    hi = lo - 1;
   }
 }
 
-inline std::int64_t floor_div(std::int64_t a, std::int64_t b) {  // b > 0
-  std::int64_t q = a / b;
-  if ((a % b) != 0 && a < 0) --q;
-  return q;
+// Branch-free: whether the remainder wraps is data-dependent (a mispredicted branch here
+// cost more than the arithmetic).
+inline void next_row(Edge& e) {
+  const std::int64_t m = e.m + e.dm;
+  const std::int64_t wrap = -static_cast<std::int64_t>(m >= e.den);  // 0 or all ones
+  e.m = m - (e.den & wrap);
+  e.q += e.dq - wrap;
 }
 
 }  // namespace raster_detail
@@ -99,14 +120,14 @@ bool raster_spans(const std::int32_t xs[3], const std::int32_t ys[3], int width,
   Edge e1 = raster_detail::make_edge(x1, y1, x2, y2, py0);
   Edge e2 = raster_detail::make_edge(x2, y2, x0, y0, py0);
   for (int y = static_cast<int>(by0); y <= static_cast<int>(by1); ++y) {
-    int lo = static_cast<int>(bx0), hi = static_cast<int>(bx1);
+    std::int64_t lo = bx0, hi = bx1;
     raster_detail::clip_span(e0, lo, hi);
     raster_detail::clip_span(e1, lo, hi);
     raster_detail::clip_span(e2, lo, hi);
-    if (lo <= hi) span(y, lo, hi);
-    e0.k += e0.step;
-    e1.k += e1.step;
-    e2.k += e2.step;
+    if (lo <= hi) span(y, static_cast<int>(lo), static_cast<int>(hi));
+    raster_detail::next_row(e0);
+    raster_detail::next_row(e1);
+    raster_detail::next_row(e2);
   }
   return true;
 }

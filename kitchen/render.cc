@@ -74,30 +74,36 @@ void render_resolve(Renderer& r, std::uint8_t* rgb, InstanceStats* st, bool writ
       st->x1[i] = st->y1[i] = 0;
     }
   }
-  // runs of equal tags per row: one table lookup and one bounds update per run
+  // runs of one instance per row: one table lookup and one bounds update per run. A run
+  // is the tags in the instance's slot range (both texture bits), tested sixteen at a time
+  // as (tag - first) <= last - first, unsigned.
   const std::uint16_t* inst = r.raster.slot_instance;
-  const __m256i tex_mask = _mm256_set1_epi16(static_cast<short>(0xFFFE));
   for (int y = 0; y < kImageSize; ++y) {
     const std::uint16_t* row = r.raster.tag + y * kImageSize;
     std::uint16_t* out = r.ids + y * kImageSize;
     int x = 0;
     while (x < kImageSize) {
-      const std::uint16_t t = row[x] & 0xFFFE;  // texture bit does not change the instance
+      const std::uint16_t v = inst[row[x] >> 1];
+      const std::uint16_t first = static_cast<std::uint16_t>(2 * r.slot_begin[v]);
+      const std::uint16_t width = static_cast<std::uint16_t>(2 * r.slot_begin[v + 1] - 1 - first);
+      const __m256i vfirst = _mm256_set1_epi16(static_cast<short>(first));
+      const __m256i vwidth = _mm256_set1_epi16(static_cast<short>(width));
       int e = x + 1;
-      // sixteen tags per AVX2 compare (texture bits masked off), then the tail one by one
-      const __m256i vt = _mm256_set1_epi16(static_cast<short>(t));
-      while (e + 16 <= kImageSize) {
-        const __m256i q = _mm256_and_si256(
-            _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + e)), tex_mask);
-        const unsigned ne = ~static_cast<unsigned>(_mm256_movemask_epi8(_mm256_cmpeq_epi16(q, vt)));
-        if (ne != 0) {
-          e += __builtin_ctz(ne) / 2;
+      // past the row's end the loads read the next row or the tag buffer's spare elements
+      // (engine::kFramePad); the run is cut at the row's end below
+      for (;;) {
+        const __m256i q =
+            _mm256_sub_epi16(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(row + e)), vfirst);
+        const __m256i in = _mm256_cmpeq_epi16(_mm256_min_epu16(q, vwidth), q);
+        const unsigned out_of_run = ~static_cast<unsigned>(_mm256_movemask_epi8(in));
+        if (out_of_run != 0) {
+          e += __builtin_ctz(out_of_run) / 2;
           break;
         }
         e += 16;
+        if (e >= kImageSize) break;
       }
-      while (e < kImageSize && (row[e] & 0xFFFE) == t) ++e;
-      const std::uint16_t v = inst[t >> 1];
+      if (e > kImageSize) e = kImageSize;
       if (write_ids)
         for (int k = x; k < e; ++k) out[k] = v;
       if (st && v != 0 && v <= kMaxObjects) {
@@ -114,7 +120,9 @@ void render_resolve(Renderer& r, std::uint8_t* rgb, InstanceStats* st, bool writ
 
 void render_raster(const Model& m, const Data& d, Renderer& r) {
   engine::raster_begin(r.raster, to_engine_camera(camera(m, d)));
+  r.slot_begin[0] = 0;  // the background's slot
   for (int id = 0; id < m.num_objects; ++id) {
+    r.slot_begin[id + 1] = static_cast<std::uint16_t>(r.raster.slots_used);
     if (!d.active[id]) continue;
     const ObjectMeshes& om = r.meshes.obj[id];
     engine::Material* pal = r.palette[id];
@@ -140,6 +148,7 @@ void render_raster(const Model& m, const Data& d, Renderer& r) {
       draw(om.part[kPartDoor], door);
     }
   }
+  r.slot_begin[m.num_objects + 1] = static_cast<std::uint16_t>(r.raster.slots_used);
 }
 
 }  // namespace kitchen

@@ -34,6 +34,10 @@ struct Renderer {
   engine::Material palette[kMaxObjects][kMaterialsPerObject];
   std::uint8_t* gray = nullptr;  // kImageSize^2, BT.601 luma
   std::uint16_t* ids = nullptr;  // kImageSize^2, object id + 1 (0 = background)
+  // raster slots [slot_begin[v], slot_begin[v + 1]) belong to instance v (object id + 1;
+  // 0 = background): objects are drawn one after the other, so each one's slots are
+  // contiguous and a run of one object's pixels is a run of tags inside one range
+  std::uint16_t slot_begin[kMaxObjects + 2];
 };
 
 // Per-object pixel statistics of one frame (index = object id + 1; 0 = background).
