@@ -5,8 +5,12 @@
 namespace agent {
 
 void env_init(Env& e, kitchen::TaskId task, int patch) {
+  env_init(e, task, patch, kitchen::Visibility::Rendered);
+}
+
+void env_init(Env& e, kitchen::TaskId task, int patch, kitchen::Visibility visibility) {
   kitchen::KitchenConfig kc;
-  kc.visibility = kitchen::Visibility::Rendered;
+  kc.visibility = visibility;
   e.model = std::make_unique<kitchen::Model>(kitchen::build_model(task, kc));
   e.data = std::make_unique<kitchen::Data>();
   e.renderer = std::make_unique<kitchen::Renderer>();

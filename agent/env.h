@@ -31,6 +31,10 @@ struct Env {
 };
 
 void env_init(Env& e, kitchen::TaskId task, int patch);
+// The same kitchen with another visibility mode (Geometric: the bounding-box test of
+// kitchen/visibility.h lists the objects; `loadkit bench explore --visibility geometric`
+// measures what that would change). Agents train in Rendered mode only.
+void env_init(Env& e, kitchen::TaskId task, int patch, kitchen::Visibility visibility);
 void env_reset(Env& e, std::uint64_t seed);
 kitchen::StepResult env_step(Env& e, kitchen::Action a);
 // Re-renders the observation of the current data (after loading a checkpointed Data).

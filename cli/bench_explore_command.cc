@@ -7,11 +7,20 @@
 // plus 8 interactions x each visible object (agent/learner.h num_actions), with visibility
 // from the rendered instance buffer as in training. Episodes use the task's time limit and
 // are seeded like training episodes (one splitmix64 stream from --seed).
+//
+//   loadkit bench explore --task slice-bread --episodes 300 --stages --json
+//
+// --stages adds, per interaction stage of the task's script, how often its target was
+// within reach, listed, passed the bounding-box test, how often the stage's interaction
+// would have succeeded and how often it was done (agent/explore_stats.h). --visibility
+// geometric lists objects by the bounding-box test instead of the rendered pixel count
+// (an experiment: agents train with rendered visibility).
 #include <chrono>
 #include <cstdio>
 #include <string>
 
 #include "agent/env.h"
+#include "agent/explore_stats.h"
 #include "agent/learner.h"
 #include "cli/commands.h"
 #include "engine/collision.h"
@@ -27,14 +36,39 @@ struct BenchExploreOptions {
   long episodes = 1000;
   std::uint64_t seed = 1;
   bool json = false;
+  bool stages = false;
+  std::string visibility = "rendered";
 };
+
+// One line per stage: episodes in which the stage's target was within reach, listed and
+// reachable, the interaction possible, done, done in order.
+void print_stages(const agent::ExploreStats& s) {
+  const engine::Json j = agent::explore_stats_json(s);
+  for (const engine::Json& g : j["stages"])
+    std::printf(
+        "  %-26s episodes: reachable %5.1f%%  possible %5.1f%%  done %5.1f%%  in order %5.1f%%; "
+        "frames: reachable %.2f%%  reachable+listed %.2f%%  reachable+box %.2f%%  possible "
+        "%.3f%%\n",
+        g["stage"].get<std::string>().c_str(), 100 * g["episodes_reachable"].get<double>(),
+        100 * g["episodes_legal"].get<double>(), 100 * g["episodes_done"].get<double>(),
+        100 * g["episodes_done_in_order"].get<double>(), 100 * g["frames_reachable"].get<double>(),
+        100 * g["frames_reachable_listed"].get<double>(),
+        100 * g["frames_reachable_box"].get<double>(), 100 * g["frames_legal"].get<double>());
+}
 
 void run(const BenchExploreOptions& o) {
   if (o.episodes <= 0) throw Error("--episodes must be positive");
   const kitchen::TaskId t = parse_task_or_throw(o.task);
+  kitchen::Visibility vis = kitchen::Visibility::Rendered;
+  if (o.visibility == "geometric")
+    vis = kitchen::Visibility::Geometric;
+  else if (o.visibility != "rendered")
+    throw Error("--visibility must be rendered or geometric, got '" + o.visibility + "'");
   engine::warm_up_collision();
   agent::Env env;
-  agent::env_init(env, t, kitchen::kPatchSmall);
+  agent::env_init(env, t, kitchen::kPatchSmall, vis);
+  agent::ExploreStats stats;
+  agent::explore_stats_init(stats, *env.model, o.stages);
   engine::Rng rng = engine::Rng::from_seed(o.seed, 0x6578706c6f7265ull /* "explore" */);
   std::uint64_t episode_seeds = o.seed;
   long successes = 0, steps = 0, success_steps = 0, interactions = 0, interactions_ok = 0;
@@ -45,7 +79,13 @@ void run(const BenchExploreOptions& o) {
       const int n = env.obs->num_visible;
       const int a = static_cast<int>(rng.below(static_cast<std::uint32_t>(agent::num_actions(n))));
       const kitchen::Action act = agent::decode_action(a);
+      agent::explore_frame(stats, *env.model, *env.data);
+      const int target = !kitchen::is_navigation(act.type) &&
+                                 static_cast<std::size_t>(act.target) < env.data->visible.size()
+                             ? env.data->visible[act.target]
+                             : -1;
       const kitchen::StepResult r = agent::env_step(env, act);
+      agent::explore_action(stats, *env.model, *env.data, act, target, r);
       ++steps;
       if (act.type >= kitchen::kNumNavActions) {
         ++interactions;
@@ -57,6 +97,7 @@ void run(const BenchExploreOptions& o) {
       }
       if (env.data->done) break;
     }
+    agent::explore_episode_end(stats, env.data->success != 0);
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -74,13 +115,25 @@ void run(const BenchExploreOptions& o) {
     j["steps"] = steps;
     j["interaction_ok_fraction"] = engine::decimals(ok, 4);
     j["steps_per_sec"] = engine::decimals(static_cast<double>(steps) / seconds, 0);
+    j["visibility"] = o.visibility;
+    const engine::Json x = agent::explore_stats_json(stats);
+    j["mean_visible"] = x["mean_visible"];
+    j["mean_actions"] = x["mean_actions"];
+    if (o.stages) {
+      j["stages"] = x["stages"];
+      j["interactions"] = x["interactions"];
+    }
     std::printf("%s\n", engine::json_text(j).c_str());
   } else {
     std::printf(
         "task %s: %ld of %ld random episodes successful (%.3f%%), mean successful length %.1f, "
-        "%.1f%% of interactions succeed, %.0f steps/s\n",
+        "%.1f%% of interactions succeed, %.2f visible objects and %.1f actions per frame, "
+        "%.0f steps/s\n",
         o.task.c_str(), successes, o.episodes, 100.0 * rate, mean_len, 100.0 * ok,
+        static_cast<double>(stats.visible_sum) / static_cast<double>(stats.frames),
+        static_cast<double>(stats.actions_sum) / static_cast<double>(stats.frames),
         static_cast<double>(steps) / seconds);
+    if (o.stages) print_stages(stats);
   }
 }
 
@@ -96,6 +149,12 @@ void add_bench_explore_command(CLI::App& bench) {
       ->check(integer(1, kMaxCount));
   c->add_option("--seed", o->seed, "Seed")->capture_default_str();
   c->add_flag("--json", o->json, "Print one JSON object");
+  c->add_flag("--stages", o->stages,
+              "Per script stage: target reachable / listed / box-visible, interaction possible, "
+              "done (agent/explore_stats.h)");
+  c->add_option("--visibility", o->visibility,
+                "rendered (as the agents train) or geometric (bounding-box test, an experiment)")
+      ->capture_default_str();
   c->callback([o] { run(*o); });
 }
 

@@ -82,5 +82,6 @@ void add_bench_nets_command(CLI::App& bench);     // `loadkit bench nets`
 void add_bench_train_command(CLI::App& bench);    // `loadkit bench train`
 void add_bench_render_command(CLI::App& bench);   // `loadkit bench render`
 void add_bench_explore_command(CLI::App& bench);  // `loadkit bench explore`
+void add_bench_reach_command(CLI::App& bench);    // `loadkit bench reach`
 
 }  // namespace cli

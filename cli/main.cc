@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   cli::add_bench_train_command(*bench);
   cli::add_bench_render_command(*bench);
   cli::add_bench_explore_command(*bench);
+  cli::add_bench_reach_command(*bench);
   (void)bench;
   cli::check_every_number(app);  // every numeric flag refuses -1, overflow, NaN (number_flags.h)
   if (argc > 1 && argv[1][0] != '-') {

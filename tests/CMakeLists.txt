@@ -67,6 +67,17 @@ add_test(NAME cli.bench_explore_unknown_task
          COMMAND sh -c "out=$('${PROJECT_BINARY_DIR}/loadkit' bench explore --task nope --episodes 1 2>&1); rc=$?; echo \"$out\" | grep -q \"unknown task 'nope'\" && test $rc -ne 0 && echo explore-refused-ok")
 set_tests_properties(cli.bench_explore_unknown_task PROPERTIES
   PASS_REGULAR_EXPRESSION "explore-refused-ok" LABELS cli)
+# --stages lists the script's interaction stages; a bad --visibility is refused in one line.
+add_test(NAME cli.bench_explore_stages
+         COMMAND sh -c "set -e; L='${PROJECT_BINARY_DIR}/loadkit'; $L bench explore --task slice-bread --episodes 1 --stages --json --visibility geometric > cli_explore_stages.out; grep -q '\"visibility\":\"geometric\"' cli_explore_stages.out; grep -q '\"stage\":\"Pickup Knife\"' cli_explore_stages.out; grep -q '\"stage\":\"Slice Bread\"' cli_explore_stages.out; if $L bench explore --task slice-bread --episodes 1 --visibility nope 2> cli_explore_stages.err; then exit 1; fi; test $(wc -l < cli_explore_stages.err) -eq 1; echo explore-stages-ok")
+set_tests_properties(cli.bench_explore_stages PROPERTIES
+  PASS_REGULAR_EXPRESSION "explore-stages-ok" LABELS cli)
+# bench reach: every pose of fill-cup rendered once; the cup is reachable and listed from
+# some poses and every spawn has a path to one.
+add_test(NAME cli.bench_reach_fill_cup
+         COMMAND ${PROJECT_BINARY_DIR}/loadkit bench reach --task fill-cup --json)
+set_tests_properties(cli.bench_reach_fill_cup PROPERTIES
+  PASS_REGULAR_EXPRESSION "\"stage\":\"Pickup Cup\",\"poses_reachable\":[1-9][0-9]*,\"poses_on_screen\":[1-9][0-9]*,\"poses_pixels\":[1-9][0-9]*,.*\"mean_nav_steps\":[0-9]" LABELS cli)
 # Without --update-every the preset's default applies (compact 8, tiny 4) and is recorded.
 add_test(NAME cli.train_default_update_every_is_the_presets
          COMMAND sh -c "set -e; rm -rf cli_default_ue; '${PROJECT_BINARY_DIR}/loadkit' train --task fill-cup --agent oracle --preset tiny --seed 2 --steps 60 --eval-every 60 --eval-frames 10 --learn-start 20 --replay 1024 --sil 1024 --out cli_default_ue --quiet > /dev/null; grep -q '^update_every 4$' cli_default_ue/config.txt; '${PROJECT_BINARY_DIR}/loadkit' bench train --json --agent oracle --preset compact --steps 16 --learn-start 8 --replay 1024 --sil 1024"
