@@ -26,6 +26,14 @@ void horizontal(const std::uint32_t* acc, const std::uint16_t* first, const std:
   }
 }
 
+// The usual tap counts unrolled (indices 1..6), any other through the run-time loop (0).
+using HorizontalPass = void (*)(const std::uint32_t*, const std::uint16_t*, const std::uint32_t*,
+                                int, int, std::uint32_t, std::uint64_t, std::uint8_t*);
+constexpr HorizontalPass kHorizontalPasses[] = {horizontal<0>, horizontal<1>, horizontal<2>,
+                                                horizontal<3>, horizontal<4>, horizontal<5>,
+                                                horizontal<6>};
+constexpr int kUnrolledTaps = 6;
+
 }  // namespace
 
 void gray_from_rgb(const std::uint8_t* rgb, int n, std::uint8_t* gray) {
@@ -67,6 +75,7 @@ void resize_area(const std::uint8_t* src, int stride, Rect r, std::uint8_t* dst,
   }
   for (int x = r.w; x < r.w + taps; ++x) acc[x] = 0;  // read with zero weights only
   const std::uint64_t magic = ((std::uint64_t{1} << kMagicShift) + total - 1) / total;
+  const HorizontalPass row_pass = kHorizontalPasses[taps <= kUnrolledTaps ? taps : 0];
   for (int i = 0; i < dh; ++i) {
     // vertical pass: weighted sum of the covered source rows, across the whole width
     const int lo = i * r.h, hi = (i + 1) * r.h;
@@ -81,29 +90,7 @@ void resize_area(const std::uint8_t* src, int stride, Rect r, std::uint8_t* dst,
     }
     // horizontal pass
     std::uint8_t* out = dst + static_cast<long>(i) * dw;
-    switch (taps) {  // the usual tap counts unrolled, any other through the generic loop
-      case 1:
-        horizontal<1>(acc, first, weight, dw, taps, total, magic, out);
-        break;
-      case 2:
-        horizontal<2>(acc, first, weight, dw, taps, total, magic, out);
-        break;
-      case 3:
-        horizontal<3>(acc, first, weight, dw, taps, total, magic, out);
-        break;
-      case 4:
-        horizontal<4>(acc, first, weight, dw, taps, total, magic, out);
-        break;
-      case 5:
-        horizontal<5>(acc, first, weight, dw, taps, total, magic, out);
-        break;
-      case 6:
-        horizontal<6>(acc, first, weight, dw, taps, total, magic, out);
-        break;
-      default:
-        horizontal<0>(acc, first, weight, dw, taps, total, magic, out);
-        break;
-    }
+    row_pass(acc, first, weight, dw, taps, total, magic, out);
   }
 }
 

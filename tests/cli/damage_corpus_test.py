@@ -150,34 +150,28 @@ class Corpus:
 
     def run(self, cls, args, cwd, damaged=True, ok_if_zero=False):
         """One case of class `cls`; `damaged`: exit 0 is a silent acceptance."""
-        if cls in self.pending and not RUN_PENDING:
-            self.skipped[cls] = self.skipped.get(cls, 0) + 1
-            return
-        try:
-            p = subprocess.run([BINARY] + args, cwd=cwd, capture_output=True, timeout=TIMEOUT)
-            rc, err = p.returncode, p.stderr
-            if rc < 0 or any(m in err for m in SANITIZER_MARKS):
-                outcome = "crash"
-            elif rc == 0:
-                outcome = "accepted" if damaged and not ok_if_zero else "ok"
-            else:
-                lines = err.decode(errors="replace").splitlines()
-                clear = len(lines) == 1 and lines[0].startswith("loadkit: ")
-                outcome = "refused" if clear else "unclear"
-        except subprocess.TimeoutExpired:
-            outcome, err = "hang", b""
-        c = self.counts.setdefault(cls, {})
-        c[outcome] = c.get(outcome, 0) + 1
-        if VERBOSE and outcome in ("crash", "hang", "accepted", "unclear"):
-            print(f"{outcome}: {cls}: {os.path.basename(cwd)}: loadkit {' '.join(args)}")
-        if outcome in ("crash", "hang", "accepted", "unclear"):
-            self.examples.setdefault((cls, outcome), (args, err.decode(errors="replace")[-300:]))
+        exit0 = "accepted" if damaged and not ok_if_zero else "ok"
+        self.judge(cls, args, cwd, lambda lines, err: (exit0, err))
 
     def run_torn_tail(self, cls, args, cwd, log_path, valid, phrase):
         """A torn tail is cut by design: exit 0 is right when stderr is exactly the one line
         that reports the cut (holding `phrase`) and the log at `log_path` still starts with
         every valid record (`valid`, the bytes before the damage); a refusal must be clean
         as elsewhere."""
+
+        def on_exit0(lines, err):
+            reported = len(lines) == 1 and phrase in lines[0]
+            kept = read(log_path).startswith(valid)
+            if not kept:
+                err += b" (valid records were lost)"
+            return ("cut-reported" if reported and kept else "accepted"), err
+
+        self.judge(cls, args, cwd, on_exit0)
+
+    def judge(self, cls, args, cwd, on_exit0):
+        """Runs one case and counts its outcome: a signal or a sanitizer report is a crash, a
+        timeout a hang, a non-zero exit a refusal when stderr is one "loadkit: " line
+        (unclear otherwise), and exit 0 whatever `on_exit0(stderr lines, stderr)` says."""
         if cls in self.pending and not RUN_PENDING:
             self.skipped[cls] = self.skipped.get(cls, 0) + 1
             return
@@ -188,11 +182,7 @@ class Corpus:
             if rc < 0 or any(m in err for m in SANITIZER_MARKS):
                 outcome = "crash"
             elif rc == 0:
-                reported = len(lines) == 1 and phrase in lines[0]
-                kept = read(log_path).startswith(valid)
-                outcome = "cut-reported" if reported and kept else "accepted"
-                if not kept:
-                    err += b" (valid records were lost)"
+                outcome, err = on_exit0(lines, err)
             else:
                 clear = len(lines) == 1 and lines[0].startswith("loadkit: ")
                 outcome = "refused" if clear else "unclear"
@@ -200,6 +190,8 @@ class Corpus:
             outcome, err = "hang", b""
         c = self.counts.setdefault(cls, {})
         c[outcome] = c.get(outcome, 0) + 1
+        if VERBOSE and outcome in ("crash", "hang", "accepted", "unclear"):
+            print(f"{outcome}: {cls}: {os.path.basename(cwd)}: loadkit {' '.join(args)}")
         if outcome in ("crash", "hang", "accepted", "unclear"):
             self.examples.setdefault((cls, outcome), (args, err.decode(errors="replace")[-300:]))
 
