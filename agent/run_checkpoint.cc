@@ -14,6 +14,7 @@
 #include "agent/slim_checkpoint.h"
 #include "engine/fingerprint.h"
 #include "engine/hash.h"
+#include "kitchen/data_check.h"
 #include "kitchen/model.h"
 
 namespace agent {
@@ -237,6 +238,9 @@ void load_run(Run& run, const std::string& run_dir, bool progress, LoadedRun& ou
     throw FormatError(r.path() + ": malformed state (episode log record count)");
   auto saved = std::make_unique<kitchen::Data>();
   r.bytes(saved.get(), sizeof(kitchen::Data));
+  std::string why;  // the checksum proves the bytes were written, not that the state is one
+  if (!kitchen::check_data(*run.env.model, *saved, &why))
+    throw FormatError(r.path() + ": malformed kitchen state (" + why + ")");
   load_open_episode(out.open, r);
   if (version >= 8) {
     r.pod(&out.storage);

@@ -7,6 +7,7 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <sstream>
 #include <string>
 
@@ -15,6 +16,7 @@
 #include "agent/slim_checkpoint.h"
 #include "agent/train.h"
 #include "engine/fingerprint.h"
+#include "kitchen/data.h"
 #include "tests/agent/sealed_sections.h"
 #include "tests/agent/tiny_config.h"
 
@@ -243,6 +245,24 @@ TEST(RunCheckpoint, ForgedCountsStepsAndTrailingBytesAreRefused) {
     EXPECT_NE(why.find("malformed state (step " + std::to_string(step)), std::string::npos) << why;
   }
   EXPECT_NE(refusal(good + std::string(8, '\0')).find("8 trailing bytes"), std::string::npos);
+  // the kitchen state behind the state's counters: a held object that is not held
+  {
+    constexpr std::size_t kStateBytes = 0
+#define LK_X(name, T) +sizeof(T)
+        LK_TRAIN_STATE(LK_X)
+#undef LK_X
+        ;
+    std::string b = good;
+    const std::size_t at = agent_test::section_begin(ends, 2) + kStateBytes;
+    auto d = std::make_unique<kitchen::Data>();
+    std::memcpy(d.get(), &b[at], sizeof(kitchen::Data));
+    d->held_id = 3;
+    for (int i = 0; i < kitchen::kMaxObjects; ++i) d->held[i] = 0;
+    std::memcpy(&b[at], d.get(), sizeof(kitchen::Data));
+    agent_test::reseal(b, ends);
+    const std::string why = refusal(b);
+    EXPECT_NE(why.find("malformed kitchen state (held_id 3"), std::string::npos) << why;
+  }
   EXPECT_EQ(refusal(good), "accepted");
 }
 
