@@ -37,8 +37,12 @@ template <class T>
 void put_field(Writer& w, const T& v) {
   w.pod(v);
 }
-void get_field(Reader& r, std::string* v, const char*) {
+void get_field(Reader& r, std::string* v, const char* name) {
   *v = r.str(kMaxName);
+  // a name is echoed in one-line refusals (an unknown task, say): printable, no spaces
+  for (const char ch : *v)
+    if (ch <= ' ' || ch > '~')
+      throw FormatError(r.path() + ": malformed configuration (" + name + ")");
 }
 void get_field(Reader& r, bool* v, const char* name) {
   std::uint8_t b = 0;

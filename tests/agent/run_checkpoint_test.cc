@@ -232,6 +232,9 @@ TEST(RunCheckpoint, ForgedCountsStepsAndTrailingBytesAreRefused) {
   huge.sil_frames = 0xFFFFFFF0u;
   EXPECT_NE(refusal(with_header(huge)).find("sil_frames"), std::string::npos);
   huge = c;
+  huge.task = "toast-bread\nloadkit: accepted";  // a refusal echoing it would take two lines
+  EXPECT_NE(refusal(with_header(huge)).find("malformed configuration (task)"), std::string::npos);
+  huge = c;
   huge.steps = ~0ull - 15;
   EXPECT_NE(refusal(with_header(huge)).find("steps 18446744073709551600 over its cap"),
             std::string::npos);
