@@ -220,7 +220,7 @@ void set_state(EnvCore& e, const std::uint8_t* bytes, std::size_t size) {
   std::memcpy(&sum, bytes + kStateBytes - 8, 8);
   if (sum != engine::hash_bytes(bytes, kStateBytes - 8, kStateHashSeed))
     throw StateError("state bytes are damaged (checksum mismatch)");
-  if (h.started > 1 || h.over > 1 || (h.over && !h.started))
+  if (h.started > 1 || h.over > 1 || (h.over && !h.started) || h.reserved != 0)
     throw StateError("state bytes hold no valid environment state (its flags)");
   // the checksum proves the bytes are the ones written, not that they hold a kitchen state
   auto d = std::make_unique<kitchen::Data>();
@@ -234,11 +234,24 @@ void set_state(EnvCore& e, const std::uint8_t* bytes, std::size_t size) {
   } else if (!kitchen::check_data(*e.model, *d, &why)) {
     throw StateError("state bytes hold no valid kitchen state: " + why);
   }
+  // observe() rewrites what it derives from the scene (the visible list): a state whose
+  // derived fields are not the view's is refused, and the environment keeps its state
+  const auto prev = std::make_unique<kitchen::Data>(*e.data);
+  const std::uint64_t prev_chain = e.seed_chain;
+  const bool prev_started = e.started, prev_over = e.over;
   *e.data = *d;
   e.seed_chain = h.seed_chain;
   e.started = h.started != 0;
   e.over = h.over != 0;
+  if (!e.started) return;
+  kitchen::observe(*e.model, *e.data, *e.renderer, *e.obs, e.opt);
+  if (std::memcmp(e.data.get(), d.get(), sizeof(kitchen::Data)) == 0) return;
+  *e.data = *prev;
+  e.seed_chain = prev_chain;
+  e.started = prev_started;
+  e.over = prev_over;
   if (e.started) kitchen::observe(*e.model, *e.data, *e.renderer, *e.obs, e.opt);
+  throw StateError("state bytes hold no valid kitchen state: its visible list is not the view's");
 }
 
 }  // namespace python

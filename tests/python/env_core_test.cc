@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -123,11 +124,18 @@ TEST(PythonEnvCore, ForgedStatesBehindTheChecksumAreRefused) {
   const float nan = std::nanf("");
   const std::int8_t off_grid = 60;
   const std::uint8_t two = 2;
-  const std::vector<std::vector<std::uint8_t>> cases = {
+  // a visible list that is not the view's: the view lists one object fewer than the state
+  auto d = std::make_unique<kitchen::Data>();
+  std::memcpy(d.get(), good.data() + kHeader, sizeof(kitchen::Data));
+  ASSERT_GT(d->visible.size(), 0u);
+  kitchen::VisibleList fewer;
+  for (std::size_t i = 1; i < d->visible.size(); ++i) fewer.push_back(d->visible[i]);
+  std::vector<std::vector<std::uint8_t>> cases = {
       forged(offsetof(kitchen::Data, parent) + 2 * 3, &bad_parent, 2),
       forged(offsetof(kitchen::Data, pose) + sizeof(engine::Pose) * 4, &nan, 4),
       forged(offsetof(kitchen::Data, agent_ix), &off_grid, 1),
       forged(offsetof(kitchen::Data, held) + 5, &two, 1),
+      forged(offsetof(kitchen::Data, visible), &fewer, sizeof fewer),
   };
   for (const std::vector<std::uint8_t>& s : cases) {
     try {
@@ -139,6 +147,14 @@ TEST(PythonEnvCore, ForgedStatesBehindTheChecksumAreRefused) {
     }
     EXPECT_EQ(get_state(e), good);
   }
+  // the header's reserved byte (after task, started, over) must stay 0
+  std::vector<std::uint8_t> reserved = good;
+  reserved[15] = 1;
+  const std::uint64_t resum =
+      engine::hash_bytes(reserved.data(), reserved.size() - 8, kStateHashSeed);
+  std::memcpy(reserved.data() + reserved.size() - 8, &resum, 8);
+  EXPECT_THROW(set_state(e, reserved.data(), reserved.size()), StateError);
+  EXPECT_EQ(get_state(e), good);
   // the same bytes resealed unchanged are accepted
   const std::uint8_t same = good[kHeader];
   const std::vector<std::uint8_t> resealed = forged(0, &same, 1);
