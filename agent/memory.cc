@@ -1,6 +1,7 @@
 #include "agent/memory.h"
 
 #include <algorithm>
+#include <array>
 #include <cstddef>
 #include <cstring>
 #include <stdexcept>
@@ -13,9 +14,36 @@ namespace agent {
 
 namespace {
 
+// The per-slot arrays in the order memory_save writes them, and their bytes per slot.
+// obj_start is read apart by the section reader: the live records start at its first entry.
+constexpr int kSlotArrays = 8;
+constexpr int kObjStartArray = 2;
+
+std::array<std::size_t, kSlotArrays> slot_strides(const MemoryLayout& l) {
+  return {static_cast<std::size_t>(l.ego_bytes),
+          sizeof(float) * kLocFloats,
+          sizeof(std::uint64_t),
+          1,
+          1,
+          1,
+          sizeof(float),
+          1};
+}
+
+std::array<void*, kSlotArrays> slot_bases(const ExperienceMemory& r) {
+  return {r.ego, r.loc, r.obj_start, r.obj_count, r.act_type, r.act_target, r.reward, r.flags};
+}
+
 std::size_t frame_bytes(const MemoryLayout& l) {
-  return static_cast<std::size_t>(l.ego_bytes) + sizeof(float) * kLocFloats +
-         sizeof(std::uint64_t) + 3 + sizeof(float) + 1;
+  std::size_t n = 0;
+  for (std::size_t s : slot_strides(l)) n += s;
+  return n;
+}
+
+std::uint64_t record_bytes_of(const MemoryLayout& l) {
+  const std::uint64_t n =
+      static_cast<std::uint64_t>(l.patch_bytes) + (l.oracle ? sizeof(float) * kOracleFloats : 0);
+  return n == 0 ? 1 : n;  // one placeholder byte keeps the record arithmetic uniform
 }
 
 void evict_oldest(ExperienceMemory& r) {
@@ -80,9 +108,7 @@ void memory_init(ExperienceMemory& r, const MemoryLayout& layout, std::uint32_t 
   if (frames < 2 || records < static_cast<std::uint64_t>(layout.max_objects))
     throw std::invalid_argument(std::string(name) + ": capacity too small");
   r.layout = layout;
-  r.record_bytes =
-      layout.patch_bytes + (layout.oracle ? static_cast<int>(sizeof(float)) * kOracleFloats : 0);
-  if (r.record_bytes == 0) r.record_bytes = 1;  // keeps the record arithmetic uniform
+  r.record_bytes = static_cast<int>(record_bytes_of(layout));
   r.frames = frames;
   r.records = records;
   if (layout.patch_bytes % 4 != 0)
@@ -220,15 +246,75 @@ void live_records(const ExperienceMemory& r, F&& f) {
 
 template <class F>
 void for_each_live(const ExperienceMemory& r, F&& f) {
-  live_slots(r, r.ego, r.layout.ego_bytes, f);
-  live_slots(r, r.loc, sizeof(float) * kLocFloats, f);
-  live_slots(r, r.obj_start, sizeof(std::uint64_t), f);
-  live_slots(r, r.obj_count, 1, f);
-  live_slots(r, r.act_type, 1, f);
-  live_slots(r, r.act_target, 1, f);
-  live_slots(r, r.reward, sizeof(float), f);
-  live_slots(r, r.flags, 1, f);
+  const auto bases = slot_bases(r);
+  const auto strides = slot_strides(r.layout);
+  for (int a = 0; a < kSlotArrays; ++a) live_slots(r, bases[a], strides[a], f);
   live_records(r, f);
+}
+
+// Reads one section as memory_save wrote it: into `into`'s buffers (whose layout and
+// capacities the file must match), or, with into == nullptr, verified and discarded without
+// sizing any buffer from the file.
+void read_section(Reader& rd, ExperienceMemory* into) {
+  MemoryLayout l;
+  std::uint32_t frames = 0;
+  std::uint64_t records = 0, head = 0, tail = 0, obj_head = 0, valid = 0, evicted = 0;
+  rd.pod(&l);
+  rd.pod(&frames);
+  rd.pod(&records);
+  if (into && (!(l == into->layout) || frames != into->frames || records != into->records))
+    throw FormatError(rd.path() +
+                      ": experience memory layout differs from this run's configuration");
+  rd.pod(&head);
+  rd.pod(&tail);
+  rd.pod(&obj_head);
+  rd.pod(&valid);
+  rd.pod(&evicted);
+  if (l.ego_bytes < 0 || l.patch_bytes < 0 || l.oracle > 1 || tail > head || head - tail > frames)
+    throw FormatError(rd.path() + ": malformed experience memory counters");
+  const std::uint64_t live = head - tail;
+  if (live > rd.remaining() / frame_bytes(l)) throw FormatError(rd.path() + ": truncated file");
+  if (into) {
+    into->head = head;
+    into->tail = tail;
+    into->obj_head = obj_head;
+    into->valid = valid;
+    into->evicted_early = evicted;
+  }
+  std::uint8_t chunk[1 << 14];
+  auto discard = [&](std::uint64_t n) {
+    while (n > 0) {
+      const std::size_t k = static_cast<std::size_t>(std::min<std::uint64_t>(n, sizeof chunk));
+      rd.bytes(chunk, k);
+      n -= k;
+    }
+  };
+  auto read_into = [&](const void* p, std::size_t n) { rd.bytes(const_cast<void*>(p), n); };
+  const auto strides = slot_strides(l);
+  std::uint64_t first_record = 0;
+  for (int a = 0; a < kSlotArrays; ++a) {
+    if (into) {
+      live_slots(*into, slot_bases(*into)[a], strides[a], read_into);
+    } else if (a == kObjStartArray) {
+      for (std::uint64_t k = 0; k < live; ++k) {
+        std::uint64_t v = 0;
+        rd.pod(&v);
+        if (k == 0) first_record = v;
+      }
+    } else {
+      discard(live * strides[a]);
+    }
+  }
+  if (live == 0) return;
+  if (into) first_record = into->obj_start[slot(*into, tail)];
+  const std::uint64_t record_bytes = record_bytes_of(l);
+  if (first_record > obj_head || obj_head - first_record > records ||
+      obj_head - first_record > rd.remaining() / record_bytes)
+    throw FormatError(rd.path() + ": malformed experience memory records");
+  if (into)
+    live_records(*into, read_into);
+  else
+    discard((obj_head - first_record) * record_bytes);
 }
 
 }  // namespace
@@ -246,91 +332,11 @@ void memory_save(const ExperienceMemory& r, Writer& w) {
 }
 
 void memory_load(ExperienceMemory& r, Reader& rd) {
-  MemoryLayout l;
-  std::uint32_t frames = 0;
-  std::uint64_t records = 0;
-  rd.pod(&l);
-  rd.pod(&frames);
-  rd.pod(&records);
-  if (!(l == r.layout) || frames != r.frames || records != r.records)
-    throw FormatError(rd.path() +
-                      ": experience memory layout differs from this run's configuration");
-  rd.pod(&r.head);
-  rd.pod(&r.tail);
-  rd.pod(&r.obj_head);
-  rd.pod(&r.valid);
-  rd.pod(&r.evicted_early);
-  if (r.tail > r.head || r.head - r.tail > r.frames)
-    throw FormatError(rd.path() + ": malformed experience memory counters");
-  // per-slot arrays first (obj_start is needed to locate the records)
-  auto read_slots = [&](void* base, std::size_t stride) {
-    live_slots(r, base, stride,
-               [&](const void* p, std::size_t n) { rd.bytes(const_cast<void*>(p), n); });
-  };
-  read_slots(r.ego, r.layout.ego_bytes);
-  read_slots(r.loc, sizeof(float) * kLocFloats);
-  read_slots(r.obj_start, sizeof(std::uint64_t));
-  read_slots(r.obj_count, 1);
-  read_slots(r.act_type, 1);
-  read_slots(r.act_target, 1);
-  read_slots(r.reward, sizeof(float));
-  read_slots(r.flags, 1);
-  if (r.head > r.tail && (r.obj_start[slot(r, r.tail)] > r.obj_head ||
-                          r.obj_head - r.obj_start[slot(r, r.tail)] > r.records))
-    throw FormatError(rd.path() + ": malformed experience memory records");
-  live_records(r, [&](const void* p, std::size_t n) { rd.bytes(const_cast<void*>(p), n); });
+  read_section(rd, &r);
 }
 
 void memory_skip(Reader& rd) {
-  // the layout as bytes: its bool is not trusted before it is checked
-  std::uint8_t raw[sizeof(MemoryLayout)];
-  rd.bytes(raw, sizeof raw);
-  std::int32_t ego = 0, patch = 0;
-  std::memcpy(&ego, raw + offsetof(MemoryLayout, ego_bytes), 4);
-  std::memcpy(&patch, raw + offsetof(MemoryLayout, patch_bytes), 4);
-  const std::uint8_t oracle = raw[offsetof(MemoryLayout, oracle)];
-  std::uint32_t frames = 0;
-  std::uint64_t records = 0, head = 0, tail = 0, obj_head = 0, valid = 0, evicted = 0;
-  rd.pod(&frames);
-  rd.pod(&records);
-  rd.pod(&head);
-  rd.pod(&tail);
-  rd.pod(&obj_head);
-  rd.pod(&valid);
-  rd.pod(&evicted);
-  if (ego < 0 || patch < 0 || oracle > 1 || tail > head || head - tail > frames)
-    throw FormatError(rd.path() + ": malformed experience memory counters");
-  const std::uint64_t live = head - tail;
-  // bytes per live frame in save order: ego, loc, obj_start, obj_count, act_type,
-  // act_target, reward, flags (obj_start is read apart: the records start at its first)
-  const std::uint64_t before = static_cast<std::uint64_t>(ego) + sizeof(float) * kLocFloats;
-  const std::uint64_t after = 1 + 1 + 1 + sizeof(float) + 1;
-  if (live > rd.remaining() / (before + sizeof(std::uint64_t) + after))
-    throw FormatError(rd.path() + ": truncated file");
-  std::uint8_t chunk[1 << 14];
-  auto skip = [&](std::uint64_t n) {
-    while (n > 0) {
-      const std::size_t k = static_cast<std::size_t>(std::min<std::uint64_t>(n, sizeof chunk));
-      rd.bytes(chunk, k);
-      n -= k;
-    }
-  };
-  skip(live * before);
-  std::uint64_t first_record = 0;
-  for (std::uint64_t k = 0; k < live; ++k) {
-    std::uint64_t v = 0;
-    rd.pod(&v);
-    if (k == 0) first_record = v;
-  }
-  skip(live * after);
-  if (live == 0) return;
-  std::uint64_t record_bytes =
-      static_cast<std::uint64_t>(patch) + (oracle ? sizeof(float) * kOracleFloats : 0);
-  if (record_bytes == 0) record_bytes = 1;
-  if (first_record > obj_head || obj_head - first_record > records ||
-      obj_head - first_record > rd.remaining() / record_bytes)
-    throw FormatError(rd.path() + ": malformed experience memory records");
-  skip((obj_head - first_record) * record_bytes);
+  read_section(rd, nullptr);
 }
 
 std::uint64_t memory_hash(const ExperienceMemory& r) {
