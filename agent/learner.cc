@@ -168,6 +168,17 @@ int encode_action(kitchen::Action a) {
   return nN + a.target * nI + (a.type - nN);
 }
 
+int random_action(RandomDraw draw, int visible, engine::Rng& rng) {
+  const int nN = kitchen::kNumNavActions, nI = kitchen::kNumInteractions;
+  if (draw == RandomDraw::kUniform)
+    return static_cast<int>(rng.below(static_cast<std::uint32_t>(num_actions(visible))));
+  const int type =
+      static_cast<int>(rng.below(static_cast<std::uint32_t>(visible > 0 ? nN + nI : nN)));
+  if (type < nN) return type;
+  const int target = static_cast<int>(rng.below(static_cast<std::uint32_t>(visible)));
+  return encode_action({static_cast<std::uint8_t>(type), static_cast<std::uint8_t>(target)});
+}
+
 void stage_frame(const Learner& L, const FrameView& f, StagedBatch& out, int b) {
   const int N = L.online.cfg.max_objects, ego = L.online.cfg.ego_size * L.online.cfg.ego_size;
   const int of = L.obj_floats;
@@ -227,7 +238,7 @@ Choice choose(Learner& L, const FrameView& f, float epsilon, engine::Rng& rng, f
   c.visible = f.count < L.online.cfg.max_objects ? f.count : L.online.cfg.max_objects;
   const int greedy = q != nullptr ? forward_frame(L, f, q) : -1;
   if (rng.uniform01f() < epsilon) {
-    c.action = static_cast<int>(rng.below(static_cast<std::uint64_t>(num_actions(c.visible))));
+    c.action = random_action(RandomDraw::kUniform, c.visible, rng);
     c.random = true;
   } else {
     c.action = greedy >= 0 ? greedy : forward_frame(L, f, nullptr);

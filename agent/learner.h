@@ -119,6 +119,15 @@ inline int num_actions(int count) {
 kitchen::Action decode_action(int a);
 int encode_action(kitchen::Action a);
 
+// How an epsilon draw picks its action; the paper says only "Training epsilon annealing
+// [1, .1]". kUniform: uniform over the num_actions(visible) actions, so with n objects
+// listed a draw navigates with probability 1 / (1 + n). kTypeFirst: one of the 16 action
+// types uniformly, then a listed target for an interaction (a navigation draw when
+// nothing is listed), so navigation is half the draws whatever n is.
+// docs/task_difficulty.md "The exploration draw".
+enum class RandomDraw : std::uint8_t { kUniform = 0, kTypeFirst = 1 };
+int random_action(RandomDraw draw, int visible, engine::Rng& rng);
+
 // Writes a frame into row b of a staged batch (pixels / 255, absent objects zero).
 void stage_frame(const Learner& L, const FrameView& f, StagedBatch& out, int b);
 // Greedy action of the online network on one frame (masked argmax; ties -> lowest index).

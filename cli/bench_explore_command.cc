@@ -14,7 +14,8 @@
 // within reach, listed, passed the bounding-box test, how often the stage's interaction
 // would have succeeded and how often it was done (agent/explore_stats.h). --visibility
 // geometric lists objects by the bounding-box test instead of the rendered pixel count
-// (an experiment: agents train with rendered visibility).
+// (an experiment: agents train with rendered visibility). --draw type-first draws an action
+// type first, then a listed target (agent::RandomDraw; an experiment: agents draw uniformly).
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -38,6 +39,7 @@ struct BenchExploreOptions {
   bool json = false;
   bool stages = false;
   std::string visibility = "rendered";
+  std::string draw = "uniform";
 };
 
 // One line per stage: episodes in which the stage's target was within reach, listed and
@@ -64,6 +66,11 @@ void run(const BenchExploreOptions& o) {
     vis = kitchen::Visibility::Geometric;
   else if (o.visibility != "rendered")
     throw Error("--visibility must be rendered or geometric, got '" + o.visibility + "'");
+  agent::RandomDraw draw = agent::RandomDraw::kUniform;
+  if (o.draw == "type-first")
+    draw = agent::RandomDraw::kTypeFirst;
+  else if (o.draw != "uniform")
+    throw Error("--draw must be uniform or type-first, got '" + o.draw + "'");
   engine::warm_up_collision();
   agent::Env env;
   agent::env_init(env, t, kitchen::kPatchSmall, vis);
@@ -77,7 +84,7 @@ void run(const BenchExploreOptions& o) {
     agent::env_reset(env, engine::splitmix64(episode_seeds));
     for (;;) {
       const int n = env.obs->num_visible;
-      const int a = static_cast<int>(rng.below(static_cast<std::uint32_t>(agent::num_actions(n))));
+      const int a = agent::random_action(draw, n, rng);
       const kitchen::Action act = agent::decode_action(a);
       agent::explore_frame(stats, *env.model, *env.data);
       const int target = !kitchen::is_navigation(act.type) &&
@@ -116,6 +123,7 @@ void run(const BenchExploreOptions& o) {
     j["interaction_ok_fraction"] = engine::decimals(ok, 4);
     j["steps_per_sec"] = engine::decimals(static_cast<double>(steps) / seconds, 0);
     j["visibility"] = o.visibility;
+    j["draw"] = o.draw;
     const engine::Json x = agent::explore_stats_json(stats);
     j["mean_visible"] = x["mean_visible"];
     j["mean_actions"] = x["mean_actions"];
@@ -154,6 +162,10 @@ void add_bench_explore_command(CLI::App& bench) {
               "done (agent/explore_stats.h)");
   c->add_option("--visibility", o->visibility,
                 "rendered (as the agents train) or geometric (bounding-box test, an experiment)")
+      ->capture_default_str();
+  c->add_option("--draw", o->draw,
+                "How a random action is drawn: uniform over all actions (as the agents train) "
+                "or type-first (an action type, then a listed target; an experiment)")
       ->capture_default_str();
   c->callback([o] { run(*o); });
 }

@@ -67,9 +67,10 @@ add_test(NAME cli.bench_explore_unknown_task
          COMMAND sh -c "out=$('${PROJECT_BINARY_DIR}/loadkit' bench explore --task nope --episodes 1 2>&1); rc=$?; echo \"$out\" | grep -q \"unknown task 'nope'\" && test $rc -ne 0 && echo explore-refused-ok")
 set_tests_properties(cli.bench_explore_unknown_task PROPERTIES
   PASS_REGULAR_EXPRESSION "explore-refused-ok" LABELS cli)
-# --stages lists the script's interaction stages; a bad --visibility is refused in one line.
+# --stages lists the script's interaction stages; a bad --visibility or --draw is refused in
+# one line.
 add_test(NAME cli.bench_explore_stages
-         COMMAND sh -c "set -e; L='${PROJECT_BINARY_DIR}/loadkit'; $L bench explore --task slice-bread --episodes 1 --stages --json --visibility geometric > cli_explore_stages.out; grep -q '\"visibility\":\"geometric\"' cli_explore_stages.out; grep -q '\"stage\":\"Pickup Knife\"' cli_explore_stages.out; grep -q '\"stage\":\"Slice Bread\"' cli_explore_stages.out; if $L bench explore --task slice-bread --episodes 1 --visibility nope 2> cli_explore_stages.err; then exit 1; fi; test $(wc -l < cli_explore_stages.err) -eq 1; echo explore-stages-ok")
+         COMMAND sh -c "set -e; L='${PROJECT_BINARY_DIR}/loadkit'; $L bench explore --task slice-bread --episodes 1 --stages --json --visibility geometric > cli_explore_stages.out; grep -q '\"visibility\":\"geometric\"' cli_explore_stages.out; grep -q '\"stage\":\"Pickup Knife\"' cli_explore_stages.out; grep -q '\"stage\":\"Slice Bread\"' cli_explore_stages.out; if $L bench explore --task slice-bread --episodes 1 --visibility nope 2> cli_explore_stages.err; then exit 1; fi; test $(wc -l < cli_explore_stages.err) -eq 1; $L bench explore --task slice-bread --episodes 1 --json --draw type-first | grep -q '\"draw\":\"type-first\"'; if $L bench explore --task slice-bread --episodes 1 --draw nope 2> cli_explore_draw.err; then exit 1; fi; test $(wc -l < cli_explore_draw.err) -eq 1; echo explore-stages-ok")
 set_tests_properties(cli.bench_explore_stages PROPERTIES
   PASS_REGULAR_EXPRESSION "explore-stages-ok" LABELS cli)
 # bench reach: every pose of fill-cup rendered once; the cup is reachable and listed from

@@ -55,6 +55,47 @@ TEST(Learner, ActionEncodingRoundTrips) {
   EXPECT_EQ(p.target, 3);
 }
 
+TEST(Learner, RandomDrawsStayValidAndNavigateAsDocumented) {
+  // uniform: 1 / (1 + n) of the draws navigate; type-first: half of them when n > 0
+  const int kDraws = 40000;
+  for (const agent::RandomDraw d : {agent::RandomDraw::kUniform, agent::RandomDraw::kTypeFirst})
+    for (const int n : {0, 1, 4, 20}) {
+      engine::Rng rng = engine::Rng::from_seed(7, 0);
+      int nav = 0;
+      std::vector<int> targets(static_cast<std::size_t>(n > 0 ? n : 1), 0);
+      for (int k = 0; k < kDraws; ++k) {
+        const int a = agent::random_action(d, n, rng);
+        ASSERT_GE(a, 0);
+        ASSERT_LT(a, agent::num_actions(n));
+        const kitchen::Action act = agent::decode_action(a);
+        if (kitchen::is_navigation(act.type))
+          ++nav;
+        else
+          ++targets[act.target];
+      }
+      const double want = n == 0 ? 1.0 : d == agent::RandomDraw::kUniform ? 1.0 / (1 + n) : 0.5;
+      EXPECT_NEAR(static_cast<double>(nav) / kDraws, want, 0.01) << static_cast<int>(d) << " " << n;
+      for (int t = 0; t < n; ++t)  // every listed target is drawn about equally often
+        EXPECT_NEAR(static_cast<double>(targets[t]) * n / (kDraws - nav), 1.0, 0.15) << t;
+    }
+}
+
+TEST(Learner, UniformDrawIsTheEpsilonBranchOfChoose) {
+  // choose() at epsilon 1 plays exactly the uniform draw's actions from the same rng
+  agent::Learner L(tiny_net(), spec_of("aodqn"), fast_config(), 1);
+  const agent::MemoryLayout l = tiny_layout();
+  FrameBuf f = bandit_frame(l, 0);
+  engine::Rng a = engine::Rng::from_seed(5), b = engine::Rng::from_seed(5);
+  for (int k = 0; k < 400; ++k) {
+    f.count = k % 3;
+    a.uniform01f();  // choose's epsilon test
+    const int want = agent::random_action(agent::RandomDraw::kUniform, f.count, a);
+    const agent::Choice c = agent::choose(L, f.view(l), 1.0f, b, nullptr);
+    ASSERT_TRUE(c.random);
+    ASSERT_EQ(c.action, want) << k;
+  }
+}
+
 TEST(Learner, RandomActionsNeverTargetAbsentObjects) {
   agent::Learner L(tiny_net(), spec_of("aodqn"), fast_config(), 1);
   const agent::MemoryLayout l = tiny_layout();
