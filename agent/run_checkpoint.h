@@ -31,7 +31,8 @@ class Writer;
 // 7: sil_return_bound (a version-6 checkpoint reads as false, the only setting it had)
 // 8: the experience memory is stored, or left out and rebuilt from episodes.bin (a slim checkpoint)
 // 9: the protocol's name after the preset (an older checkpoint reads as protocol_of)
-inline constexpr std::uint32_t kRunVersion = 9;
+// 10: visibility after the patch (an older checkpoint reads as "rendered", the only mode it had)
+inline constexpr std::uint32_t kRunVersion = 10;
 inline constexpr std::uint32_t kOldestRunVersion = 6;
 // What a checkpoint may ask for, checked before anything is allocated from it (a forged
 // header would otherwise size the buffers by its numbers): buffer capacities up to 4x the

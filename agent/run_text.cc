@@ -79,6 +79,10 @@ void check_value(const std::string& path, const ConfigEntry& e) {
     double v;
     if (!parse_finite(e.value, &v)) field("'" + e.value + "' is not a finite number");
     if (e.key == "lr" && !(v > 0)) field("'" + e.value + "' is not positive");
+  } else if (e.key == "visibility") {
+    kitchen::Visibility v;
+    if (!kitchen::parse_rendered_visibility(e.value, &v))
+      field("unknown visibility '" + e.value + "'");
   } else if (e.key == "sil_return_bound") {
     if (e.value != "0" && e.value != "1") field("'" + e.value + "' is not 0 or 1");
   }

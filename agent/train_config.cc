@@ -84,6 +84,7 @@ void validate(const TrainConfig& c) {
   // 0 = the preset's default_update_every (resolved when the run is built)
   if (c.update_every < 0) throw std::invalid_argument("update-every must be >= 1");
   if (c.patch != 32 && c.patch != 64) throw std::invalid_argument("patch must be 32 or 64");
+  visibility_of(c);
   if (c.replay_frames < 1024 || c.sil_frames < 1024)
     throw std::invalid_argument("replay and SIL buffers need at least 1024 frames");
   if (!(c.eval_epsilon >= 0.0f && c.eval_epsilon <= 1.0f) ||
@@ -96,6 +97,14 @@ void validate(const TrainConfig& c) {
     throw std::invalid_argument("model-temperature must lie in (0, 100]");
   if (!(c.q_init >= -1000.0f && c.q_init <= 1000.0f))
     throw std::invalid_argument("q-init must lie in [-1000, 1000]");
+}
+
+kitchen::Visibility visibility_of(const TrainConfig& c) {
+  kitchen::Visibility v;
+  if (!kitchen::parse_rendered_visibility(c.visibility, &v))
+    throw std::invalid_argument("unknown visibility '" + c.visibility +
+                                "' (expected rendered|pixel-box)");
+  return v;
 }
 
 std::string config_text(const TrainConfig& c) {

@@ -61,11 +61,10 @@ void print_stages(const agent::ExploreStats& s) {
 void run(const BenchExploreOptions& o) {
   if (o.episodes <= 0) throw Error("--episodes must be positive");
   const kitchen::TaskId t = parse_task_or_throw(o.task);
-  kitchen::Visibility vis = kitchen::Visibility::Rendered;
-  if (o.visibility == "geometric")
-    vis = kitchen::Visibility::Geometric;
-  else if (o.visibility != "rendered")
-    throw Error("--visibility must be rendered or geometric, got '" + o.visibility + "'");
+  kitchen::Visibility vis = kitchen::Visibility::Geometric;
+  if (o.visibility != "geometric" && !kitchen::parse_rendered_visibility(o.visibility, &vis))
+    throw Error("--visibility must be rendered, pixel-box or geometric, got '" + o.visibility +
+                "'");
   agent::RandomDraw draw = agent::RandomDraw::kUniform;
   if (o.draw == "type-first")
     draw = agent::RandomDraw::kTypeFirst;
@@ -161,7 +160,8 @@ void add_bench_explore_command(CLI::App& bench) {
               "Per script stage: target reachable / listed / box-visible, interaction possible, "
               "done (agent/explore_stats.h)");
   c->add_option("--visibility", o->visibility,
-                "rendered (as the agents train) or geometric (bounding-box test, an experiment)")
+                "rendered (pixel count, as the agents train), pixel-box (the pixel bounding box's "
+                "area, an experiment) or geometric (projected bounds, an experiment)")
       ->capture_default_str();
   c->add_option("--draw", o->draw,
                 "How a random action is drawn: uniform over all actions (as the agents train) "

@@ -40,10 +40,10 @@ kitchen::Trace record_kitchen_policy(const RecordOptions& o, kitchen::SolveResul
   if (o.task.empty()) throw Error("--task is required for the random and scripted policies");
   const kitchen::TaskId task = parse_task_or_throw(o.task);
   kitchen::KitchenConfig cfg;
-  if (o.visibility == "rendered")
-    cfg.visibility = kitchen::Visibility::Rendered;
-  else if (!o.visibility.empty() && o.visibility != "geometric")
-    throw Error("--visibility must be geometric or rendered, got '" + o.visibility + "'");
+  if (!o.visibility.empty() && o.visibility != "geometric" &&
+      !kitchen::parse_rendered_visibility(o.visibility, &cfg.visibility))
+    throw Error("--visibility must be geometric, rendered or pixel-box, got '" + o.visibility +
+                "'");
   const int patch = o.patch == 0 ? kitchen::kPatchSmall : o.patch;
   if (patch != kitchen::kPatchSmall && patch != kitchen::kPatchLarge)
     throw Error("--patch must be 32 or 64");
@@ -99,7 +99,8 @@ void add_record_command(CLI::App& app) {
       ->capture_default_str()
       ->check(integer(1, kitchen::kMaxTraceSteps));
   c->add_option("--out", o->out, "Trace file to write")->required()->check(non_empty());
-  c->add_option("--visibility", o->visibility, "geometric (default) or rendered");
+  c->add_option("--visibility", o->visibility,
+                "geometric (default), rendered (pixel count) or pixel-box (pixel bounding box)");
   c->add_option("--patch", o->patch, "Object patch size 32 (default) or 64")
       ->check(one_of({32, 64}));
   c->add_option("--epsilon", o->epsilon, "Checkpoint policy: exploration (paper's eval 0.1)")

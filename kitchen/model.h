@@ -51,8 +51,18 @@ bool parse_task(const std::string& slug, TaskId* out);
 std::string task_list();
 
 // How d.visible is produced: by kitchen's geometric test in reset/step, or by the
-// renderer's observe() from the instance buffer (then step/reset leave it alone).
-enum class Visibility : std::uint8_t { Geometric = 0, Rendered = 1 };
+// renderer's observe() from the instance buffer (then step/reset leave it alone). The two
+// rendered modes differ in what must exceed kMinVisiblePixels: Rendered, the object's
+// rendered pixel count (what the agents train with by default); RenderedBox, the area of the
+// bounding box of those pixels, AI2-THOR's "Min Bounding Box Proportion 50/(300 x 300)" in
+// the paper's environment table (docs/kitchen.md "Visibility").
+enum class Visibility : std::uint8_t { Geometric = 0, Rendered = 1, RenderedBox = 2 };
+inline bool renders_visible(Visibility v) {
+  return v != Visibility::Geometric;
+}
+// "rendered" and "pixel-box", the names of the rendered modes in configurations and flags.
+const char* visibility_name(Visibility v);
+bool parse_rendered_visibility(const std::string& name, Visibility* out);
 
 struct KitchenConfig {
   Visibility visibility = Visibility::Geometric;

@@ -46,14 +46,19 @@ void observe(const Model& m, Data& d, Renderer& r, Observation& obs, const Obser
                       kEgoSize);
   sw.lap(&ObserveProfile::ego);
 
-  if (m.cfg.visibility == Visibility::Rendered) {
+  if (renders_visible(m.cfg.visibility)) {
+    const bool by_box = m.cfg.visibility == Visibility::RenderedBox;
     // candidates ordered by (pixels desc, id asc): insertion into a fixed list
     std::uint16_t order[kMaxObjects];
     int n = 0;
     for (int id = 0; id < m.num_objects; ++id) {
       const std::uint32_t c = st.count[id + 1];
       if (!m.objects[id].interactable || !d.active[id] || carried(d, id)) continue;
-      if (static_cast<float>(c) <= kMinVisiblePixels) continue;
+      const std::uint32_t area = by_box && c > 0
+                                     ? static_cast<std::uint32_t>(st.x1[id + 1] - st.x0[id + 1]) *
+                                           static_cast<std::uint32_t>(st.y1[id + 1] - st.y0[id + 1])
+                                     : c;
+      if (static_cast<float>(area) <= kMinVisiblePixels) continue;
       int k = n++;
       while (k > 0 && st.count[order[k - 1] + 1] < c) {
         order[k] = order[k - 1];

@@ -88,10 +88,10 @@ bool get_trace_header(engine::ByteReader& r, TraceHeader* h, std::string* err) {
     return bad(err, "layout " + engine::hex64(h->layout) + " differs from this build's " +
                         engine::hex64(trace_layout_hash()));
   if (task >= kNumTasks) return bad(err, "unknown task id " + std::to_string(task));
-  if (vis > 1) return bad(err, "bad visibility mode " + std::to_string(vis));
+  if (vis > 2) return bad(err, "bad visibility mode " + std::to_string(vis));
   if (observe > 1) return bad(err, "bad observe flag");
   if (policy > 3) return bad(err, "bad policy kind " + std::to_string(policy));
-  if (vis == static_cast<std::uint8_t>(Visibility::Rendered) && observe == 0)
+  if (vis != static_cast<std::uint8_t>(Visibility::Geometric) && observe == 0)
     return bad(err, "rendered visibility needs observe");
   if (max_steps < 1 || max_steps > static_cast<std::int32_t>(kMaxTraceSteps))
     return bad(err, "max_steps out of range");

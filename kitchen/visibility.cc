@@ -156,4 +156,25 @@ void oracle_features(const Model& m, const Data& d, int id, float* out) {
       d.temperature[id] == 1 ? 1.0f : (d.temperature[id] == 2 ? -1.0f : 0.0f);
 }
 
+const char* visibility_name(Visibility v) {
+  switch (v) {
+    case Visibility::Geometric:
+      return "geometric";
+    case Visibility::Rendered:
+      return "rendered";
+    case Visibility::RenderedBox:
+      return "pixel-box";
+  }
+  return "unknown";
+}
+
+bool parse_rendered_visibility(const std::string& name, Visibility* out) {
+  for (const Visibility v : {Visibility::Rendered, Visibility::RenderedBox})
+    if (name == visibility_name(v)) {
+      *out = v;
+      return true;
+    }
+  return false;
+}
+
 }  // namespace kitchen

@@ -46,6 +46,11 @@ class Policy {
         rng_(engine::Rng::from_seed(seed, 0x707974686f6eull /* "python" */)),
         obs_(std::make_unique<kitchen::Observation>()) {
     std::memset(obs_.get(), 0, sizeof(kitchen::Observation));
+    // KitchenEnv lists objects by their rendered pixel count (env_core.cc); an agent trained
+    // on another listing would act on indices it never learned
+    if (p_->cfg.visibility != "rendered")
+      throw std::invalid_argument(path + ": trained with '" + p_->cfg.visibility +
+                                  "' visibility; KitchenEnv lists objects by 'rendered' only");
   }
 
   int act(const U8& ego, const F32& loc, const I8& mask, const py::object& patches,
@@ -218,7 +223,7 @@ py::dict read_trace(const std::string& path, bool any_build) {
   out["seed"] = t.header.seed;
   out["patch"] = t.header.patch_size;
   out["max_steps"] = t.header.cfg.max_steps;
-  out["rendered"] = t.header.cfg.visibility == kitchen::Visibility::Rendered;
+  out["rendered"] = kitchen::renders_visible(t.header.cfg.visibility);
   out["end_on_success"] = t.header.cfg.end_on_success;
   out["policy"] = kitchen::trace_policy_name(t.header.policy);
   out["initial_hash"] = t.initial_data_hash;

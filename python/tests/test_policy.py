@@ -68,3 +68,14 @@ def test_bad_input_raises(tmp_path, checkpoint):
         policy.act(obs, epsilon=2.0)
     with pytest.raises(ValueError, match="patches must be 20 x 32 x 32"):
         policy.act({**obs, "patches": np.zeros((20, 64, 64), np.uint8)})
+
+
+def test_a_policy_of_another_listing_is_refused(tmp_path, cli):
+    # KitchenEnv lists by the rendered pixel count: a pixel-box agent would index other objects
+    out = tmp_path / "pb"
+    subprocess.run([cli, "train", "--task", "fill-cup", "--agent", "oracle", "--preset", "tiny",
+                    "--steps", "40", "--eval-every", "40", "--eval-frames", "10", "--learn-start",
+                    "20", "--replay", "1024", "--sil", "1024", "--visibility", "pixel-box",
+                    "--out", str(out), "--quiet"], check=True, stdout=subprocess.DEVNULL)
+    with pytest.raises(ValueError, match="trained with 'pixel-box' visibility"):
+        loadkit.Policy.load(str(out / "checkpoint.bin"))

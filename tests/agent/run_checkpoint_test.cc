@@ -61,6 +61,7 @@ agent::TrainConfig unusual_config() {
   c.replay_frames = 2048;
   c.sil_frames = 4096;
   c.patch = 64;
+  c.visibility = "pixel-box";
   return c;
 }
 
@@ -93,8 +94,8 @@ TEST(RunCheckpoint, HeaderWritesReadsAndListsEveryField) {
   EXPECT_NE(text.find("\nsil_return_bound 1\n"), std::string::npos);
 }
 
-// A version-8 header (before the protocol's name) still reads; its protocol is the one
-// its settings are exactly.
+// A version-8 header (before the protocol's name and the visibility) still reads; its
+// protocol is the one its settings are exactly, its visibility the rendered pixel count.
 TEST(RunCheckpoint, Version8HeadersReadWithTheirSettingsProtocol) {
   const std::string dir = fresh_dir("v8");
   for (const bool results : {true, false}) {
@@ -144,6 +145,7 @@ TEST(RunCheckpoint, Version8HeadersReadWithTheirSettingsProtocol) {
     EXPECT_EQ(back.protocol, results ? "results" : "paper");
     EXPECT_EQ(back.lr, c.lr);
     EXPECT_EQ(back.sil_return_bound, c.sil_return_bound);
+    EXPECT_EQ(back.visibility, "rendered");  // the only mode before version 10
   }
 }
 

@@ -25,9 +25,10 @@ struct World {
   std::unique_ptr<Renderer> r = std::make_unique<Renderer>();
   std::unique_ptr<Observation> obs = std::make_unique<Observation>();
 
-  explicit World(kitchen::TaskId task, std::uint64_t seed = 1, int spawn = 40) {
+  explicit World(kitchen::TaskId task, std::uint64_t seed = 1, int spawn = 40,
+                 kitchen::Visibility vis = kitchen::Visibility::Rendered) {
     kitchen::KitchenConfig cfg;
-    cfg.visibility = kitchen::Visibility::Rendered;
+    cfg.visibility = vis;
     m = std::make_unique<Model>(kitchen::build_model(task, cfg));
     kitchen::reset_at_spawn(*m, *d, seed, spawn);
     kitchen::renderer_init(*r, *m);
@@ -149,6 +150,59 @@ TEST(Observation, ThresholdIsMoreThanFiftyPixels) {
   }
   EXPECT_GT(count_small, 0) << "the sweep passed through 1..50 pixels";
   EXPECT_GE(listed_at_small, 0) << "more than 50 pixels is listed";
+}
+
+// Visibility::RenderedBox lists exactly the objects whose rendered pixels span a bounding box
+// of more than 50 px: every object the pixel count lists, and thin or small ones it does not
+// (make-salad's tomato slices, docs/task_difficulty.md).
+TEST(Observation, PixelBoxModeListsByTheBoundingBoxOfTheRenderedPixels) {
+  World px(kitchen::TaskId::MakeSalad);
+  World box(kitchen::TaskId::MakeSalad, 1, 40, kitchen::Visibility::RenderedBox);
+  int frames = 0, only_box = 0;
+  for (int ix = 0; ix < kitchen::kGridCells; ++ix)
+    for (int iz = 0; iz < kitchen::kGridCells; ++iz) {
+      if (!box.m->walkable[ix * kitchen::kGridCells + iz]) continue;
+      for (int yaw = 0; yaw < 4; ++yaw) {
+        px.stand(ix, iz, yaw, kitchen::kPitchZeroIndex + 1);
+        box.stand(ix, iz, yaw, kitchen::kPitchZeroIndex + 1);
+        px.observe();
+        box.observe();
+        ++frames;
+        std::vector<long> area(static_cast<std::size_t>(box.m->num_objects), 0);
+        for (int id = 0; id < box.m->num_objects; ++id) {
+          int x0 = kitchen::kImageSize, y0 = kitchen::kImageSize, x1 = -1, y1 = -1;
+          for (int y = 0; y < kitchen::kImageSize; ++y)
+            for (int x = 0; x < kitchen::kImageSize; ++x)
+              if (box.r->ids[y * kitchen::kImageSize + x] == id + 1) {
+                x0 = std::min(x0, x);
+                y0 = std::min(y0, y);
+                x1 = std::max(x1, x);
+                y1 = std::max(y1, y);
+              }
+          if (x1 >= 0) area[static_cast<std::size_t>(id)] = long{x1 - x0 + 1} * (y1 - y0 + 1);
+        }
+        auto expected = [&](int id) {
+          return box.m->objects[id].interactable && box.d->active[id] &&
+                 area[static_cast<std::size_t>(id)] > 50;
+        };
+        int want = 0;
+        for (int id = 0; id < box.m->num_objects; ++id) want += expected(id) ? 1 : 0;
+        for (int id = 0; id < box.m->num_objects; ++id) {
+          const bool listed = box.slot_of(id) >= 0;
+          if (want <= kitchen::kMaxVisible) {  // past 20 the smallest drop out
+            EXPECT_EQ(listed, expected(id))
+                << "object " << id << " box " << area[static_cast<std::size_t>(id)] << " at " << ix
+                << "," << iz << " yaw " << yaw;
+          }
+          if (px.slot_of(id) >= 0) {
+            EXPECT_TRUE(listed) << "the pixel count lists " << id;
+          }
+          only_box += listed && px.slot_of(id) < 0 ? 1 : 0;
+        }
+      }
+    }
+  EXPECT_GT(frames, 100);
+  EXPECT_GT(only_box, 0) << "the box rule lists some object the pixel count does not";
 }
 
 TEST(Observation, AtMostTwentyVisibleAndTheyAreTheLargest) {
