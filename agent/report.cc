@@ -49,6 +49,11 @@ RunRecord read_run(const std::string& dir) {
     else
       r.settings.emplace_back(e.key, e.value);
   }
+  // a run recorded before its kitchen's visibility was a setting listed by the pixel count:
+  // it pools with runs that say so
+  bool has_visibility = false;
+  for (const auto& kv : r.settings) has_visibility |= kv.first == "visibility";
+  if (!has_visibility) r.settings.emplace_back("visibility", "rendered");
   std::vector<MetricsRow> rows;
   try {
     rows = read_metrics(dir + "/metrics.csv");

@@ -141,6 +141,11 @@ TEST(Report, PoolsOnlyOneProtocolsRunsWithDistinctSeeds) {
   EXPECT_NE(refusal("steps 50000\nlr 0.0001\nsil_return_bound 1\n", 2)
                 .find("differ in sil_return_bound (no line vs 1)"),
             std::string::npos);
+  // a run from before the visibility setting is a pixel-count run, and pools with one
+  EXPECT_EQ(report_of("steps 50000\nlr 0.0001\nvisibility rendered\n", 2).curves.at(0).seeds, 2);
+  EXPECT_NE(refusal("steps 50000\nlr 0.0001\nvisibility pixel-box\n", 2)
+                .find("differ in visibility (rendered vs pixel-box)"),
+            std::string::npos);
   // a value that reads "absent" is not a missing line
   EXPECT_NE(refusal("steps 50000\nlr 0.0001\nnote absent\n", 2)
                 .find("differ in note (no line vs absent)"),
