@@ -14,6 +14,7 @@
 #include <ctime>
 #include <thread>
 
+#include "agent/duration_text.h"
 #include "agent/sweep_status.h"
 
 namespace agent {
@@ -55,16 +56,6 @@ std::string timestamp() {
   std::tm tm{};
   gmtime_r(&t, &tm);
   std::strftime(b, sizeof b, "%Y-%m-%d %H:%M:%S UTC", &tm);
-  return b;
-}
-
-std::string fmt_duration(double s) {
-  char b[32];
-  const long t = static_cast<long>(s);
-  if (t >= 3600)
-    std::snprintf(b, sizeof b, "%ldh%02ldm", t / 3600, (t / 60) % 60);
-  else
-    std::snprintf(b, sizeof b, "%ldm%02lds", t / 60, t % 60);
   return b;
 }
 
@@ -205,7 +196,7 @@ SweepRunResult run_sweep(const std::string& dir, const std::vector<SweepCell>& c
     for (std::size_t i = 0; i < cells.size(); ++i) reached += steps_reached(dir, cells[i], done[i]);
     const double rate = (static_cast<double>(reached) - start_steps) / std::max(1e-9, t - t0);
     const std::string eta = rate > 0 && reached < total
-                                ? fmt_duration(static_cast<double>(total - reached) / rate)
+                                ? duration_text(static_cast<double>(total - reached) / rate)
                                 : (reached >= total ? "0m00s" : "--");
     const int pending = static_cast<int>(todo.size() - next);
     char counts[160];

@@ -11,6 +11,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "agent/duration_text.h"
 #include "agent/evaluation.h"
 #include "agent/metrics.h"
 #include "agent/run.h"
@@ -33,16 +34,6 @@ extern "C" void request_stop(int sig) {
   g_stop_signal = sig;
 }
 
-std::string fmt_duration(double s) {
-  char b[32];
-  const long t = static_cast<long>(s);
-  if (t >= 3600)
-    std::snprintf(b, sizeof b, "%ldh%02ldm", t / 3600, (t / 60) % 60);
-  else
-    std::snprintf(b, sizeof b, "%ldm%02lds", t / 60, t % 60);
-  return b;
-}
-
 void print_progress(const Run& run, bool tty, double sps) {
   const std::uint64_t total = run.cfg.steps, step = run.st.step;
   const double frac = total > 0 ? static_cast<double>(step) / total : 1.0;
@@ -54,12 +45,12 @@ void print_progress(const Run& run, bool tty, double sps) {
     bar[30] = 0;
     std::fprintf(stderr, "\r[%s] %3.0f%% %llu/%llu  %.0f steps/s  eta %s  eval success %.2f  ", bar,
                  frac * 100, static_cast<unsigned long long>(step),
-                 static_cast<unsigned long long>(total), sps, fmt_duration(eta).c_str(),
+                 static_cast<unsigned long long>(total), sps, duration_text(eta).c_str(),
                  run.st.last_eval_success);
   } else {
     std::fprintf(stderr, "step %llu/%llu (%.0f%%)  %.0f steps/s  eta %s  eval success %.3f\n",
                  static_cast<unsigned long long>(step), static_cast<unsigned long long>(total),
-                 frac * 100, sps, fmt_duration(eta).c_str(), run.st.last_eval_success);
+                 frac * 100, sps, duration_text(eta).c_str(), run.st.last_eval_success);
   }
   std::fflush(stderr);
 }
