@@ -61,8 +61,8 @@ void print_stages(const agent::ExploreStats& s) {
 void run(const BenchExploreOptions& o) {
   if (o.episodes <= 0) throw Error("--episodes must be positive");
   const kitchen::TaskId t = parse_task_or_throw(o.task);
-  kitchen::Visibility vis = kitchen::Visibility::Geometric;
-  if (o.visibility != "geometric" && !kitchen::parse_rendered_visibility(o.visibility, &vis))
+  kitchen::Visibility vis;
+  if (!kitchen::parse_visibility(o.visibility, &vis))
     throw Error("--visibility must be rendered, pixel-box or geometric, got '" + o.visibility +
                 "'");
   agent::RandomDraw draw = agent::RandomDraw::kUniform;

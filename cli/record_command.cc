@@ -40,8 +40,7 @@ kitchen::Trace record_kitchen_policy(const RecordOptions& o, kitchen::SolveResul
   if (o.task.empty()) throw Error("--task is required for the random and scripted policies");
   const kitchen::TaskId task = parse_task_or_throw(o.task);
   kitchen::KitchenConfig cfg;
-  if (!o.visibility.empty() && o.visibility != "geometric" &&
-      !kitchen::parse_rendered_visibility(o.visibility, &cfg.visibility))
+  if (!o.visibility.empty() && !kitchen::parse_visibility(o.visibility, &cfg.visibility))
     throw Error("--visibility must be geometric, rendered or pixel-box, got '" + o.visibility +
                 "'");
   const int patch = o.patch == 0 ? kitchen::kPatchSmall : o.patch;

@@ -60,8 +60,10 @@ enum class Visibility : std::uint8_t { Geometric = 0, Rendered = 1, RenderedBox 
 inline bool renders_visible(Visibility v) {
   return v != Visibility::Geometric;
 }
-// "rendered" and "pixel-box", the names of the rendered modes in configurations and flags.
+// "geometric", "rendered" and "pixel-box": the modes' names in configurations and flags.
 const char* visibility_name(Visibility v);
+bool parse_visibility(const std::string& name, Visibility* out);
+// Only the rendered modes, the ones a training run can ask for.
 bool parse_rendered_visibility(const std::string& name, Visibility* out);
 
 struct KitchenConfig {

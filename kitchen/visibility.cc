@@ -168,13 +168,20 @@ const char* visibility_name(Visibility v) {
   return "unknown";
 }
 
-bool parse_rendered_visibility(const std::string& name, Visibility* out) {
-  for (const Visibility v : {Visibility::Rendered, Visibility::RenderedBox})
+bool parse_visibility(const std::string& name, Visibility* out) {
+  for (const Visibility v : {Visibility::Geometric, Visibility::Rendered, Visibility::RenderedBox})
     if (name == visibility_name(v)) {
       *out = v;
       return true;
     }
   return false;
+}
+
+bool parse_rendered_visibility(const std::string& name, Visibility* out) {
+  Visibility v;
+  if (!parse_visibility(name, &v) || !renders_visible(v)) return false;
+  *out = v;
+  return true;
 }
 
 }  // namespace kitchen
