@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "nets/losses.h"
+#include "nets/upsampled_conv.h"
 
 namespace nets {
 
@@ -16,7 +17,7 @@ float* alloc(arena::Arena& a, std::size_t n) {
 
 struct DecTape {
   float* h = nullptr;  // fc output (post LR), [n, s0, s0, c0]
-  float* up[3] = {};   // upsampled inputs of the convs
+  float* up[2] = {};   // upsampled inputs of convs 0 and 1 (conv 2 reads act[1] in place)
   float* act[3] = {};  // conv outputs (post LR for the first two)
 };
 
@@ -29,26 +30,29 @@ void dec_forward(const Params& p, const Decoder& d, const float* z, int n, DecTa
   t.h = alloc(s, static_cast<std::size_t>(n) * d.fc.out);
   forward(p, d.fc, z, n, t.h, Act::kLeaky, pool);
   const float* cur = t.h;
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < 2; ++i) {
     const Conv2d& c = d.conv[i];
     const int hs = side(d, i) / 2;
     t.up[i] = alloc(s, static_cast<std::size_t>(n) * in_size(c));
     upsample2x(cur, n, hs, hs, c.cin, t.up[i]);
     t.act[i] = alloc(s, static_cast<std::size_t>(n) * out_size(c));
-    forward(p, c, t.up[i], n, t.act[i], s, i < 2 ? Act::kLeaky : Act::kNone, pool);
+    forward(p, c, t.up[i], n, t.act[i], s, Act::kLeaky, pool);
     cur = t.act[i];
   }
+  // the last conv has one output channel: it reads act[1] in place (nets/upsampled_conv.h)
+  t.act[2] = alloc(s, static_cast<std::size_t>(n) * out_size(d.conv[2]));
+  forward_upsampled(p, d.conv[2], cur, n, t.act[2], pool);
 }
 
 // dout [n, P*P] -> dz [n, d_o] (written); decoder parameter gradients added.
 void dec_backward(Params& p, const Decoder& d, const float* z, const DecTape& t, const float* dout,
                   int n, float* dz, arena::Arena& s, ThreadPool* pool) {
   arena::Mark mark(s);
-  float* g = alloc(s, static_cast<std::size_t>(n) * out_size(d.conv[2]));
-  std::memcpy(g, dout, sizeof(float) * n * out_size(d.conv[2]));
-  for (int i = 2; i >= 0; --i) {
+  float* g = alloc(s, static_cast<std::size_t>(n) * in_size(d.conv[2]) / 4);
+  backward_upsampled(p, d.conv[2], t.act[1], dout, n, g, pool);
+  for (int i = 1; i >= 0; --i) {
     const Conv2d& c = d.conv[i];
-    if (i < 2) leaky_relu_backward(t.act[i], g, static_cast<std::int64_t>(n) * out_size(c));
+    leaky_relu_backward(t.act[i], g, static_cast<std::int64_t>(n) * out_size(c));
     float* dup = alloc(s, static_cast<std::size_t>(n) * in_size(c));
     backward(p, c, t.up[i], g, n, dup, s, pool);
     const int hs = side(d, i) / 2;
@@ -91,6 +95,7 @@ CobraHead::CobraHead(const Model& dqn, const CobraConfig& c, std::uint64_t seed)
   for (int i = 0; i < 3; ++i)
     dec.conv[i] = make_conv(params, ch[i], ch[i + 1], 3, 1, 1, dec.s0 << (i + 1), dec.s0 << (i + 1),
                             "cobra.dec.conv");
+  check_upsampled(dec.conv[2]);
   finalize(params);
   engine::Rng init_rng = engine::Rng::from_seed(seed, 0x636f6272 /* "cobr" */);
   for (const Linear* l : {&logvar, &w_o, &w_b, &pred[0], &pred[1], &dec.fc})
