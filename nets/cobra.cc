@@ -1,5 +1,6 @@
 #include "nets/cobra.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -17,50 +18,36 @@ float* alloc(arena::Arena& a, std::size_t n) {
 
 struct DecTape {
   float* h = nullptr;  // fc output (post LR), [n, s0, s0, c0]
-  float* up[2] = {};   // upsampled inputs of convs 0 and 1 (conv 2 reads act[1] in place)
   float* act[3] = {};  // conv outputs (post LR for the first two)
 };
 
-int side(const Decoder& d, int i) {
-  return d.s0 << (i + 1);
-}  // conv i works at this side
-
+// Every conv upsamples its input 2x first (nets/upsampled_conv.h).
 void dec_forward(const Params& p, const Decoder& d, const float* z, int n, DecTape& t,
                  arena::Arena& s, ThreadPool* pool) {
   t.h = alloc(s, static_cast<std::size_t>(n) * d.fc.out);
   forward(p, d.fc, z, n, t.h, Act::kLeaky, pool);
   const float* cur = t.h;
-  for (int i = 0; i < 2; ++i) {
+  for (int i = 0; i < 3; ++i) {
     const Conv2d& c = d.conv[i];
-    const int hs = side(d, i) / 2;
-    t.up[i] = alloc(s, static_cast<std::size_t>(n) * in_size(c));
-    upsample2x(cur, n, hs, hs, c.cin, t.up[i]);
     t.act[i] = alloc(s, static_cast<std::size_t>(n) * out_size(c));
-    forward(p, c, t.up[i], n, t.act[i], s, Act::kLeaky, pool);
+    forward_upsampled(p, c, cur, n, t.act[i], s, i < 2 ? Act::kLeaky : Act::kNone, pool);
     cur = t.act[i];
   }
-  // the last conv has one output channel: it reads act[1] in place (nets/upsampled_conv.h)
-  t.act[2] = alloc(s, static_cast<std::size_t>(n) * out_size(d.conv[2]));
-  forward_upsampled(p, d.conv[2], cur, n, t.act[2], pool);
 }
 
 // dout [n, P*P] -> dz [n, d_o] (written); decoder parameter gradients added.
 void dec_backward(Params& p, const Decoder& d, const float* z, const DecTape& t, const float* dout,
                   int n, float* dz, arena::Arena& s, ThreadPool* pool) {
   arena::Mark mark(s);
-  float* g = alloc(s, static_cast<std::size_t>(n) * in_size(d.conv[2]) / 4);
-  backward_upsampled(p, d.conv[2], t.act[1], dout, n, g, pool);
-  for (int i = 1; i >= 0; --i) {
+  const float* g = dout;
+  for (int i = 2; i >= 0; --i) {
     const Conv2d& c = d.conv[i];
-    leaky_relu_backward(t.act[i], g, static_cast<std::int64_t>(n) * out_size(c));
-    float* dup = alloc(s, static_cast<std::size_t>(n) * in_size(c));
-    backward(p, c, t.up[i], g, n, dup, s, pool);
-    const int hs = side(d, i) / 2;
-    float* dprev = alloc(s, static_cast<std::size_t>(n) * hs * hs * c.cin);
-    upsample2x_backward(dup, n, hs, hs, c.cin, dprev);
-    g = dprev;
+    const float* in = i > 0 ? t.act[i - 1] : t.h;
+    float* din = alloc(s, static_cast<std::size_t>(n) * in_size(c) / 4);
+    backward_upsampled(p, c, in, g, n, din, s, pool);
+    leaky_relu_backward(in, din, static_cast<std::int64_t>(n) * in_size(c) / 4);
+    g = din;
   }
-  leaky_relu_backward(t.h, g, static_cast<std::int64_t>(n) * d.fc.out);
   backward(p, d.fc, z, g, n, dz, false, pool);
 }
 
@@ -95,21 +82,23 @@ CobraHead::CobraHead(const Model& dqn, const CobraConfig& c, std::uint64_t seed)
   for (int i = 0; i < 3; ++i)
     dec.conv[i] = make_conv(params, ch[i], ch[i + 1], 3, 1, 1, dec.s0 << (i + 1), dec.s0 << (i + 1),
                             "cobra.dec.conv");
-  check_upsampled(dec.conv[2]);
+  for (const Conv2d& cv : dec.conv) check_upsampled(cv);
   finalize(params);
   engine::Rng init_rng = engine::Rng::from_seed(seed, 0x636f6272 /* "cobr" */);
   for (const Linear* l : {&logvar, &w_o, &w_b, &pred[0], &pred[1], &dec.fc})
     init(params, *l, init_rng);
   for (const Conv2d& cv : dec.conv) init(params, cv, init_rng);
   rng = engine::Rng::from_seed(seed, 0x6e6f697365 /* "noise" */);
-  // two decoder tapes + their gradients + the im2col columns, at B*N rows
+  // two decoder tapes + their gradients at B*N rows, and one conv call's own scratch
   const std::size_t R = static_cast<std::size_t>(max_batch) * n_objects;
-  std::size_t dec_floats = dec.fc.out;
-  for (const Conv2d& cv : dec.conv) dec_floats += in_size(cv) + out_size(cv);
+  std::size_t dec_floats = dec.fc.out, conv_floats = 0;
+  for (const Conv2d& cv : dec.conv) {
+    dec_floats += in_size(cv) / 4 + out_size(cv);
+    conv_floats = std::max(conv_floats, upsampled_scratch_floats(cv, static_cast<int>(R)));
+  }
   const std::size_t floats = R * (2 * dec_floats + 2 * dec_floats + 16 * d_o + 4 * cfg.d_a +
                                   2 * cfg.hidden + 2 * patch * patch) +
-                             2 * kConvColumnFloats +
-                             4 * static_cast<std::size_t>(9 * cfg.c0 * (patch * patch)) + 64 * 64;
+                             conv_floats + 64 * 64;
   scratch.init(floats * sizeof(float), "cobra scratch");
 }
 
