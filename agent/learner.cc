@@ -272,16 +272,28 @@ UpdateStats update(Learner& L, const ExperienceMemory& main, const ExperienceMem
       memory_return_to_success(r, seq, L.cfg.gamma, &L.bound[b]);
   }
 
-  // Double DQN target: a* = argmax_a Q(s', a; online), y = r + gamma Q(s', a*; target)
+  // Double DQN target: a* = argmax_a Q(s', a; online), y = r + gamma Q(s', a*; target).
+  // The online and the target pass over s' do not depend on each other (each model has its
+  // own tape and scratch), so with a pool they run side by side, one thread each; the
+  // layers' own splits then run inline. Each pass is the same serial sequence of operations
+  // either way, so the bits do not depend on the thread count.
+  nets::QOut q_next, qt;
   {
-    const nets::QOut q = nets::forward(L.online, as_batch(L, L.s2, B));
-    for (int b = 0; b < B; ++b) L.best_next[b] = argmax_row(q, b, N, L.s2.count[b], nullptr);
+    const nets::Batch next = as_batch(L, L.s2, B);
+    nets::parallel_for(L.online.pool, 2, [&](int t, int) {
+      if (t == 0)
+        q_next = nets::forward(L.online, next);
+      else
+        qt = nets::forward(L.target, next);
+    });
+  }
+  {
+    for (int b = 0; b < B; ++b) L.best_next[b] = argmax_row(q_next, b, N, L.s2.count[b], nullptr);
     if (L.spec.aux != Aux::kNone)
       std::memcpy(L.z_next, nets::z_objects(L.online),
                   sizeof(float) * static_cast<std::size_t>(B) * N * L.online.d_o);
   }
   {
-    const nets::QOut qt = nets::forward(L.target, as_batch(L, L.s2, B));
     for (int b = 0; b < B; ++b) {
       // success is terminal (no bootstrap); time-limit truncation is not
       L.y[b] = L.term[b] ? L.rew[b] : L.rew[b] + L.cfg.gamma * q_at(qt, b, N, L.best_next[b]);
