@@ -33,36 +33,33 @@ std::size_t phase_floats(const Conv2d& c) {
   return static_cast<std::size_t>(kPhases) * c.cout * kTaps * c.cin;
 }
 
-void phase_weights(const Conv2d& c, const float* w, float* wp) {
-  const int cin = c.cin;
+// Calls f(offset in the phase weights, offset in the 3x3 weights) for every 3x3 tap that
+// each phase tap sums, in one fixed order (rows of cin floats at both offsets).
+template <class F>
+void for_each_phase_member(const Conv2d& c, F&& f) {
   for (int ph = 0; ph < kPhases; ++ph)
     for (int o = 0; o < c.cout; ++o)
       for (int tap = 0; tap < kTaps; ++tap) {
         const Group gy = kGroup[ph >> 1][tap >> 1], gx = kGroup[ph & 1][tap & 1];
-        float* out = wp + ((static_cast<std::size_t>(ph) * c.cout + o) * kTaps + tap) * cin;
-        std::fill(out, out + cin, 0.0f);
+        const std::size_t at = ((static_cast<std::size_t>(ph) * c.cout + o) * kTaps + tap) * c.cin;
         for (int ky = gy.first; ky <= gy.last; ++ky)
-          for (int kx = gx.first; kx <= gx.last; ++kx) {
-            const float* wk = w + ((static_cast<std::size_t>(o) * 3 + ky) * 3 + kx) * cin;
-            for (int ch = 0; ch < cin; ++ch) out[ch] += wk[ch];
-          }
+          for (int kx = gx.first; kx <= gx.last; ++kx)
+            f(at, ((static_cast<std::size_t>(o) * 3 + ky) * 3 + kx) * c.cin);
       }
+}
+
+void phase_weights(const Conv2d& c, const float* w, float* wp) {
+  std::fill(wp, wp + phase_floats(c), 0.0f);
+  for_each_phase_member(c, [&](std::size_t at, std::size_t from) {
+    for (int ch = 0; ch < c.cin; ++ch) wp[at + ch] += w[from + ch];
+  });
 }
 
 // gw [out][3][3][in] += the phase weights' gradient, in one fixed order.
 void fold_phase_grads(const Conv2d& c, const float* dwp, float* gw) {
-  const int cin = c.cin;
-  for (int ph = 0; ph < kPhases; ++ph)
-    for (int o = 0; o < c.cout; ++o)
-      for (int tap = 0; tap < kTaps; ++tap) {
-        const Group gy = kGroup[ph >> 1][tap >> 1], gx = kGroup[ph & 1][tap & 1];
-        const float* d = dwp + ((static_cast<std::size_t>(ph) * c.cout + o) * kTaps + tap) * cin;
-        for (int ky = gy.first; ky <= gy.last; ++ky)
-          for (int kx = gx.first; kx <= gx.last; ++kx) {
-            float* g = gw + ((static_cast<std::size_t>(o) * 3 + ky) * 3 + kx) * cin;
-            for (int ch = 0; ch < cin; ++ch) g[ch] += d[ch];
-          }
-      }
+  for_each_phase_member(c, [&](std::size_t at, std::size_t to) {
+    for (int ch = 0; ch < c.cin; ++ch) gw[to + ch] += dwp[at + ch];
+  });
 }
 
 // The low-resolution pixel tap `tap` of phase `ph` reads at low position (i, j), or false.
