@@ -174,6 +174,13 @@ add_test(NAME cli.report_committed_runs
 set_tests_properties(cli.report_committed_runs PROPERTIES
   PASS_REGULAR_EXPRESSION "loadkit: error: report: .* \\([a-z-]+, [a-z-]+\\) differ in .*: report each protocol's runs on their own"
   FAIL_REGULAR_EXPRESSION "ACCEPTED" LABELS cli)
+# The committed reports are what `loadkit report` makes of the committed run files, byte for
+# byte: the main matrix (docs/results/runs -> docs/results/report) and the gate runs.
+add_test(NAME cli.committed_reports_regenerate
+         COMMAND sh -c "set -e; L='${PROJECT_BINARY_DIR}/loadkit'; D='${PROJECT_SOURCE_DIR}/docs/results'; rm -rf cli_regen_runs cli_regen_gate; $L report $D/runs --out cli_regen_runs > /dev/null; diff -r cli_regen_runs $D/report; $L report $D/gate --out cli_regen_gate > /dev/null; diff -r cli_regen_gate $D/gate/report; echo regenerated-ok"
+         WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
+set_tests_properties(cli.committed_reports_regenerate PROPERTIES
+  PASS_REGULAR_EXPRESSION "regenerated-ok" LABELS cli)
 
 # Sweeps on Slurm: a one-node cluster started and stopped by the test itself (its own munged,
 # slurmctld, slurmd; files under sweep_slurm_scratch/), a tiny sweep with two cells
