@@ -21,7 +21,7 @@ stamp "ctest (Release)"
 stamp "memcheck (valgrind on the Release binary)"
 scripts/memcheck.sh build
 
-stamp "ThreadSanitizer: thread pool and split GEMMs"
+stamp "ThreadSanitizer: thread pool, split GEMMs, upsampled convs, models side by side"
 scripts/tsan_pool.sh build
 
 stamp "build (clang ASan+UBSan: unit tests + fuzz targets)"
