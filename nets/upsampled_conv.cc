@@ -194,6 +194,17 @@ int images_per_chunk(const Conv2d& c) {
       std::max<std::int64_t>(1, static_cast<std::int64_t>(kConvColumnFloats) / per));
 }
 
+// Column row `row` of a chunk stands for image im, low-resolution pixel (i, j).
+struct LowPixel {
+  std::int64_t im;
+  int i, j;
+};
+inline LowPixel low_pixel(const Conv2d& c, std::int64_t row) {
+  const int w = c.win / 2;
+  const std::int64_t pos = static_cast<std::int64_t>(c.hin / 2) * w;
+  return {row / pos, static_cast<int>((row % pos) / w), static_cast<int>(row % w)};
+}
+
 // Column rows [r0, r1) of phase ph over images of h x w low-resolution pixels: row
 // (image, i, j) holds the 4 taps' source pixels (0 outside), kTaps * cin floats.
 void phase_cols(const Conv2d& c, const float* low, int ph, std::int64_t r0, std::int64_t r1,
@@ -201,13 +212,12 @@ void phase_cols(const Conv2d& c, const float* low, int ph, std::int64_t r0, std:
   const int cin = c.cin, h = c.hin / 2, w = c.win / 2;
   const std::int64_t pos = static_cast<std::int64_t>(h) * w, row_len = kTaps * cin;
   for (std::int64_t row = r0; row < r1; ++row) {
-    const std::int64_t im = row / pos;
-    const int i = static_cast<int>((row % pos) / w), j = static_cast<int>(row % w);
-    const float* img = low + im * pos * cin;
+    const LowPixel q = low_pixel(c, row);
+    const float* img = low + q.im * pos * cin;
     float* out = cols + row * row_len;
     for (int tap = 0; tap < kTaps; ++tap) {
       int r, s;
-      if (tap_source(i, j, ph, tap, h, w, &r, &s))
+      if (tap_source(q.i, q.j, ph, tap, h, w, &r, &s))
         std::memcpy(out + tap * cin, img + (r * w + s) * cin, sizeof(float) * cin);
       else
         std::memset(out + tap * cin, 0, sizeof(float) * cin);
@@ -217,11 +227,8 @@ void phase_cols(const Conv2d& c, const float* low, int ph, std::int64_t r0, std:
 
 // The output pixel of phase ph that column row `row` stands for, as a row of y [.., cout].
 inline std::int64_t output_row(const Conv2d& c, int ph, std::int64_t row) {
-  const int h = c.hin / 2, w = c.win / 2;
-  const std::int64_t pos = static_cast<std::int64_t>(h) * w;
-  const std::int64_t im = row / pos;
-  const int i = static_cast<int>((row % pos) / w), j = static_cast<int>(row % w);
-  return (im * c.hout + 2 * i + (ph >> 1)) * c.wout + 2 * j + (ph & 1);
+  const LowPixel q = low_pixel(c, row);
+  return (q.im * c.hout + 2 * q.i + (ph >> 1)) * c.wout + 2 * q.j + (ph & 1);
 }
 
 void forward_phases(const Conv2d& c, const float* wp, const float* bias, const float* low, int n,
@@ -303,13 +310,12 @@ void backward_phases(const Conv2d& c, const float* wp, const float* low, const f
         int a0, a1;
         image_range(cn, parts, t, &a0, &a1);
         for (std::int64_t row = a0 * pos; row < a1 * pos; ++row) {
-          const std::int64_t im = row / pos;
-          const int i = static_cast<int>((row % pos) / w), j = static_cast<int>(row % w);
-          float* img = dlowc + im * low_floats;
+          const LowPixel q = low_pixel(c, row);
+          float* img = dlowc + q.im * low_floats;
           const float* src = dcols + row * k;
           for (int tap = 0; tap < kTaps; ++tap) {
             int r, s;
-            if (!tap_source(i, j, ph, tap, h, w, &r, &s)) continue;
+            if (!tap_source(q.i, q.j, ph, tap, h, w, &r, &s)) continue;
             float* d = img + (r * w + s) * cin;
             const float* g = src + tap * cin;
             for (int ch = 0; ch < cin; ++ch) d[ch] += g[ch];
