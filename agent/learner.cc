@@ -278,21 +278,17 @@ UpdateStats update(Learner& L, const ExperienceMemory& main, const ExperienceMem
   // layers' own splits then run inline. Each pass is the same serial sequence of operations
   // either way, so the bits do not depend on the thread count.
   nets::QOut q_next, qt;
-  {
-    const nets::Batch next = as_batch(L, L.s2, B);
-    nets::parallel_for(L.online.pool, 2, [&](int t, int) {
-      if (t == 0)
-        q_next = nets::forward(L.online, next);
-      else
-        qt = nets::forward(L.target, next);
-    });
-  }
-  {
-    for (int b = 0; b < B; ++b) L.best_next[b] = argmax_row(q_next, b, N, L.s2.count[b], nullptr);
-    if (L.spec.aux != Aux::kNone)
-      std::memcpy(L.z_next, nets::z_objects(L.online),
-                  sizeof(float) * static_cast<std::size_t>(B) * N * L.online.d_o);
-  }
+  const nets::Batch next = as_batch(L, L.s2, B);
+  nets::parallel_for(L.online.pool, 2, [&](int t, int) {
+    if (t == 0)
+      q_next = nets::forward(L.online, next);
+    else
+      qt = nets::forward(L.target, next);
+  });
+  for (int b = 0; b < B; ++b) L.best_next[b] = argmax_row(q_next, b, N, L.s2.count[b], nullptr);
+  if (L.spec.aux != Aux::kNone)
+    std::memcpy(L.z_next, nets::z_objects(L.online),
+                sizeof(float) * static_cast<std::size_t>(B) * N * L.online.d_o);
   {
     for (int b = 0; b < B; ++b) {
       // success is terminal (no bootstrap); time-limit truncation is not
