@@ -5,13 +5,13 @@
 namespace agent {
 
 void env_init(Env& e, kitchen::TaskId task, int patch) {
-  env_init(e, task, patch, kitchen::Visibility::Rendered);
+  kitchen::KitchenConfig kc;
+  kc.visibility = kitchen::Visibility::Rendered;
+  env_init(e, task, patch, kc);
 }
 
-void env_init(Env& e, kitchen::TaskId task, int patch, kitchen::Visibility visibility) {
-  kitchen::KitchenConfig kc;
-  kc.visibility = visibility;
-  e.model = std::make_unique<kitchen::Model>(kitchen::build_model(task, kc));
+void env_init(Env& e, kitchen::TaskId task, int patch, const kitchen::KitchenConfig& cfg) {
+  e.model = std::make_unique<kitchen::Model>(kitchen::build_model(task, cfg));
   e.data = std::make_unique<kitchen::Data>();
   e.renderer = std::make_unique<kitchen::Renderer>();
   kitchen::renderer_init(*e.renderer, *e.model);

@@ -6,8 +6,9 @@
 //   agent::FrameView f = agent::env_frame(env);     // views into env.obs
 //   kitchen::StepResult r = agent::env_step(env, action);   // step + observe, no heap
 //
-// Visible objects come from the rendered instance buffer (Visibility::Rendered), as in the
-// paper: interactable objects covering more than 50 pixels of the 300x300 frame.
+// Visible objects come from the rendered instance buffer: interactable objects covering more
+// than 50 pixels of the 300x300 frame (Visibility::Rendered, this overload's), or whose pixels'
+// bounding box does (RenderedBox, the paper's rule; a run's kitchen_config_of).
 #pragma once
 
 #include <cstdint>
@@ -31,10 +32,9 @@ struct Env {
 };
 
 void env_init(Env& e, kitchen::TaskId task, int patch);
-// The same kitchen with another visibility mode (Geometric: the bounding-box test of
-// kitchen/visibility.h lists the objects; `loadkit bench explore --visibility geometric`
-// measures what that would change). Agents train in Rendered mode only.
-void env_init(Env& e, kitchen::TaskId task, int patch, kitchen::Visibility visibility);
+// The kitchen of `cfg` (a run's: agent::kitchen_config_of; Geometric visibility, the
+// projected-bounds test of kitchen/visibility.h, is for `loadkit bench explore` only).
+void env_init(Env& e, kitchen::TaskId task, int patch, const kitchen::KitchenConfig& cfg);
 void env_reset(Env& e, std::uint64_t seed);
 kitchen::StepResult env_step(Env& e, kitchen::Action a);
 // Re-renders the observation of the current data (after loading a checkpointed Data).

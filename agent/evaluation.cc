@@ -55,7 +55,7 @@ EvalResult evaluate_checkpoint(const std::string& checkpoint, std::uint64_t epis
   if (threads > 1) pool = std::make_unique<nets::ThreadPool>(threads);
   set_pool(*p->learner, pool.get());
   Env env;
-  env_init(env, p->task, p->cfg.patch, visibility_of(p->cfg));
+  env_init(env, p->task, p->cfg.patch, kitchen_config_of(p->cfg));
   return run_eval(*p->learner, env, 0, episodes, seed, epsilon);
 }
 

@@ -23,8 +23,7 @@ std::unique_ptr<CheckpointAgent> load_checkpoint_agent(const std::string& checkp
 }
 
 kitchen::TraceHeader checkpoint_trace_header(const CheckpointAgent& p, std::uint64_t seed) {
-  kitchen::KitchenConfig kc;
-  kc.visibility = visibility_of(p.cfg);  // the training env (agent/run.cc)
+  const kitchen::KitchenConfig kc = kitchen_config_of(p.cfg);  // the training env (agent/run.cc)
   kitchen::TraceHeader h = kitchen::trace_header(p.task, kc, seed);
   h.patch_size = p.cfg.patch;
   h.policy = kitchen::TracePolicy::Checkpoint;
@@ -69,7 +68,7 @@ std::vector<ExplainedStep> explain_episode(CheckpointAgent& p, std::uint64_t see
   if (!(epsilon >= 0.0f && epsilon <= 1.0f))
     throw std::invalid_argument("epsilon must lie in [0, 1]");
   Env env;
-  env_init(env, p.task, p.cfg.patch, visibility_of(p.cfg));
+  env_init(env, p.task, p.cfg.patch, kitchen_config_of(p.cfg));
   env_reset(env, seed);
   engine::Rng rng = engine::Rng::from_seed(seed, 0x6578706c61696eull /* "explain" */);
   Learner& L = *p.learner;

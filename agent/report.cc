@@ -26,6 +26,10 @@ bool is_file(const std::string& p) {
   return stat(p.c_str(), &sb) == 0 && S_ISREG(sb.st_mode);
 }
 
+// config.txt keys added after the first runs, with the value every run before them had
+const std::pair<const char*, const char*> kSettingsBeforeTheyWereRecorded[] = {
+    {"visibility", "rendered"}, {"layout", "1"}};
+
 RunRecord read_run(const std::string& dir) {
   RunRecord r;
   r.dir = dir;
@@ -49,11 +53,13 @@ RunRecord read_run(const std::string& dir) {
     else
       r.settings.emplace_back(e.key, e.value);
   }
-  // a run recorded before its kitchen's visibility was a setting listed by the pixel count:
-  // it pools with runs that say so
-  bool has_visibility = false;
-  for (const auto& kv : r.settings) has_visibility |= kv.first == "visibility";
-  if (!has_visibility) r.settings.emplace_back("visibility", "rendered");
+  // a run recorded before a setting existed ran with the one value there was: it pools with
+  // runs that say so (listed by the pixel count, in the first layout)
+  for (const auto& [key, value] : kSettingsBeforeTheyWereRecorded) {
+    bool has = false;
+    for (const auto& kv : r.settings) has |= kv.first == key;
+    if (!has) r.settings.emplace_back(key, value);
+  }
   std::vector<MetricsRow> rows;
   try {
     rows = read_metrics(dir + "/metrics.csv");

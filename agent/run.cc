@@ -46,8 +46,8 @@ void build_run(Run& run, const TrainConfig& config) {
   kitchen::parse_task(c.task, &run.task);
   run.learner = make_learner(c);
   use_threads(run, c.threads);
-  env_init(run.env, run.task, c.patch, visibility_of(c));
-  env_init(run.eval_env, run.task, c.patch, visibility_of(c));
+  env_init(run.env, run.task, c.patch, kitchen_config_of(c));
+  env_init(run.eval_env, run.task, c.patch, kitchen_config_of(c));
   const MemoryLayout layout = env_layout(run.env, uses_pixels(run.spec), !uses_pixels(run.spec));
   check_observation_contract(run.learner->online.cfg, layout);
   memory_init(run.main, layout, c.replay_frames,

@@ -120,7 +120,10 @@ TrainConfig read_run_header(Reader& r, std::uint32_t* version_out) {
   LK_TRAIN_CONFIG(LK_X)
 #undef LK_X
   r.section_end();
-  if (version < 9) c.protocol = protocol_of(c);  // written before the name was recorded
+  // fields written after this checkpoint's version: the values its run had
+  if (version < 9) c.protocol = protocol_of(c);
+  if (version < 10) c.visibility = "rendered";
+  if (version < 11) c.layout = kitchen::kFirstLayout;
   if (version_out != nullptr) *version_out = version;
   try {
     validate(c);

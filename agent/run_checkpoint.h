@@ -32,7 +32,8 @@ class Writer;
 // 8: the experience memory is stored, or left out and rebuilt from episodes.bin (a slim checkpoint)
 // 9: the protocol's name after the preset (an older checkpoint reads as protocol_of)
 // 10: visibility after the patch (an older checkpoint reads as "rendered", the only mode it had)
-inline constexpr std::uint32_t kRunVersion = 10;
+// 11: layout after the visibility (an older checkpoint reads as layout 1, the only one it had)
+inline constexpr std::uint32_t kRunVersion = 11;
 inline constexpr std::uint32_t kOldestRunVersion = 6;
 // What a checkpoint may ask for, checked before anything is allocated from it (a forged
 // header would otherwise size the buffers by its numbers): buffer capacities up to 4x the

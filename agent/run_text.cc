@@ -83,6 +83,10 @@ void check_value(const std::string& path, const ConfigEntry& e) {
     kitchen::Visibility v;
     if (!kitchen::parse_rendered_visibility(e.value, &v))
       field("unknown visibility '" + e.value + "'");
+  } else if (e.key == "layout") {
+    if (e.value.size() != 1 || e.value[0] < '0' + kitchen::kFirstLayout ||
+        e.value[0] > '0' + kitchen::kLatestLayout)
+      field("unknown layout '" + e.value + "'");
   } else if (e.key == "sil_return_bound") {
     if (e.value != "0" && e.value != "1") field("'" + e.value + "' is not 0 or 1");
   }

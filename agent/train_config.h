@@ -44,12 +44,14 @@ struct TrainConfig {
   std::uint32_t replay_frames = 150000;  // paper: regular replay buffer
   std::uint32_t sil_frames = 50000;      // paper: SIL buffer
   int patch = 32;                        // object patch side (32; 64 for slice/salad)
-  // how objects are listed: "rendered" (more than 50 rendered pixels) or "pixel-box" (a
-  // pixel bounding box of more than 50 px, the paper's environment table; kitchen/model.h)
-  std::string visibility = "rendered";
-  std::string out;       // run directory ("" = no files: tests)
-  bool progress = true;  // progress bar / periodic lines on stderr
-  int threads = 1;       // learner threads (not recorded: the results are the same for any count)
+  // how objects are listed: "pixel-box" (a pixel bounding box of more than 50 px, the
+  // paper's environment table; kitchen/model.h) or "rendered" (more than 50 rendered pixels,
+  // what runs before the setting existed used)
+  std::string visibility = "pixel-box";
+  int layout = kitchen::kLatestLayout;  // the kitchen's homes (kitchen/model.h "Layouts")
+  std::string out;                      // run directory ("" = no files: tests)
+  bool progress = true;                 // progress bar / periodic lines on stderr
+  int threads = 1;  // learner threads (not recorded: the results are the same for any count)
   // test hook: called after every env step with the step count (e.g. to SIGKILL)
   std::function<void(std::uint64_t)> on_step;
 };
@@ -80,7 +82,8 @@ struct TrainConfig {
   X(replay_frames, 1)       \
   X(sil_frames, 1)          \
   X(patch, 1)               \
-  X(visibility, 10)
+  X(visibility, 10)         \
+  X(layout, 11)
 // clang-format on
 
 // Env steps per gradient step when TrainConfig::update_every is 0: 8 for `compact` (so a
@@ -103,6 +106,9 @@ void validate(const TrainConfig& c);
 // The kitchen's visibility mode of c.visibility (std::invalid_argument when it is neither
 // "rendered" nor "pixel-box"): the training, evaluation and policy kitchens all use it.
 kitchen::Visibility visibility_of(const TrainConfig& c);
+// The kitchen a run trains and evaluates in: c's visibility and layout, the paper's episode
+// settings.
+kitchen::KitchenConfig kitchen_config_of(const TrainConfig& c);
 
 // config.txt: "name value" per LK_TRAIN_CONFIG field, in its order.
 std::string config_text(const TrainConfig& c);

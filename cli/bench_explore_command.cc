@@ -5,16 +5,17 @@
 //
 // The policy is exactly the learner's epsilon draw: uniform over the 8 navigation actions
 // plus 8 interactions x each visible object (agent/learner.h num_actions), with visibility
-// from the rendered instance buffer as in training. Episodes use the task's time limit and
-// are seeded like training episodes (one splitmix64 stream from --seed).
+// from the rendered instance buffer (the pixel bounding box, a training run's default) in
+// the latest layout. Episodes use the task's time limit and are seeded like training
+// episodes (one splitmix64 stream from --seed).
 //
 //   loadkit bench explore --task slice-bread --episodes 300 --stages --json
 //
 // --stages adds, per interaction stage of the task's script, how often its target was
 // within reach, listed, passed the bounding-box test, how often the stage's interaction
 // would have succeeded and how often it was done (agent/explore_stats.h). --visibility
-// geometric lists objects by the bounding-box test instead of the rendered pixel count
-// (an experiment: agents train with rendered visibility). --draw type-first draws an action
+// rendered lists objects by the pixel count, geometric by the projected-bounds test (an
+// experiment); --layout 1 measures the first layout. --draw type-first draws an action
 // type first, then a listed target (agent::RandomDraw; an experiment: agents draw uniformly).
 #include <chrono>
 #include <cstdio>
@@ -38,7 +39,8 @@ struct BenchExploreOptions {
   std::uint64_t seed = 1;
   bool json = false;
   bool stages = false;
-  std::string visibility = "rendered";
+  std::string visibility = "pixel-box";
+  int layout = kitchen::kLatestLayout;
   std::string draw = "uniform";
 };
 
@@ -72,7 +74,10 @@ void run(const BenchExploreOptions& o) {
     throw Error("--draw must be uniform or type-first, got '" + o.draw + "'");
   engine::warm_up_collision();
   agent::Env env;
-  agent::env_init(env, t, kitchen::kPatchSmall, vis);
+  kitchen::KitchenConfig kc;
+  kc.visibility = vis;
+  kc.layout = o.layout;
+  agent::env_init(env, t, kitchen::kPatchSmall, kc);
   agent::ExploreStats stats;
   agent::explore_stats_init(stats, *env.model, o.stages);
   engine::Rng rng = engine::Rng::from_seed(o.seed, 0x6578706c6f7265ull /* "explore" */);
@@ -122,6 +127,7 @@ void run(const BenchExploreOptions& o) {
     j["interaction_ok_fraction"] = engine::decimals(ok, 4);
     j["steps_per_sec"] = engine::decimals(static_cast<double>(steps) / seconds, 0);
     j["visibility"] = o.visibility;
+    j["layout"] = o.layout;
     j["draw"] = o.draw;
     const engine::Json x = agent::explore_stats_json(stats);
     j["mean_visible"] = x["mean_visible"];
@@ -160,9 +166,10 @@ void add_bench_explore_command(CLI::App& bench) {
               "Per script stage: target reachable / listed / box-visible, interaction possible, "
               "done (agent/explore_stats.h)");
   c->add_option("--visibility", o->visibility,
-                "rendered (pixel count, as the agents train), pixel-box (the pixel bounding box's "
-                "area, an experiment) or geometric (projected bounds, an experiment)")
+                "pixel-box (the pixel bounding box's area, as the agents train by default), "
+                "rendered (the pixel count) or geometric (projected bounds, an experiment)")
       ->capture_default_str();
+  add_layout_option(c, &o->layout);
   c->add_option("--draw", o->draw,
                 "How a random action is drawn: uniform over all actions (as the agents train) "
                 "or type-first (an action type, then a listed target; an experiment)")

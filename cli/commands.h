@@ -45,6 +45,8 @@ inline constexpr std::uint64_t kMaxBufferFrames = 2000000;
 // otherwise. Commands that also take "all" test for it first and pass allow_all so the
 // message lists it.
 kitchen::TaskId parse_task_or_throw(const std::string& name, bool allow_all = false);
+// Registers --layout (the kitchen's homes, kitchen::kFirstLayout .. kLatestLayout) on `cmd`.
+void add_layout_option(CLI::App* cmd, int* layout);
 
 // Registers the options that describe a training run (task, agent, seed, preset, update
 // ratio, epsilon schedule, learning rate, target smoothing, buffers, patch) on `cmd`, writing into

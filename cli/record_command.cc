@@ -9,7 +9,7 @@
 // (the task's scripted solver, kitchen/solver.h, for one episode from reset(--seed);
 // --steps caps the recorded steps); any other value is a run checkpoint written by
 // `loadkit train`, whose agent acts epsilon-greedily (--epsilon, paper's evaluation 0.1) in
-// the kitchen it was trained in (its task, Rendered visibility, its patch size; agent/
+// the kitchen it was trained in (its task, visibility, layout and patch size; agent/
 // policy.h). See docs/formats.md "Trace".
 #include <cstdio>
 #include <memory>
@@ -33,6 +33,7 @@ struct RecordOptions {
   std::string out;
   std::string visibility;  // "" = geometric (a checkpoint fixes its own)
   int patch = 0;           // 0 = kPatchSmall (a checkpoint fixes its own)
+  int layout = 0;          // 0 = kitchen::kLatestLayout (a checkpoint fixes its own)
   float epsilon = 0.1f;
 };
 
@@ -43,6 +44,7 @@ kitchen::Trace record_kitchen_policy(const RecordOptions& o, kitchen::SolveResul
   if (!o.visibility.empty() && !kitchen::parse_visibility(o.visibility, &cfg.visibility))
     throw Error("--visibility must be geometric, rendered or pixel-box, got '" + o.visibility +
                 "'");
+  if (o.layout != 0) cfg.layout = o.layout;
   const int patch = o.patch == 0 ? kitchen::kPatchSmall : o.patch;
   if (patch != kitchen::kPatchSmall && patch != kitchen::kPatchLarge)
     throw Error("--patch must be 32 or 64");
@@ -53,10 +55,10 @@ kitchen::Trace record_kitchen_policy(const RecordOptions& o, kitchen::SolveResul
 }
 
 kitchen::Trace record_checkpoint_policy(const RecordOptions& o) {
-  if (!o.visibility.empty() || o.patch != 0)
+  if (!o.visibility.empty() || o.patch != 0 || o.layout != 0)
     throw Error(
-        "--visibility and --patch do not apply to a checkpoint policy (the agent acts in the "
-        "kitchen it was trained in)");
+        "--visibility, --patch and --layout do not apply to a checkpoint policy (the agent acts "
+        "in the kitchen it was trained in)");
   if (!(o.epsilon >= 0.0f && o.epsilon <= 1.0f)) throw Error("--epsilon must be in [0, 1]");
   const std::unique_ptr<agent::CheckpointAgent> p = agent::load_checkpoint_agent(o.policy);
   if (!o.task.empty() && o.task != p->cfg.task)
@@ -100,6 +102,9 @@ void add_record_command(CLI::App& app) {
   c->add_option("--out", o->out, "Trace file to write")->required()->check(non_empty());
   c->add_option("--visibility", o->visibility,
                 "geometric (default), rendered (pixel count) or pixel-box (pixel bounding box)");
+  c->add_option("--layout", o->layout,
+                "The kitchen's layout, 1 or 2 (default: the latest, 2; docs/kitchen.md)")
+      ->check(integer(kitchen::kFirstLayout, kitchen::kLatestLayout));
   c->add_option("--patch", o->patch, "Object patch size 32 (default) or 64")
       ->check(one_of({32, 64}));
   c->add_option("--epsilon", o->epsilon, "Checkpoint policy: exploration (paper's eval 0.1)")

@@ -48,8 +48,10 @@ void add_train_config_options(CLI::App* cmd, agent::TrainConfig& c) {
       ->check(integer(1024, kMaxBufferFrames));
   cmd->add_option("--patch", c.patch, "Object patch side: 32 or 64")->check(one_of({32, 64}));
   cmd->add_option("--visibility", c.visibility,
-                  "How objects are listed: rendered (more than 50 rendered pixels) or pixel-box "
-                  "(a pixel bounding box of more than 50 px, the paper's environment table)");
+                  "How objects are listed: pixel-box (a pixel bounding box of more than 50 px, "
+                  "the paper's environment table) or rendered (more than 50 rendered pixels)")
+      ->capture_default_str();
+  add_layout_option(cmd, &c.layout);
   c.threads = nets::default_threads();
   cmd->add_option("--threads", c.threads,
                   "Learner threads (default: the machine's cores; the results are the same)")

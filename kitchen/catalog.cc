@@ -95,7 +95,7 @@ Table build() {
   at(ObjectType::Pan) = entry("Pan", P | R | kDirtyable, 0.8f, {0.12f, 0.03f, 0.12f});
   tub(at(ObjectType::Pan), 0.01f);
   at(ObjectType::Tomato) = entry("Tomato", P | kSliceable, 0.1f, {0.04f, 0.04f, 0.04f});
-  at(ObjectType::Tomato).shape.push_back(make_sphere(0.04f, {0, 0, 0}));
+  box(at(ObjectType::Tomato));  // round, but collides as the box its slices fill
   at(ObjectType::Tomato).slice_type = ObjectType::TomatoSliced;
   at(ObjectType::Tomato).num_slices = 7;  // the paper: 7 tomato slices
   at(ObjectType::TomatoSliced) = entry("TomatoSliced", P, 0.012f, {0.005f, 0.04f, 0.04f});
@@ -103,13 +103,13 @@ Table build() {
   at(ObjectType::Knife) = entry("Knife", P, 0.1f, {0.12f, 0.01f, 0.015f});
   box(at(ObjectType::Knife));
   at(ObjectType::Lettuce) = entry("Lettuce", P | kSliceable, 0.3f, {0.08f, 0.08f, 0.08f});
-  at(ObjectType::Lettuce).shape.push_back(make_sphere(0.08f, {0, 0, 0}));
+  box(at(ObjectType::Lettuce));  // round, but collides as the box its slices fill
   at(ObjectType::Lettuce).slice_type = ObjectType::LettuceSliced;
   at(ObjectType::Lettuce).num_slices = 7;  // the paper: 7 lettuce slices
   at(ObjectType::LettuceSliced) = entry("LettuceSliced", P, 0.03f, {0.01f, 0.08f, 0.08f});
   box(at(ObjectType::LettuceSliced));
   at(ObjectType::Apple) = entry("Apple", P | kSliceable, 0.15f, {0.04f, 0.04f, 0.04f});
-  at(ObjectType::Apple).shape.push_back(make_sphere(0.04f, {0, 0, 0}));
+  box(at(ObjectType::Apple));  // round, but collides as the box its slices fill
   at(ObjectType::Apple).slice_type = ObjectType::AppleSliced;
   at(ObjectType::Apple).num_slices = 4;  // our choice (the paper gives no count)
   at(ObjectType::AppleSliced) = entry("AppleSliced", P, 0.03f, {0.008f, 0.04f, 0.04f});

@@ -1,6 +1,7 @@
 // The kitchen layout and build_model(): furniture, task objects, walkable grid, spawns.
 // Every position here is documented in docs/kitchen.md "Layout".
 #include <stdexcept>
+#include <string>
 
 #include "arena/arena.h"
 #include "engine/collision.h"
@@ -245,6 +246,11 @@ Model build_model(TaskId task, const KitchenConfig& cfg) {
   m.cfg = cfg;
   m.dining_table = m.plate = m.sink_basin = m.toaster = m.pot = m.fridge = m.microwave = kNone;
   const TaskDef& def = task_def(task);
+  if (cfg.layout < kFirstLayout || cfg.layout > kLatestLayout)
+    throw std::invalid_argument("kitchen layout " + std::to_string(cfg.layout) +
+                                " does not exist (this build has " + std::to_string(kFirstLayout) +
+                                " to " + std::to_string(kLatestLayout) + ")");
+  const bool first_layout = cfg.layout == kFirstLayout;
   Builder b{m};
   build_fixtures(b);
   for (int i = 0; i < kNumFixtures; ++i)
@@ -283,19 +289,28 @@ Model build_model(TaskId task, const KitchenConfig& cfg) {
         id = place(type, -1.15f, counter, 2.2f);
         break;
       case T::Knife:
-        id = place(type, 1.0f, counter, 2.1f);
+        // layout 2: the table's north end, 0.9-1.5 m from the bread, lettuce, tomato and
+        // potato (layout 1: the NE counter, 2.5-3.6 m from all of them)
+        id = first_layout ? place(type, 1.0f, counter, 2.1f) : place(type, -1.9f, table, 0.7f);
         break;
       case T::Spatula:
         id = place(type, 1.45f, counter, 2.1f);
         break;
       case T::Plate:
-        id = (def.layout & kLayoutSaladTable) ? place(type, -1.85f, table, 0.35f)
-                                              : place(type, 2.1f, counter, 2.15f);
+        if (def.layout & kLayoutSaladTable)
+          id = place(type, -1.85f, table, 0.35f);
+        else if ((def.layout & kLayoutAppleOnCounter) && !first_layout)
+          id = place(type, -1.55f, counter, 2.2f);  // apple-plate-table: 1.3 m from the table
+        else
+          id = place(type, 2.1f, counter, 2.15f);
         m.plate = static_cast<std::uint16_t>(id);
         break;
       case T::Apple:
-        id = (def.layout & kLayoutAppleOnCounter) ? place(type, 1.75f, counter, 2.15f)
-                                                  : place(type, -1.6f, table, 0.45f);
+        if (!(def.layout & kLayoutAppleOnCounter))
+          id = place(type, -1.6f, table, 0.45f);
+        else
+          id = first_layout ? place(type, 1.75f, counter, 2.15f)
+                            : place(type, -1.3f, counter, 2.05f);  // beside the plate
         break;
       case T::Egg:
         id = place(type, 2.1f, floor_of(m, kFridge), 1.2f);
@@ -321,6 +336,12 @@ Model build_model(TaskId task, const KitchenConfig& cfg) {
         break;
       default:
         throw std::logic_error("kitchen layout: no home for a task object type");
+    }
+    // layout 1 collided the round sliceable objects as spheres, whose slices could overlap
+    // a neighbour (docs/kitchen.md "Physics"); kept so its runs replay as they ran
+    if (first_layout && (type == T::Tomato || type == T::Lettuce || type == T::Apple)) {
+      m.objects[id].shape.clear();
+      m.objects[id].shape.push_back(engine::make_sphere(catalog(type).half.x, {0, 0, 0}));
     }
     if (catalog(type).flags & kSliceable) sliceable[num_sliceable++] = id;
   }

@@ -165,7 +165,7 @@ TraceDiff diff_traces(const Trace& a, const Trace& b) {
   if (ha.seed != hb.seed)
     h += "  seed: " + std::to_string(ha.seed) + " vs " + std::to_string(hb.seed) + "\n";
   const KitchenConfig &ca = ha.cfg, &cb = hb.cfg;
-  if (ca.visibility != cb.visibility || ca.max_steps != cb.max_steps ||
+  if (ca.visibility != cb.visibility || ca.layout != cb.layout || ca.max_steps != cb.max_steps ||
       ca.step_penalty != cb.step_penalty || ca.success_reward != cb.success_reward ||
       ca.end_on_success != cb.end_on_success || ha.patch_size != hb.patch_size ||
       ha.observe != hb.observe)

@@ -54,17 +54,26 @@ bool bad(std::string* err, const std::string& why) {
 // files read unchanged and default configs write the same bytes). Unknown bits are refused.
 namespace {
 constexpr std::uint32_t kCfgContinueAfterSuccess = 1;  // !KitchenConfig::end_on_success
-constexpr std::uint32_t kCfgKnownBits = kCfgContinueAfterSuccess;
+// bits 1-4: KitchenConfig::layout - kFirstLayout (files from before layouts hold 0: layout 1)
+constexpr int kCfgLayoutShift = 1;
+constexpr std::uint32_t kCfgLayoutBits = 0xFu << kCfgLayoutShift;
+constexpr std::uint32_t kCfgKnownBits = kCfgContinueAfterSuccess | kCfgLayoutBits;
 }  // namespace
 
 std::uint32_t trace_config_flags(const KitchenConfig& c) {
-  return c.end_on_success ? 0u : kCfgContinueAfterSuccess;
+  const auto layout = static_cast<std::uint32_t>(c.layout - kFirstLayout) << kCfgLayoutShift;
+  return (c.end_on_success ? 0u : kCfgContinueAfterSuccess) | (layout & kCfgLayoutBits);
 }
 
 bool apply_trace_config_flags(std::uint32_t flags, KitchenConfig* c, std::string* err) {
   if ((flags & ~kCfgKnownBits) != 0)
     return bad(err, "unknown kitchen config flags " + std::to_string(flags));
+  const int layout = kFirstLayout + static_cast<int>((flags & kCfgLayoutBits) >> kCfgLayoutShift);
+  if (layout > kLatestLayout)
+    return bad(err, "kitchen layout " + std::to_string(layout) + ", this build has " +
+                        std::to_string(kFirstLayout) + " to " + std::to_string(kLatestLayout));
   c->end_on_success = (flags & kCfgContinueAfterSuccess) == 0;
+  c->layout = layout;
   return true;
 }
 

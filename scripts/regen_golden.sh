@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Regenerates the committed golden hashes after an INTENTIONAL change:
-#   tests/kitchen/golden/random_policy.txt   kitchen dynamics, RNG use, random policy, renderer
+#   tests/kitchen/golden/random_policy_layout{1,2}.txt  kitchen dynamics, RNG use, random policy,
+#                                            renderer, in each layout
 #   tests/agent/golden/params_200_updates.txt  layers, losses, Adam, sampling, replay, agents
 #   scripts/regen_golden.sh [BUILDDIR]        (default: build)
 # It builds kitchen_tests and agent_tests and runs the golden tests with

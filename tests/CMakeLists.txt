@@ -99,15 +99,16 @@ add_test(NAME cli.record_checkpoint_policy_replays
          WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
 set_tests_properties(cli.record_checkpoint_policy_replays PROPERTIES
   PASS_REGULAR_EXPRESSION "replayed 300 steps, 0 divergences" LABELS cli)
-# --visibility pixel-box reaches the training kitchen (the weights differ from the pixel
-# count's on make-salad, whose tomato slices only the box rule lists), config.txt, and the
-# checkpoint's policy kitchen (its trace's header says so, and it replays with no
-# divergence); a bad name is refused.
-add_test(NAME cli.train_pixel_box_visibility
-         COMMAND sh -c "set -e; L='${PROJECT_BINARY_DIR}/loadkit'; rm -rf cli_pb_a cli_pb_b; run='train --task make-salad --agent oracle --preset tiny --seed 2 --steps 120 --eval-every 120 --eval-frames 30 --learn-start 20 --update-every 2 --replay 1024 --sil 1024 --quiet'; a=$($L $run --visibility pixel-box --out cli_pb_a | sed 's/.*weights \\([0-9a-f]*\\) .*/\\1/'); b=$($L $run --out cli_pb_b | sed 's/.*weights \\([0-9a-f]*\\) .*/\\1/'); test -n \"$a\" && test \"$a\" != \"$b\"; grep -q '^visibility pixel-box$' cli_pb_a/config.txt; grep -q '^visibility rendered$' cli_pb_b/config.txt; $L record --policy cli_pb_a/checkpoint.bin --seed 4 --steps 200 --out cli_pb.trace > /dev/null; $L record --policy cli_pb_b/checkpoint.bin --seed 4 --steps 200 --out cli_pb_b.trace > /dev/null; $L diff cli_pb.trace cli_pb_b.trace > cli_pb.diff || true; grep -q 'kitchen config / observation settings differ' cli_pb.diff; if $L $run --visibility box --out cli_pb_c 2> cli_pb.err; then exit 1; fi; test $(wc -l < cli_pb.err) -eq 1; cat cli_pb.err; $L replay cli_pb.trace"
+# The pixel bounding box (the default) and the pixel count reach the training kitchen (the
+# weights differ on make-salad, whose tomato slices only the box rule lists), config.txt, and
+# the checkpoint's policy kitchen (its trace's header says so, and it replays with no
+# divergence); so does --layout 1 (other weights, `layout 1` in config.txt); a bad
+# visibility and a layout this build lacks are refused in one line.
+add_test(NAME cli.train_visibility_and_layout
+         COMMAND sh -c "set -e; L='${PROJECT_BINARY_DIR}/loadkit'; rm -rf cli_pb_a cli_pb_b cli_pb_l1; run='train --task make-salad --agent oracle --preset tiny --seed 2 --steps 120 --eval-every 120 --eval-frames 30 --learn-start 20 --update-every 2 --replay 1024 --sil 1024 --quiet'; w() { sed 's/.*weights \\([0-9a-f]*\\) .*/\\1/'; }; a=$($L $run --out cli_pb_a | w); b=$($L $run --visibility rendered --out cli_pb_b | w); c=$($L $run --layout 1 --out cli_pb_l1 | w); test -n \"$a\" && test \"$a\" != \"$b\" && test \"$a\" != \"$c\"; grep -q '^visibility pixel-box$' cli_pb_a/config.txt; grep -q '^layout 2$' cli_pb_a/config.txt; grep -q '^visibility rendered$' cli_pb_b/config.txt; grep -q '^layout 1$' cli_pb_l1/config.txt; $L record --policy cli_pb_a/checkpoint.bin --seed 4 --steps 200 --out cli_pb.trace > /dev/null; $L record --policy cli_pb_b/checkpoint.bin --seed 4 --steps 200 --out cli_pb_b.trace > /dev/null; $L record --policy cli_pb_l1/checkpoint.bin --seed 4 --steps 200 --out cli_pb_l1.trace > /dev/null; $L diff cli_pb.trace cli_pb_b.trace > cli_pb.diff || true; grep -q 'kitchen config / observation settings differ' cli_pb.diff; $L diff cli_pb.trace cli_pb_l1.trace > cli_pb_l1.diff || true; grep -q 'kitchen config / observation settings differ' cli_pb_l1.diff; $L replay cli_pb_l1.trace > /dev/null; if $L $run --layout 3 --out cli_pb_c 2> cli_pb_l.err; then exit 1; fi; test $(wc -l < cli_pb_l.err) -eq 1; cat cli_pb_l.err; if $L $run --visibility box --out cli_pb_c 2> cli_pb.err; then exit 1; fi; test $(wc -l < cli_pb.err) -eq 1; cat cli_pb.err; $L replay cli_pb.trace"
          WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
-set_tests_properties(cli.train_pixel_box_visibility PROPERTIES
-  PASS_REGULAR_EXPRESSION "unknown visibility 'box' \\(expected rendered\\|pixel-box\\).*replayed 200 steps, 0 divergences" LABELS cli)
+set_tests_properties(cli.train_visibility_and_layout PROPERTIES
+  PASS_REGULAR_EXPRESSION "--layout: 3 .*unknown visibility 'box' \\(expected rendered\\|pixel-box\\).*replayed 200 steps, 0 divergences" LABELS cli)
 # loadkit explain: one greedy episode of a trained checkpoint, a CSV row per step (tmp +
 # rename) and the summary; a file that is not a checkpoint, and out-of-range flags of explain
 # and eval (NaN included), are refused with one line.

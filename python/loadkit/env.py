@@ -15,6 +15,10 @@ Seeds: reset(seed=s) starts the kitchen from seed s; reset() continues the episo
 chain of the last seeded reset (SplitMix64, as traces restart episodes), so a sequence of
 resets is a function of the first seed. The very first reset without a seed draws one
 from np_random (entropy-seeded, as in Gymnasium).
+
+The kitchen is a training run's by default: objects listed by their pixel bounding box
+(visibility="pixel-box"; "rendered" lists by the pixel count) in the latest layout
+(layout=2; 1 is the first, docs/kitchen.md "Layout").
 """
 
 from __future__ import annotations
@@ -81,21 +85,25 @@ class KitchenEnv(_Base):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
 
     def __init__(self, task, *, observation="pixels", patch=32, render_mode=None,
-                 max_steps=500):
+                 max_steps=500, visibility="pixel-box", layout=2):
         if observation not in OBSERVATIONS:
             raise ValueError(f"observation must be one of {OBSERVATIONS}, got {observation!r}")
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         pixels = observation in ("pixels", "both")
         oracle = observation in ("oracle", "both")
-        self._core = _C.KitchenCore(task, int(patch), int(max_steps), pixels, oracle)
+        self._core = _C.KitchenCore(task, int(patch), int(max_steps), pixels, oracle,
+                                    str(visibility), int(layout))
         self.task = task
         self.observation_mode = observation
         self.render_mode = render_mode
         self.observation_space = observation_space(patch, observation)
         self.action_space = spaces.Discrete(_C.NUM_ACTIONS)
+        self.visibility = visibility
+        self.layout = int(layout)
         self.spec = _make_spec(dict(task=task, observation=observation, patch=patch,
-                                    render_mode=render_mode, max_steps=max_steps))
+                                    render_mode=render_mode, max_steps=max_steps,
+                                    visibility=visibility, layout=layout))
         self._np_random = None
         self._np_random_seed = None
 

@@ -54,8 +54,29 @@ class Policy:
         """The KitchenEnv observation mode this policy reads."""
         return "pixels" if self._core.uses_pixels else "oracle"
 
+    @property
+    def visibility(self) -> str:
+        """How the kitchen it was trained in lists objects ("pixel-box" or "rendered")."""
+        return self._core.visibility
+
+    @property
+    def layout(self) -> int:
+        """The layout of the kitchen it was trained in."""
+        return self._core.layout
+
     def make_env(self, **kwargs) -> KitchenEnv:
-        return KitchenEnv(self.task, observation=self.observation, patch=self.patch, **kwargs)
+        """A KitchenEnv of the kitchen it was trained in (task, patch, visibility, layout)."""
+        return KitchenEnv(self.task, observation=self.observation, patch=self.patch,
+                          visibility=self.visibility, layout=self.layout, **kwargs)
+
+    def check_env(self, env) -> None:
+        """ValueError unless env is a kitchen this policy was trained in: an agent acting in
+        another listing or layout would act on object indices it never learned."""
+        got = (env.task, env.visibility, env.layout)
+        want = (self.task, self.visibility, self.layout)
+        if got != want:
+            raise ValueError(f"the env is {got} (task, visibility, layout); this policy was "
+                             f"trained in {want}: use policy.make_env()")
 
     def _arrays(self, obs):
         if not isinstance(obs, dict):

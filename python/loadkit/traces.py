@@ -44,7 +44,9 @@ class Trace:
     seed: int
     patch: int
     max_steps: int
-    rendered: bool           # Visibility::Rendered (KitchenEnv's kitchen) or geometric
+    rendered: bool           # a rendered visibility mode (KitchenEnv's) or geometric
+    visibility: str          # "pixel-box", "rendered" or "geometric"
+    layout: int              # the kitchen's layout (1 or 2)
     end_on_success: bool
     policy: str
     initial_hash: int
@@ -56,12 +58,14 @@ class Trace:
 
 
 def record(task: str, seed: int, actions, path: str, *, patch: int = 32,
-           max_steps: int = 500) -> dict:
-    """Writes the trace of `actions` (env action indices) from reset(seed=seed).
+           max_steps: int = 500, visibility: str = "pixel-box", layout: int = 2) -> dict:
+    """Writes the trace of `actions` (env action indices) from reset(seed=seed), in the
+    kitchen of KitchenEnv(task, patch=..., max_steps=..., visibility=..., layout=...).
 
     Returns {"steps", "resets", "final_hash"}. The file is written to PATH.tmp and renamed."""
     acts = [int(a) for a in actions]
-    return _C.record(task, int(seed), acts, str(path), int(patch), int(max_steps))
+    return _C.record(task, int(seed), acts, str(path), int(patch), int(max_steps),
+                     str(visibility), int(layout))
 
 
 def replay(path: str, *, any_build: bool = False) -> ReplayResult:

@@ -52,7 +52,7 @@ class VectorKitchenEnv(_Base):
         metadata["autoreset_mode"] = _gv.AutoresetMode.NEXT_STEP
 
     def __init__(self, num_envs, task, *, seed=0, threads=None, observation="pixels", patch=32,
-                 max_steps=500):
+                 max_steps=500, visibility="pixel-box", layout=2):
         if observation not in OBSERVATIONS:
             raise ValueError(f"observation must be one of {OBSERVATIONS}, got {observation!r}")
         if threads is None:
@@ -60,7 +60,9 @@ class VectorKitchenEnv(_Base):
         pixels = observation in ("pixels", "both")
         oracle = observation in ("oracle", "both")
         self._core = _C.VectorKitchenCore(int(num_envs), task, int(patch), int(max_steps), pixels,
-                                          oracle, int(threads))
+                                          oracle, str(visibility), int(layout), int(threads))
+        self.visibility = visibility
+        self.layout = int(layout)
         self.num_envs = int(num_envs)
         self.task = task
         self.seed = int(seed)

@@ -46,11 +46,6 @@ class Policy {
         rng_(engine::Rng::from_seed(seed, 0x707974686f6eull /* "python" */)),
         obs_(std::make_unique<kitchen::Observation>()) {
     std::memset(obs_.get(), 0, sizeof(kitchen::Observation));
-    // KitchenEnv lists objects by their rendered pixel count (env_core.cc); an agent trained
-    // on another listing would act on indices it never learned
-    if (p_->cfg.visibility != "rendered")
-      throw std::invalid_argument(path + ": trained with '" + p_->cfg.visibility +
-                                  "' visibility; KitchenEnv lists objects by 'rendered' only");
   }
 
   int act(const U8& ego, const F32& loc, const I8& mask, const py::object& patches,
@@ -79,6 +74,8 @@ class Policy {
   std::string agent_slug() const { return p_->cfg.agent; }
   std::string preset() const { return p_->cfg.preset; }
   int patch() const { return p_->cfg.patch; }
+  std::string visibility() const { return p_->cfg.visibility; }
+  int layout() const { return p_->cfg.layout; }
   bool uses_pixels() const { return agent::uses_pixels(p_->learner->spec); }
 
  private:
@@ -127,17 +124,16 @@ class Policy {
   std::unique_ptr<kitchen::Observation> obs_;
 };
 
-kitchen::TraceHeader header_for(const std::string& task, std::uint64_t seed, int patch,
-                                int max_steps) {
-  kitchen::KitchenConfig kc;
-  kc.visibility = kitchen::Visibility::Rendered;  // the env's kitchen (env_core.cc)
-  kc.max_steps = max_steps;
-  kitchen::TraceHeader h = kitchen::trace_header(task_or_throw(task), kc, seed);
-  if (patch != kitchen::kPatchSmall && patch != kitchen::kPatchLarge)
-    throw std::invalid_argument("patch must be 32 or 64, got " + std::to_string(patch));
-  if (max_steps < 1 || max_steps > 1000000)
+kitchen::TraceHeader header_for(const EnvConfig& env, std::uint64_t seed) {
+  if (env.patch != kitchen::kPatchSmall && env.patch != kitchen::kPatchLarge)
+    throw std::invalid_argument("patch must be 32 or 64, got " + std::to_string(env.patch));
+  if (env.max_steps < 1 || env.max_steps > 1000000)
     throw std::invalid_argument("max_steps must be in [1, 1000000]");
-  h.patch_size = patch;
+  if (env.layout < kitchen::kFirstLayout || env.layout > kitchen::kLatestLayout)
+    throw std::invalid_argument("layout must be " + std::to_string(kitchen::kFirstLayout) + " to " +
+                                std::to_string(kitchen::kLatestLayout));
+  kitchen::TraceHeader h = kitchen::trace_header(env.task, kitchen_config(env), seed);
+  h.patch_size = env.patch;
   h.policy = kitchen::TracePolicy::Agent;
   std::snprintf(h.producer, sizeof h.producer, "%s", "python");
   return h;
@@ -147,7 +143,7 @@ kitchen::TraceHeader header_for(const std::string& task, std::uint64_t seed, int
 // next seed of the chain (flag kStepReset in the trace).
 py::dict record(const std::string& task, std::uint64_t seed,
                 const std::vector<std::int64_t>& actions, const std::string& path, int patch,
-                int max_steps) {
+                int max_steps, const std::string& visibility, int layout) {
   if (actions.empty() || actions.size() > kitchen::kMaxTraceSteps)
     throw std::invalid_argument("actions must hold 1.." + std::to_string(kitchen::kMaxTraceSteps) +
                                 " steps, got " + std::to_string(actions.size()));
@@ -156,7 +152,8 @@ py::dict record(const std::string& task, std::uint64_t seed,
       throw std::out_of_range("action " + std::to_string(actions[k]) + " at step " +
                               std::to_string(k) + " is outside [0, " + std::to_string(kNumActions) +
                               ")");
-  const kitchen::TraceHeader h = header_for(task, seed, patch, max_steps);
+  const kitchen::TraceHeader h =
+      header_for(env_config(task, patch, max_steps, visibility, layout), seed);
   auto sim = kitchen::make_trace_sim(h);
   kitchen::TraceRecorder rec(h);
   kitchen::sim_reset(*sim, seed);
@@ -224,6 +221,8 @@ py::dict read_trace(const std::string& path, bool any_build) {
   out["patch"] = t.header.patch_size;
   out["max_steps"] = t.header.cfg.max_steps;
   out["rendered"] = kitchen::renders_visible(t.header.cfg.visibility);
+  out["visibility"] = kitchen::visibility_name(t.header.cfg.visibility);
+  out["layout"] = t.header.cfg.layout;
   out["end_on_success"] = t.header.cfg.end_on_success;
   out["policy"] = kitchen::trace_policy_name(t.header.policy);
   out["initial_hash"] = t.initial_data_hash;
@@ -299,10 +298,12 @@ void bind_agent(py::module_& m) {
       .def_property_readonly("task", &Policy::task)
       .def_property_readonly("agent", &Policy::agent_slug)
       .def_property_readonly("preset", &Policy::preset)
+      .def_property_readonly("visibility", &Policy::visibility)
+      .def_property_readonly("layout", &Policy::layout)
       .def_property_readonly("patch", &Policy::patch)
       .def_property_readonly("uses_pixels", &Policy::uses_pixels);
   m.def("record", &record, py::arg("task"), py::arg("seed"), py::arg("actions"), py::arg("path"),
-        py::arg("patch"), py::arg("max_steps"));
+        py::arg("patch"), py::arg("max_steps"), py::arg("visibility"), py::arg("layout"));
   m.def("replay", &replay, py::arg("path"), py::arg("any_build"));
   m.def("read_trace", &read_trace, py::arg("path"), py::arg("any_build"));
   m.def("bench_core", &bench_core, py::arg("task"), py::arg("patch"), py::arg("threads"),

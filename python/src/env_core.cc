@@ -17,7 +17,7 @@ namespace {
 
 // Snapshot header, written field by field (no padding is ever hashed or stored).
 constexpr char kStateMagic[8] = {'L', 'K', 'S', 'T', 'A', 'T', 'E', '\0'};
-constexpr std::uint32_t kStateVersion = 1;
+constexpr std::uint32_t kStateVersion = 2;  // 2: the kitchen byte (visibility, layout)
 constexpr std::uint64_t kStateHashSeed = 0x4C4B5354415445ull;  // "LKSTATE"
 
 struct StateHeader {
@@ -26,7 +26,7 @@ struct StateHeader {
   std::uint8_t task;
   std::uint8_t started;
   std::uint8_t over;
-  std::uint8_t reserved;
+  std::uint8_t kitchen;  // EnvConfig visibility | layout << 4 (kitchen_byte)
   std::int32_t patch;
   std::int32_t max_steps;
   std::uint64_t fingerprint;
@@ -38,6 +38,10 @@ static_assert(sizeof(StateHeader) == 56, "StateHeader must stay free of implicit
 
 constexpr std::size_t kStateBytes = sizeof(StateHeader) + sizeof(kitchen::Data) + 8;
 
+std::uint8_t kitchen_byte(const EnvConfig& c) {
+  return static_cast<std::uint8_t>(static_cast<int>(c.visibility) | c.layout << 4);
+}
+
 void check_ready(const EnvCore& e) {
   if (!e.model) throw std::logic_error("the environment is closed");
 }
@@ -48,6 +52,14 @@ kitchen::Action decode(int action) {
   return agent::decode_action(action);
 }
 
+kitchen::KitchenConfig kitchen_config(const EnvConfig& cfg) {
+  kitchen::KitchenConfig kc;
+  kc.visibility = cfg.visibility;
+  kc.layout = cfg.layout;
+  kc.max_steps = cfg.max_steps;
+  return kc;
+}
+
 void core_init(EnvCore& e, const EnvConfig& cfg, std::shared_ptr<const kitchen::Model> model,
                std::shared_ptr<kitchen::Renderer> renderer) {
   if (cfg.patch != kitchen::kPatchSmall && cfg.patch != kitchen::kPatchLarge)
@@ -55,12 +67,16 @@ void core_init(EnvCore& e, const EnvConfig& cfg, std::shared_ptr<const kitchen::
   if (cfg.max_steps < 1 || cfg.max_steps > 1000000)
     throw std::invalid_argument("max_steps must be in [1, 1000000], got " +
                                 std::to_string(cfg.max_steps));
-  kitchen::KitchenConfig kc;
-  kc.visibility = kitchen::Visibility::Rendered;  // the training kitchen (agent/env.cc)
-  kc.max_steps = cfg.max_steps;
+  if (!kitchen::renders_visible(cfg.visibility))
+    throw std::invalid_argument("visibility must be rendered or pixel-box");
+  if (cfg.layout < kitchen::kFirstLayout || cfg.layout > kitchen::kLatestLayout)
+    throw std::invalid_argument("layout must be " + std::to_string(kitchen::kFirstLayout) + " to " +
+                                std::to_string(kitchen::kLatestLayout) + ", got " +
+                                std::to_string(cfg.layout));
+  const kitchen::KitchenConfig kc = kitchen_config(cfg);
   e.cfg = cfg;
   if (model && (model->task != cfg.task || model->cfg.max_steps != cfg.max_steps ||
-                model->cfg.visibility != kitchen::Visibility::Rendered))
+                model->cfg.visibility != kc.visibility || model->cfg.layout != kc.layout))
     throw std::invalid_argument("core_init: the shared model is of another configuration");
   e.model = model ? std::move(model)
                   : std::make_shared<const kitchen::Model>(kitchen::build_model(cfg.task, kc));
@@ -176,6 +192,7 @@ std::vector<std::uint8_t> get_state(const EnvCore& e) {
   h.task = static_cast<std::uint8_t>(e.cfg.task);
   h.started = e.started ? 1 : 0;
   h.over = e.over ? 1 : 0;
+  h.kitchen = kitchen_byte(e.cfg);
   h.patch = e.cfg.patch;
   h.max_steps = e.cfg.max_steps;
   h.fingerprint = engine::build_fingerprint().hash;
@@ -207,20 +224,25 @@ void set_state(EnvCore& e, const std::uint8_t* bytes, std::size_t size) {
     throw StateError("state from another build (fingerprint " + engine::hex64(h.fingerprint) +
                      ", this build " + engine::hex64(engine::build_fingerprint().hash) + ")");
   if (h.task != static_cast<std::uint8_t>(e.cfg.task) || h.patch != e.cfg.patch ||
-      h.max_steps != e.cfg.max_steps) {
+      h.max_steps != e.cfg.max_steps || h.kitchen != kitchen_byte(e.cfg)) {
     const char* task = h.task < kitchen::kNumTasks
                            ? kitchen::task_slug(static_cast<kitchen::TaskId>(h.task))
                            : "?";
+    const auto vis = static_cast<kitchen::Visibility>(h.kitchen & 0xF);
+    const char* vis_name = (h.kitchen & 0xF) <= 2 ? kitchen::visibility_name(vis) : "?";
     throw StateError(std::string("state of another environment (task ") + task + ", patch " +
-                     std::to_string(h.patch) + ", max_steps " + std::to_string(h.max_steps) +
+                     std::to_string(h.patch) + ", max_steps " + std::to_string(h.max_steps) + ", " +
+                     vis_name + ", layout " + std::to_string(h.kitchen >> 4) +
                      "; this one: " + kitchen::task_slug(e.cfg.task) + ", " +
-                     std::to_string(e.cfg.patch) + ", " + std::to_string(e.cfg.max_steps) + ")");
+                     std::to_string(e.cfg.patch) + ", " + std::to_string(e.cfg.max_steps) + ", " +
+                     kitchen::visibility_name(e.cfg.visibility) + ", layout " +
+                     std::to_string(e.cfg.layout) + ")");
   }
   std::uint64_t sum;
   std::memcpy(&sum, bytes + kStateBytes - 8, 8);
   if (sum != engine::hash_bytes(bytes, kStateBytes - 8, kStateHashSeed))
     throw StateError("state bytes are damaged (checksum mismatch)");
-  if (h.started > 1 || h.over > 1 || (h.over && !h.started) || h.reserved != 0)
+  if (h.started > 1 || h.over > 1 || (h.over && !h.started))
     throw StateError("state bytes hold no valid environment state (its flags)");
   // the checksum proves the bytes are the ones written, not that they hold a kitchen state
   auto d = std::make_unique<kitchen::Data>();

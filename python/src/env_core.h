@@ -11,9 +11,11 @@
 //   python::set_state(e, s.data(), s.size());            // StateError on foreign bytes
 //
 // Actions are the networks' indices (agent/learner.h): 0..7 navigation, then 8 + 8 k + j
-// is interaction j on visible object k. The kitchen runs in Visibility::Rendered mode, the
-// training kitchen of agent/env.h, so a trained policy sees exactly what it was trained on
-// and `loadkit record --policy` traces replay against this env step for step.
+// is interaction j on visible object k. The kitchen lists objects by a rendered visibility
+// mode (by default the pixel bounding box in the latest layout, a training run's defaults),
+// so a policy in the kitchen it was trained in (its checkpoint's visibility and layout) sees
+// exactly what it was trained on, and `loadkit record --policy` traces replay against this
+// env step for step.
 #pragma once
 
 #include <cstddef>
@@ -46,7 +48,13 @@ struct EnvConfig {
   kitchen::TaskId task = kitchen::TaskId::SliceBread;
   int patch = kitchen::kPatchSmall;  // kPatchSmall or kPatchLarge
   int max_steps = 500;               // truncation limit (the paper's 500)
+  kitchen::Visibility visibility = kitchen::Visibility::RenderedBox;  // a rendered mode
+  int layout = kitchen::kLatestLayout;
 };
+
+// The kitchen of an env: cfg's visibility, layout and step limit (also what the traces it
+// records say).
+kitchen::KitchenConfig kitchen_config(const EnvConfig& cfg);
 
 struct EnvCore {
   EnvConfig cfg;
@@ -64,7 +72,7 @@ struct EnvCore {
 
 // Builds the model and renderer (the only allocations), or takes the given ones (a model
 // built for cfg, a renderer initialized for that model). std::invalid_argument for a bad
-// patch size or step limit.
+// patch size, step limit, visibility (not a rendered mode) or layout.
 void core_init(EnvCore& e, const EnvConfig& cfg,
                std::shared_ptr<const kitchen::Model> model = nullptr,
                std::shared_ptr<kitchen::Renderer> renderer = nullptr);

@@ -1,8 +1,9 @@
 // loadkit._loadkit: the C++ side of the Python package (python/loadkit wraps it).
 //
 //   import loadkit._loadkit as C
-//   core = C.KitchenCore("fill-cup", 32, 500, True, False)   # task, patch, max_steps, pixels,
-//   oracle obs, info = core.reset(7) obs, reward, terminated, truncated, info = core.step(0)
+//   core = C.KitchenCore("fill-cup", 32, 500, True, False, "pixel-box", 2)
+//   # task, patch, max_steps, pixels, oracle, visibility, layout
+//   obs, info = core.reset(7); obs, reward, terminated, truncated, info = core.step(0)
 //
 // Every observation is copied into numpy arrays made for that call, so arrays handed out
 // are never written again by the library; the C++ kitchen itself steps in fixed buffers.
@@ -32,6 +33,19 @@ kitchen::TaskId task_or_throw(const std::string& slug) {
     throw std::invalid_argument("unknown task '" + slug + "' (tasks: " + kitchen::task_list() +
                                 ")");
   return t;
+}
+
+EnvConfig env_config(const std::string& task, int patch, int max_steps,
+                     const std::string& visibility, int layout) {
+  EnvConfig c;
+  c.task = task_or_throw(task);
+  c.patch = patch;
+  c.max_steps = max_steps;
+  if (!kitchen::parse_rendered_visibility(visibility, &c.visibility))
+    throw std::invalid_argument("unknown visibility '" + visibility +
+                                "' (expected pixel-box or rendered)");
+  c.layout = layout;
+  return c;
 }
 
 namespace {
@@ -83,10 +97,11 @@ ObsArrays make_obs(int patch, bool pixels, bool oracle, py::ssize_t rows) {
 // One kitchen for KitchenEnv.
 class KitchenCore {
  public:
-  KitchenCore(const std::string& task, int patch, int max_steps, bool pixels, bool oracle)
+  KitchenCore(const std::string& task, int patch, int max_steps, bool pixels, bool oracle,
+              const std::string& visibility, int layout)
       : pixels_(pixels), oracle_(oracle) {
     if (!pixels && !oracle) throw std::invalid_argument("observation needs pixels or oracle");
-    core_init(e_, EnvConfig{task_or_throw(task), patch, max_steps});
+    core_init(e_, env_config(task, patch, max_steps, visibility, layout));
   }
 
   py::tuple reset(std::uint64_t seed) {
@@ -146,6 +161,8 @@ class KitchenCore {
   int patch() const { return e_.cfg.patch; }
   int max_steps() const { return e_.cfg.max_steps; }
   std::string task() const { return kitchen::task_slug(e_.cfg.task); }
+  std::string visibility() const { return kitchen::visibility_name(e_.cfg.visibility); }
+  int layout() const { return e_.cfg.layout; }
 
  private:
   void open() const {
@@ -168,10 +185,10 @@ class KitchenCore {
 class VectorKitchenCore {
  public:
   VectorKitchenCore(int num_envs, const std::string& task, int patch, int max_steps, bool pixels,
-                    bool oracle, int threads)
+                    bool oracle, const std::string& visibility, int layout, int threads)
       : pixels_(pixels), oracle_(oracle) {
     if (!pixels && !oracle) throw std::invalid_argument("observation needs pixels or oracle");
-    vector_init(v_, num_envs, EnvConfig{task_or_throw(task), patch, max_steps}, threads);
+    vector_init(v_, num_envs, env_config(task, patch, max_steps, visibility, layout), threads);
   }
   ~VectorKitchenCore() { vector_close(v_); }
 
@@ -288,8 +305,9 @@ PYBIND11_MODULE(_loadkit, m) {
   });
 
   py::class_<KitchenCore>(m, "KitchenCore")
-      .def(py::init<const std::string&, int, int, bool, bool>(), py::arg("task"), py::arg("patch"),
-           py::arg("max_steps"), py::arg("pixels"), py::arg("oracle"))
+      .def(py::init<const std::string&, int, int, bool, bool, const std::string&, int>(),
+           py::arg("task"), py::arg("patch"), py::arg("max_steps"), py::arg("pixels"),
+           py::arg("oracle"), py::arg("visibility"), py::arg("layout"))
       .def("reset", &KitchenCore::reset)
       .def("reset_next", &KitchenCore::reset_next)
       .def("step", &KitchenCore::step)
@@ -304,12 +322,15 @@ PYBIND11_MODULE(_loadkit, m) {
       .def_property_readonly("state_hash", &KitchenCore::state_hash)
       .def_property_readonly("patch", &KitchenCore::patch)
       .def_property_readonly("max_steps", &KitchenCore::max_steps)
+      .def_property_readonly("visibility", &KitchenCore::visibility)
+      .def_property_readonly("layout", &KitchenCore::layout)
       .def_property_readonly("task", &KitchenCore::task);
 
   py::class_<VectorKitchenCore>(m, "VectorKitchenCore")
-      .def(py::init<int, const std::string&, int, int, bool, bool, int>(), py::arg("num_envs"),
-           py::arg("task"), py::arg("patch"), py::arg("max_steps"), py::arg("pixels"),
-           py::arg("oracle"), py::arg("threads"))
+      .def(py::init<int, const std::string&, int, int, bool, bool, const std::string&, int, int>(),
+           py::arg("num_envs"), py::arg("task"), py::arg("patch"), py::arg("max_steps"),
+           py::arg("pixels"), py::arg("oracle"), py::arg("visibility"), py::arg("layout"),
+           py::arg("threads"))
       .def("reset", &VectorKitchenCore::reset)
       .def("reset_next", &VectorKitchenCore::reset_next)
       .def_property_readonly("started", &VectorKitchenCore::started)

@@ -161,6 +161,10 @@ def test_bad_input_raises_with_the_cpp_message(env):
         loadkit.KitchenEnv(TASK, patch=48)
     with pytest.raises(ValueError, match="observation must be one of"):
         loadkit.KitchenEnv(TASK, observation="labels")
+    with pytest.raises(ValueError, match="unknown visibility 'geometric'"):
+        loadkit.KitchenEnv(TASK, visibility="geometric")
+    with pytest.raises(ValueError, match="layout must be 1 to 2, got 3"):
+        loadkit.KitchenEnv(TASK, layout=3)
     with pytest.raises(RuntimeError, match="step before reset"):
         loadkit.KitchenEnv(TASK).step(0)
     env.reset(seed=1)
@@ -183,6 +187,21 @@ def test_bad_input_raises_with_the_cpp_message(env):
         env.step(0)
     with pytest.raises(RuntimeError, match="closed"):
         env.reset(seed=1)
+
+
+def test_the_layouts_and_listings_are_other_kitchens():
+    # the knife's home is the difference between layouts 1 and 2: same seed, other states
+    hashes = {}
+    for layout in (1, 2):
+        for visibility in ("pixel-box", "rendered"):
+            e = loadkit.KitchenEnv("slice-bread", layout=layout, visibility=visibility)
+            assert (e.layout, e.visibility) == (layout, visibility)
+            _, info = e.reset(seed=5)
+            hashes[layout, visibility] = info["state_hash"]
+    assert hashes[1, "pixel-box"] != hashes[2, "pixel-box"]
+    assert hashes[1, "rendered"] != hashes[2, "rendered"]
+    default = loadkit.KitchenEnv("slice-bread")
+    assert (default.visibility, default.layout) == ("pixel-box", 2)
 
 
 def test_standin_spaces_behave_like_gymnasium():

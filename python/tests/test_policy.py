@@ -70,12 +70,33 @@ def test_bad_input_raises(tmp_path, checkpoint):
         policy.act({**obs, "patches": np.zeros((20, 64, 64), np.uint8)})
 
 
-def test_a_policy_of_another_listing_is_refused(tmp_path, cli):
-    # KitchenEnv lists by the rendered pixel count: a pixel-box agent would index other objects
-    out = tmp_path / "pb"
+def test_a_policy_acts_in_the_listing_and_layout_it_was_trained_in(tmp_path, cli):
+    # an agent indexes the objects of its own listing: make_env() builds that kitchen, and
+    # its greedy actions there are those of the CLI's trace step for step
+    out = tmp_path / "l1"
     subprocess.run([cli, "train", "--task", "fill-cup", "--agent", "oracle", "--preset", "tiny",
                     "--steps", "40", "--eval-every", "40", "--eval-frames", "10", "--learn-start",
-                    "20", "--replay", "1024", "--sil", "1024", "--visibility", "pixel-box",
-                    "--out", str(out), "--quiet"], check=True, stdout=subprocess.DEVNULL)
-    with pytest.raises(ValueError, match="trained with 'pixel-box' visibility"):
-        loadkit.Policy.load(str(out / "checkpoint.bin"))
+                    "20", "--replay", "1024", "--sil", "1024", "--visibility", "rendered",
+                    "--layout", "1", "--out", str(out), "--quiet"], check=True,
+                   stdout=subprocess.DEVNULL)
+    policy = loadkit.Policy.load(str(out / "checkpoint.bin"))
+    assert policy.visibility == "rendered" and policy.layout == 1
+    env = policy.make_env()
+    assert env.visibility == "rendered" and env.layout == 1
+    policy.check_env(env)
+    with pytest.raises(ValueError, match="trained in .*'rendered', 1"):
+        policy.check_env(loadkit.KitchenEnv("fill-cup", observation="oracle"))
+    trace = str(tmp_path / "l1.trace")
+    subprocess.run([cli, "record", "--policy", str(out / "checkpoint.bin"), "--seed", "2",
+                    "--steps", "40", "--epsilon", "0", "--out", trace], check=True,
+                   stdout=subprocess.DEVNULL)
+    t = loadkit.read_trace(trace)
+    assert t.visibility == "rendered" and t.layout == 1
+    obs, info = env.reset(seed=2)
+    for k, s in enumerate(t.steps):
+        if s.reset_seed is not None:
+            obs, info = env.reset()
+        a = policy.act(obs, info)
+        assert a == s.action, f"step {k}"
+        obs, _, _, _, info = env.step(a)
+        assert info["state_hash"] == s.data_hash, f"step {k}"

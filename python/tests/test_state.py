@@ -61,6 +61,10 @@ def test_foreign_bytes_are_refused_with_one_clear_exception():
         loadkit.KitchenEnv(TASK, patch=64).set_state(snap)
     with pytest.raises(loadkit.StateError, match="another environment"):
         loadkit.KitchenEnv(TASK, max_steps=100).set_state(snap)
+    with pytest.raises(loadkit.StateError, match="pixel-box, layout 2; this one: .* layout 1"):
+        loadkit.KitchenEnv(TASK, layout=1).set_state(snap)
+    with pytest.raises(loadkit.StateError, match="another environment"):
+        loadkit.KitchenEnv(TASK, visibility="rendered").set_state(snap)
     other_build = bytearray(snap)
     other_build[24] ^= 0xFF  # the build fingerprint field of the header
     with pytest.raises(loadkit.StateError, match="another build"):

@@ -22,14 +22,17 @@ def test_record_then_replay_has_no_divergence(tmp_path, cli):
     assert "replayed 140 steps, 0 divergences" in p.stdout
 
 
-def test_recorded_trace_is_what_kitchen_env_plays(tmp_path):
+@pytest.mark.parametrize("visibility,layout", [("pixel-box", 2), ("rendered", 1)])
+def test_recorded_trace_is_what_kitchen_env_plays(tmp_path, visibility, layout):
     path = str(tmp_path / "env.trace")
     acts = [int(a) for a in np.random.default_rng(4).integers(0, 40, 90)]
-    loadkit.record("fill-cup", 3, acts, path, max_steps=40)
+    loadkit.record("fill-cup", 3, acts, path, max_steps=40, visibility=visibility, layout=layout)
     t = loadkit.read_trace(path)
     assert t.task == "fill-cup" and t.seed == 3 and t.rendered and t.policy == "agent"
+    assert (t.visibility, t.layout) == (visibility, layout)
     assert t.actions == acts
-    env = loadkit.KitchenEnv("fill-cup", max_steps=40)
+    assert loadkit.replay(path).divergences == 0
+    env = loadkit.KitchenEnv("fill-cup", max_steps=40, visibility=visibility, layout=layout)
     _, info = env.reset(seed=3)
     assert info["state_hash"] == t.initial_hash
     over = False
@@ -51,7 +54,8 @@ def test_traces_of_the_cli_replay_and_rerun_in_python(tmp_path, cli):
     assert r.divergences == 0 and r.steps == 120
     t = loadkit.read_trace(path)
     assert t.policy == "random" and t.rendered
-    env = loadkit.KitchenEnv("cook-potato")
+    assert (t.visibility, t.layout) == ("rendered", 2)
+    env = loadkit.KitchenEnv("cook-potato", visibility=t.visibility, layout=t.layout)
     _, info = env.reset(seed=t.seed)
     assert info["state_hash"] == t.initial_hash
     checked = 0

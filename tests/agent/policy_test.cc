@@ -34,7 +34,8 @@ TEST(CheckpointPolicy, TraceReplaysAndDependsOnlyOnTheSeed) {
   EXPECT_EQ(t.header.policy, kitchen::TracePolicy::Checkpoint);
   EXPECT_STREQ(t.header.producer, "load tiny");
   EXPECT_EQ(t.header.seed, 7u);
-  EXPECT_EQ(t.header.cfg.visibility, kitchen::Visibility::Rendered);
+  EXPECT_EQ(t.header.cfg.visibility, kitchen::Visibility::RenderedBox);  // the run's
+  EXPECT_EQ(t.header.cfg.layout, kitchen::kLatestLayout);
   EXPECT_EQ(t.header.patch_size, 32);
   int resets = 0;
   for (const kitchen::TraceStep& s : t.steps) resets += (s.flags & kitchen::kStepReset) != 0;

@@ -61,7 +61,8 @@ agent::TrainConfig unusual_config() {
   c.replay_frames = 2048;
   c.sil_frames = 4096;
   c.patch = 64;
-  c.visibility = "pixel-box";
+  c.visibility = "rendered";
+  c.layout = kitchen::kFirstLayout;
   return c;
 }
 
@@ -94,8 +95,9 @@ TEST(RunCheckpoint, HeaderWritesReadsAndListsEveryField) {
   EXPECT_NE(text.find("\nsil_return_bound 1\n"), std::string::npos);
 }
 
-// A version-8 header (before the protocol's name and the visibility) still reads; its
-// protocol is the one its settings are exactly, its visibility the rendered pixel count.
+// A version-8 header (before the protocol's name, the visibility and the layout) still
+// reads; its protocol is the one its settings are exactly, its visibility the rendered pixel
+// count, its layout the first (the defaults of new runs are other values).
 TEST(RunCheckpoint, Version8HeadersReadWithTheirSettingsProtocol) {
   const std::string dir = fresh_dir("v8");
   for (const bool results : {true, false}) {
@@ -145,7 +147,8 @@ TEST(RunCheckpoint, Version8HeadersReadWithTheirSettingsProtocol) {
     EXPECT_EQ(back.protocol, results ? "results" : "paper");
     EXPECT_EQ(back.lr, c.lr);
     EXPECT_EQ(back.sil_return_bound, c.sil_return_bound);
-    EXPECT_EQ(back.visibility, "rendered");  // the only mode before version 10
+    EXPECT_EQ(back.visibility, "rendered");         // the only mode before version 10
+    EXPECT_EQ(back.layout, kitchen::kFirstLayout);  // the only layout before version 11
   }
 }
 

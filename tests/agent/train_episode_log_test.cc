@@ -41,7 +41,8 @@ TEST(TrainEpisodeLog, TrainingEpisodesReplayByIndex) {
     ASSERT_TRUE(agent::read_logged_episode(log, k, &h, &e, &err)) << err;
     EXPECT_EQ(e.kind, agent::EpisodeKind::Training);  // eval_every is past the budget...
     EXPECT_EQ(h.kitchen.task, kitchen::TaskId::FillCup);
-    EXPECT_EQ(h.kitchen.cfg.visibility, kitchen::Visibility::Rendered);
+    EXPECT_EQ(h.kitchen.cfg.visibility, kitchen::Visibility::RenderedBox);  // the default
+    EXPECT_EQ(h.kitchen.cfg.layout, kitchen::kLatestLayout);
     EXPECT_STREQ(h.agent, "aodqn");
     EXPECT_GT(e.actions.size(), 0u);
     EXPECT_LE(e.actions.size(), 500u);

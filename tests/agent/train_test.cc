@@ -184,12 +184,12 @@ TEST(Train, StopSignalCheckpointsBetweenRowsAndResumesBitIdentically) {
 }
 
 // A run long enough for its replay buffer to wrap (1024 frames) and for successful episodes
-// to reach the SIL buffer (toast-bread, seed 4: one of its first five episodes succeeds), so a
+// to reach the SIL buffer (toast-bread, seed 6: two successes before step 2400), so a
 // rebuilt experience memory is compared where eviction and SIL copies happen.
-agent::TrainConfig slim_run(const std::string& out) {
+agent::TrainConfig slim_run(const std::string& out, std::uint64_t seed = 6) {
   agent::TrainConfig c = tiny_run("load", out);
   c.task = "toast-bread";
-  c.seed = 4;
+  c.seed = seed;
   c.epsilon.fraction = 1.0f;
   c.steps = 3600;
   c.eval_every = 1200;
@@ -240,13 +240,13 @@ TEST(Train, SlimCheckpointResumesBitIdentically) {
 
 // A run resumed without its log (lost, or deleted) logs from its checkpoint on; once the
 // buffers' oldest frames are younger than that, slim rebuilds them from the later log,
-// and before that it refuses. Seed 4's success (training episode 3, steps 1500-1578)
-// follows the checkpoint at 1200, so at 3600 the SIL buffer is rebuilt from the new log.
+// and before that it refuses. Seed 1's one success (between steps 2400 and 3600) follows
+// the checkpoint at 1200, so at 3600 the SIL buffer is rebuilt from the new log.
 TEST(Train, SlimCheckpointRebuildsFromALogThatBeginsAfterStepZero) {
   const std::string whole = fresh_dir("slim_cut_whole"), cut = fresh_dir("slim_cut"),
                     copy = fresh_dir("slim_cut_copy"), big = fresh_dir("slim_cut_big");
-  agent::train(slim_run(whole));
-  ASSERT_NO_FATAL_FAILURE(train_killed_at(slim_run(cut), 1300));  // after the checkpoint at 1200
+  agent::train(slim_run(whole, 1));
+  ASSERT_NO_FATAL_FAILURE(train_killed_at(slim_run(cut, 1), 1300));  // after the checkpoint at 1200
   std::remove((cut + "/episodes.bin").c_str());
   // a lost log is refused, unless a new one is asked for
   EXPECT_THROW(agent::resume(cut, {}, 0, false), agent::FormatError);
@@ -262,7 +262,7 @@ TEST(Train, SlimCheckpointRebuildsFromALogThatBeginsAfterStepZero) {
   EXPECT_EQ(deterministic_metrics(copy), deterministic_metrics(whole));
 
   // a replay buffer of 4096 frames still holds step 0's frame at 2400: the later log cannot say it
-  agent::TrainConfig c = slim_run(big);
+  agent::TrainConfig c = slim_run(big, 1);
   c.replay_frames = 4096;
   c.steps = 2400;
   ASSERT_NO_FATAL_FAILURE(train_killed_at(c, 1300));
@@ -287,7 +287,7 @@ TEST(Train, SlimCheckpointRefusesALogThatDoesNotRebuildItsMemory) {
   c.steps = 1200;
   agent::train(c);
   c.out = b;
-  c.seed = 6;
+  c.seed = 1;
   agent::train(c);
   auto expect_refused = [](const std::function<void()>& f, const char* what) {
     try {

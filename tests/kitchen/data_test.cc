@@ -80,7 +80,7 @@ TEST(Determinism, GoldenHashOfAFixedEpisode) {
   for (int k = 0; k < 2000; ++k) random_step(m, d, pol);
   const std::uint64_t h = hash(d);
   std::printf("golden make-salad hash: 0x%016llxull\n", static_cast<unsigned long long>(h));
-  EXPECT_EQ(h, 0x305574a5b10fb1a9ull);
+  EXPECT_EQ(h, 0x31adb0412c2a2f42ull);
 }
 
 }  // namespace

@@ -1,11 +1,13 @@
 // Golden regressions (Box2D/Jolt style): committed hashes of 1,000 random-policy steps on
 // every task for seeds 1..3 — the final kitchen Data hash, the hash of the observation of
-// that final state, and a digest of all 1,000 per-step Data hashes. Any change in the
-// kitchen's dynamics, its RNG use, the random policy or the renderer changes them.
+// that final state, and a digest of all 1,000 per-step Data hashes, in every layout. Any
+// change in the kitchen's dynamics, its RNG use, the random policy or the renderer changes
+// them. Layout 1's file is the one from before layouts were numbered: its runs replay as
+// they ran.
 //
-// GOLDEN VALUES: tests/kitchen/golden/random_policy.txt. When a change is intentional,
-// regenerate with scripts/regen_golden.sh (it runs this test with LOADKIT_REGEN_GOLDEN=1,
-// which rewrites the file) and commit the new file with the change that caused it.
+// GOLDEN VALUES: tests/kitchen/golden/random_policy_layout{1,2}.txt. When a change is
+// intentional, regenerate with scripts/regen_golden.sh (it runs this test with
+// LOADKIT_REGEN_GOLDEN=1, which rewrites the files) and commit them with the change.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -32,14 +34,17 @@ struct Golden {
   std::uint64_t data = 0, obs = 0, digest = 0;
 };
 
-std::string golden_path() {
-  return std::string(LOADKIT_SOURCE_DIR) + "/tests/kitchen/golden/random_policy.txt";
+std::string golden_path(int layout) {
+  return std::string(LOADKIT_SOURCE_DIR) + "/tests/kitchen/golden/random_policy_layout" +
+         std::to_string(layout) + ".txt";
 }
 
 // Steps without rendering (Geometric visibility: the observation does not feed back into
 // the dynamics), then renders the final state once.
-Golden run(TaskId task, std::uint64_t seed) {
-  TraceHeader h = trace_header(task, {}, seed);
+Golden run(TaskId task, std::uint64_t seed, int layout = kLatestLayout) {
+  KitchenConfig cfg;
+  cfg.layout = layout;
+  TraceHeader h = trace_header(task, cfg, seed);
   h.observe = 0;
   const Trace t = record_random(h, kGoldenSteps);
   Golden g;
@@ -59,14 +64,14 @@ std::string key(TaskId task, int seed) {
   return std::string(task_slug(task)) + " " + std::to_string(seed);
 }
 
-TEST(Golden, RandomPolicyThousandStepsEveryTaskSeeds1To3) {
+void check_golden(int layout) {
   std::map<std::string, Golden> got;
   for (int ti = 0; ti < kNumTasks; ++ti)
     for (int seed = 1; seed <= kGoldenSeeds; ++seed)
-      got[key(static_cast<TaskId>(ti), seed)] = run(static_cast<TaskId>(ti), seed);
+      got[key(static_cast<TaskId>(ti), seed)] = run(static_cast<TaskId>(ti), seed, layout);
 
   if (std::getenv("LOADKIT_REGEN_GOLDEN") != nullptr) {
-    const std::string path = golden_path(), tmp = path + ".tmp";
+    const std::string path = golden_path(layout), tmp = path + ".tmp";
     {
       std::ofstream f(tmp);
       f << "# task seed final_data_hash final_obs_hash step_hash_digest (1000 random-policy "
@@ -82,8 +87,8 @@ TEST(Golden, RandomPolicyThousandStepsEveryTaskSeeds1To3) {
     GTEST_SKIP() << "regenerated " << path;
   }
 
-  std::ifstream f(golden_path());
-  ASSERT_TRUE(f) << "missing " << golden_path() << ": run scripts/regen_golden.sh";
+  std::ifstream f(golden_path(layout));
+  ASSERT_TRUE(f) << "missing " << golden_path(layout) << ": run scripts/regen_golden.sh";
   std::map<std::string, Golden> want;
   std::string line;
   while (std::getline(f, line)) {
@@ -97,13 +102,21 @@ TEST(Golden, RandomPolicyThousandStepsEveryTaskSeeds1To3) {
   ASSERT_EQ(want.size(), got.size()) << "golden file incomplete: run scripts/regen_golden.sh";
   const char* how =
       " (if this change is intentional, regenerate with scripts/regen_golden.sh and commit "
-      "tests/kitchen/golden/random_policy.txt)";
+      "tests/kitchen/golden/)";
   for (const auto& [k, g] : got) {
     ASSERT_TRUE(want.count(k)) << "no golden entry for " << k << how;
     const Golden& w = want[k];
-    EXPECT_EQ(engine::hex64(g.digest), engine::hex64(w.digest)) << k << ": step hashes" << how;
+    EXPECT_EQ(engine::hex64(g.digest), engine::hex64(w.digest))
+        << k << " layout " << layout << ": step hashes" << how;
     EXPECT_EQ(engine::hex64(g.data), engine::hex64(w.data)) << k << ": final Data hash" << how;
     EXPECT_EQ(engine::hex64(g.obs), engine::hex64(w.obs)) << k << ": final observation" << how;
+  }
+}
+
+TEST(Golden, RandomPolicyThousandStepsEveryTaskSeeds1To3) {
+  for (int layout = kFirstLayout; layout <= kLatestLayout; ++layout) {
+    SCOPED_TRACE("layout " + std::to_string(layout));
+    check_golden(layout);
   }
 }
 

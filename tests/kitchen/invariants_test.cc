@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 
 #include "engine/collision.h"
 #include "kitchen/rules.h"
@@ -61,29 +62,36 @@ class Invariants : public ::testing::TestWithParam<float> {};
 // uniform random policy, and one biased towards reachable interactions (many Puts/Slices)
 INSTANTIATE_TEST_SUITE_P(Policies, Invariants, ::testing::Values(0.0f, 0.5f));
 
+// every layout: each puts other objects side by side (layout 2's knife beside the vegetables
+// found sliced lettuce overlapping a neighbour, docs/kitchen.md "Physics")
 TEST_P(Invariants, HoldAfterEveryStepOfLongRandomRunsOnEveryTask) {
-  for (int t = 0; t < kNumTasks; ++t) {
-    const Model m = build_model(static_cast<TaskId>(t), {});
-    static Data d;
-    RandomPolicy pol = RandomPolicy::from_seed(500 + static_cast<std::uint64_t>(t), GetParam());
-    reset(m, d, pol.next_episode_seed());
-    check_invariants(m, d, task_slug(m.task), -1);
-    check_no_interpenetration(m, d, task_slug(m.task), -1);
-    RandomStepStats stats;
-    for (int k = 0; k < 20000; ++k) {
-      const StepResult r = random_step(m, d, pol, &stats);
-      ASSERT_TRUE(std::isfinite(r.reward));
-      check_invariants(m, d, task_slug(m.task), k);
-      // geometry only changes in interaction steps that succeeded
-      if (r.action_ok && r.failure == Failure::None)
-        check_no_interpenetration(m, d, task_slug(m.task), k);
-      if (HasFatalFailure()) return;
+  for (int layout = kFirstLayout; layout <= kLatestLayout; ++layout)
+    for (int t = 0; t < kNumTasks; ++t) {
+      KitchenConfig cfg;
+      cfg.layout = layout;
+      const Model m = build_model(static_cast<TaskId>(t), cfg);
+      const std::string where =
+          std::string(task_slug(m.task)) + " layout " + std::to_string(layout);
+      static Data d;
+      RandomPolicy pol = RandomPolicy::from_seed(500 + static_cast<std::uint64_t>(t), GetParam());
+      reset(m, d, pol.next_episode_seed());
+      check_invariants(m, d, where.c_str(), -1);
+      check_no_interpenetration(m, d, where.c_str(), -1);
+      RandomStepStats stats;
+      for (int k = 0; k < 20000; ++k) {
+        const StepResult r = random_step(m, d, pol, &stats);
+        ASSERT_TRUE(std::isfinite(r.reward));
+        check_invariants(m, d, where.c_str(), k);
+        // geometry only changes in interaction steps that succeeded
+        if (r.action_ok && r.failure == Failure::None)
+          check_no_interpenetration(m, d, where.c_str(), k);
+        if (HasFatalFailure()) return;
+      }
+      EXPECT_GT(stats.episodes, 30u);
+      if (GetParam() > 0) {
+        EXPECT_GT(stats.steps - stats.failed_actions, 2000u);
+      }  // interactions did happen
     }
-    EXPECT_GT(stats.episodes, 30u);
-    if (GetParam() > 0) {
-      EXPECT_GT(stats.steps - stats.failed_actions, 2000u);
-    }  // interactions did happen
-  }
 }
 
 // The containment cache equals a fresh recomputation after every step.

@@ -121,15 +121,18 @@ TEST(TraceFile, DamagedBytesAreRefusedWithAReason) {
   EXPECT_FALSE(load_trace(temp_path("does-not-exist.trace"), &u, &err));
 }
 
-// KitchenConfig::end_on_success lives in the header word after the version (0 = the
-// default, so default traces keep their bytes and older traces read as before).
+// KitchenConfig::end_on_success and the layout live in the header word after the version
+// (0 = what files had before them: older traces read as they were recorded).
+constexpr std::size_t kFlagsAt = 12;  // magic 8, version 4
+constexpr std::uint32_t kLayout2Bits = 1u << 1;
+
 TEST(TraceFile, EndOnSuccessIsRecordedInTheConfigFlags) {
-  const std::size_t flags_at = 12;  // magic 8, version 4
+  const std::size_t flags_at = kFlagsAt;
   std::uint32_t flags = 0xFFFFFFFFu;
   const Trace def = record_random(trace_header(TaskId::FillCup, {}, 3), 20);
   std::vector<std::uint8_t> b = serialize_trace(def);
   std::memcpy(&flags, b.data() + flags_at, 4);
-  EXPECT_EQ(flags, 0u);
+  EXPECT_EQ(flags, kLayout2Bits);
   Trace u;
   std::string err;
   ASSERT_TRUE(parse_trace(b.data(), b.size(), &u, &err)) << err;
@@ -143,7 +146,7 @@ TEST(TraceFile, EndOnSuccessIsRecordedInTheConfigFlags) {
   EXPECT_TRUE(solved.success) << solved.failure;
   b = serialize_trace(t);
   std::memcpy(&flags, b.data() + flags_at, 4);
-  EXPECT_EQ(flags, 1u);
+  EXPECT_EQ(flags, 1u | kLayout2Bits);
   ASSERT_TRUE(parse_trace(b.data(), b.size(), &u, &err)) << err;
   EXPECT_FALSE(u.header.cfg.end_on_success);
   EXPECT_EQ(serialize_trace(u), b);
@@ -161,11 +164,38 @@ TEST(TraceFile, EndOnSuccessIsRecordedInTheConfigFlags) {
   EXPECT_EQ(resets, 0);
   EXPECT_FALSE(replay_trace(r, {}).diverged);
 
-  flags = 2;  // an unknown setting
+  flags = 1u << 5;  // an unknown setting
   std::memcpy(b.data() + flags_at, &flags, 4);
   reseal(b);
   EXPECT_FALSE(parse_trace(b.data(), b.size(), &u, &err));
   EXPECT_NE(err.find("config flags"), std::string::npos) << err;
+}
+
+// A trace replays in the layout it was recorded in; layout 1's traces keep the bytes traces
+// had before layouts were recorded, and a layout this build lacks is refused in one line.
+TEST(TraceFile, TheLayoutIsRecordedInTheConfigFlags) {
+  KitchenConfig first;
+  first.layout = kFirstLayout;
+  const Trace t1 = record_random(trace_header(TaskId::SliceBread, first, 5), 200);
+  const Trace t2 = record_random(trace_header(TaskId::SliceBread, {}, 5), 200);
+  EXPECT_NE(t1.initial_data_hash, t2.initial_data_hash);  // the knife is elsewhere
+  std::vector<std::uint8_t> b = serialize_trace(t1);
+  std::uint32_t flags = 0xFFFFFFFFu;
+  std::memcpy(&flags, b.data() + kFlagsAt, 4);
+  EXPECT_EQ(flags, 0u);
+  Trace u;
+  std::string err;
+  ASSERT_TRUE(parse_trace(b.data(), b.size(), &u, &err)) << err;
+  EXPECT_EQ(u.header.cfg.layout, kFirstLayout);
+  EXPECT_FALSE(replay_trace(u, {}).diverged);
+  const TraceDiff dd = diff_traces(t1, t2);
+  EXPECT_NE(dd.header_report.find("kitchen config"), std::string::npos) << dd.header_report;
+
+  flags = static_cast<std::uint32_t>(kLatestLayout) << 1;  // layout kLatestLayout + 1
+  std::memcpy(b.data() + kFlagsAt, &flags, 4);
+  reseal(b);
+  EXPECT_FALSE(parse_trace(b.data(), b.size(), &u, &err));
+  EXPECT_NE(err.find("kitchen layout 3, this build has 1 to 2"), std::string::npos) << err;
 }
 
 }  // namespace
