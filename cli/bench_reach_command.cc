@@ -21,14 +21,18 @@ namespace {
 struct BenchReachOptions {
   std::string task = "all";
   bool json = false;
+  int layout = kitchen::kLatestLayout;
 };
 
-void run_one(kitchen::TaskId t, bool json) {
-  const kitchen::Model m = kitchen::build_model(t, kitchen::KitchenConfig{});
+void run_one(kitchen::TaskId t, bool json, int layout) {
+  kitchen::KitchenConfig cfg;
+  cfg.layout = layout;
+  const kitchen::Model m = kitchen::build_model(t, cfg);
   const agent::ReachSurvey s = agent::reach_survey(m);
   engine::Json j;
   j["bench"] = "reach";
   j["task"] = kitchen::task_slug(t);
+  j["layout"] = layout;
   const engine::Json x = agent::reach_survey_json(s);
   j["poses"] = x["poses"];
   j["stages"] = x["stages"];
@@ -50,10 +54,11 @@ void run_one(kitchen::TaskId t, bool json) {
 
 void run(const BenchReachOptions& o) {
   if (o.task == "all") {
-    for (int t = 0; t < kitchen::kNumTasks; ++t) run_one(static_cast<kitchen::TaskId>(t), o.json);
+    for (int t = 0; t < kitchen::kNumTasks; ++t)
+      run_one(static_cast<kitchen::TaskId>(t), o.json, o.layout);
     return;
   }
-  run_one(parse_task_or_throw(o.task), o.json);
+  run_one(parse_task_or_throw(o.task), o.json, o.layout);
 }
 
 }  // namespace
@@ -64,6 +69,7 @@ void add_bench_reach_command(CLI::App& bench) {
       "reach", "Per task stage: poses where the target is reachable, on screen, listed");
   c->add_option("--task", o->task, "Task slug or all")->capture_default_str();
   c->add_flag("--json", o->json, "Print one JSON object per task");
+  add_layout_option(c, &o->layout);
   c->callback([o] { run(*o); });
 }
 
