@@ -46,11 +46,13 @@ train() {
 # Both runs: the results protocol (one update per 4 frames, lr 1e-4, tau 0.005: the
 # settings under which the agents learn at this budget, docs/agent.md "Protocols"),
 # epsilon 1 -> 0.1 over the first 48,000 frames, evaluation every 10,000 frames for 2,000,
-# replay 120,000 and SIL 40,000 frames.
+# replay 120,000 and SIL 40,000 frames; in kitchen layout 1 with the pixel-count listing,
+# the kitchen this budget was measured in (in layout 2 with the pixel box, load's
+# evaluation is still 0 at 60,000 frames: docs/agent.md "Demo budget").
 # eps_fraction S: 48,000 / S, with 9 significant digits (the float the trainer keeps,
 # exactly; awk's print gives 6).
 eps_fraction() { awk -v s="$1" 'BEGIN { f = 48000 / s; printf "%.9g", (f < 1 ? f : 1) }'; }
-common=(--preset compact --seed 1 --protocol results
+common=(--preset compact --seed 1 --protocol results --layout 1 --visibility rendered
   --eval-every 10000 --eval-frames 2000 --replay 120000 --sil 40000)
 
 oracle_pid=""
