@@ -22,6 +22,10 @@ _DTYPES = {"ego": np.uint8, "loc": np.float32, "mask": np.int8, "patches": np.ui
            "oracle": np.float32}
 
 
+def _core_property(name, doc):
+    return property(lambda self: getattr(self._core, name), doc=doc)
+
+
 class Policy:
     def __init__(self, core, epsilon):
         self._core = core
@@ -33,36 +37,19 @@ class Policy:
         seed: the stream of its epsilon draws."""
         return cls(_C.Policy(str(path), int(seed)), epsilon)
 
-    @property
-    def task(self) -> str:
-        return self._core.task
-
-    @property
-    def agent(self) -> str:
-        return self._core.agent
-
-    @property
-    def preset(self) -> str:
-        return self._core.preset
-
-    @property
-    def patch(self) -> int:
-        return self._core.patch
+    # what the checkpoint says, read from the C++ policy
+    task = _core_property("task", "The task it was trained on.")
+    agent = _core_property("agent", "The agent slug (load, aodqn, oracle, ...).")
+    preset = _core_property("preset", "The network preset.")
+    patch = _core_property("patch", "The object patch side it reads (32 or 64).")
+    visibility = _core_property(
+        "visibility", 'How its kitchen lists objects ("pixel-box" or "rendered").')
+    layout = _core_property("layout", "The layout of the kitchen it was trained in.")
 
     @property
     def observation(self) -> str:
         """The KitchenEnv observation mode this policy reads."""
         return "pixels" if self._core.uses_pixels else "oracle"
-
-    @property
-    def visibility(self) -> str:
-        """How the kitchen it was trained in lists objects ("pixel-box" or "rendered")."""
-        return self._core.visibility
-
-    @property
-    def layout(self) -> int:
-        """The layout of the kitchen it was trained in."""
-        return self._core.layout
 
     def make_env(self, **kwargs) -> KitchenEnv:
         """A KitchenEnv of the kitchen it was trained in (task, patch, visibility, layout)."""
