@@ -66,10 +66,11 @@ bool parse_visibility(const std::string& name, Visibility* out);
 // Only the rendered modes, the ones a training run can ask for.
 bool parse_rendered_visibility(const std::string& name, Visibility* out);
 
-// Layouts (KitchenConfig::layout): revisions of the small objects' homes (docs/kitchen.md
-// "Layout"). 1 is the first; 2 puts the knife on the dining table and apple-plate-table's
-// apple and plate on the NW counter, nearer what they are used with (docs/task_difficulty.md
-// "Placement"). Runs, checkpoints and traces record theirs, so each replays in its kitchen.
+// Layouts (KitchenConfig::layout): revisions of the small objects' homes and shapes
+// (docs/kitchen.md "Layout"). 1 is the first; 2 puts the knife on the dining table and
+// apple-plate-table's apple and plate on the NW counter, nearer what they are used with
+// (docs/task_difficulty.md "Placement"), and has the round sliceable objects collide as
+// boxes. Runs, checkpoints and traces record theirs, so each replays in its kitchen.
 inline constexpr int kFirstLayout = 1;
 inline constexpr int kLatestLayout = 2;
 
