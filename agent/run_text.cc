@@ -84,9 +84,11 @@ void check_value(const std::string& path, const ConfigEntry& e) {
     if (!kitchen::parse_rendered_visibility(e.value, &v))
       field("unknown visibility '" + e.value + "'");
   } else if (e.key == "layout") {
-    if (e.value.size() != 1 || e.value[0] < '0' + kitchen::kFirstLayout ||
-        e.value[0] > '0' + kitchen::kLatestLayout)
+    std::uint64_t v;
+    if (!parse_u64(e.value, &v) || v > 1000)
       field("unknown layout '" + e.value + "'");
+    else if (!kitchen::valid_layout(static_cast<int>(v)))
+      field(kitchen::layout_error(static_cast<int>(v)));
   } else if (e.key == "sil_return_bound") {
     if (e.value != "0" && e.value != "1") field("'" + e.value + "' is not 0 or 1");
   }

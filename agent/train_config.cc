@@ -85,9 +85,7 @@ void validate(const TrainConfig& c) {
   if (c.update_every < 0) throw std::invalid_argument("update-every must be >= 1");
   if (c.patch != 32 && c.patch != 64) throw std::invalid_argument("patch must be 32 or 64");
   visibility_of(c);
-  if (c.layout < kitchen::kFirstLayout || c.layout > kitchen::kLatestLayout)
-    throw std::invalid_argument("layout must be " + std::to_string(kitchen::kFirstLayout) + " to " +
-                                std::to_string(kitchen::kLatestLayout));
+  kitchen::check_layout(c.layout);
   if (c.replay_frames < 1024 || c.sil_frames < 1024)
     throw std::invalid_argument("replay and SIL buffers need at least 1024 frames");
   if (!(c.eval_epsilon >= 0.0f && c.eval_epsilon <= 1.0f) ||

@@ -240,16 +240,22 @@ void add_slices(Builder& b, int id) {
 
 }  // namespace
 
+std::string layout_error(int layout) {
+  return "layout " + std::to_string(layout) + " does not exist (this build has " +
+         std::to_string(kFirstLayout) + " to " + std::to_string(kLatestLayout) + ")";
+}
+
+void check_layout(int layout) {
+  if (!valid_layout(layout)) throw std::invalid_argument(layout_error(layout));
+}
+
 Model build_model(TaskId task, const KitchenConfig& cfg) {
   Model m{};
   m.task = task;
   m.cfg = cfg;
   m.dining_table = m.plate = m.sink_basin = m.toaster = m.pot = m.fridge = m.microwave = kNone;
   const TaskDef& def = task_def(task);
-  if (cfg.layout < kFirstLayout || cfg.layout > kLatestLayout)
-    throw std::invalid_argument("kitchen layout " + std::to_string(cfg.layout) +
-                                " does not exist (this build has " + std::to_string(kFirstLayout) +
-                                " to " + std::to_string(kLatestLayout) + ")");
+  check_layout(cfg.layout);
   const bool first_layout = cfg.layout == kFirstLayout;
   Builder b{m};
   build_fixtures(b);

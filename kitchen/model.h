@@ -73,10 +73,18 @@ bool parse_rendered_visibility(const std::string& name, Visibility* out);
 // boxes. Runs, checkpoints and traces record theirs, so each replays in its kitchen.
 inline constexpr int kFirstLayout = 1;
 inline constexpr int kLatestLayout = 2;
+inline bool valid_layout(int layout) {
+  return layout >= kFirstLayout && layout <= kLatestLayout;
+}
+// The one message for a layout this build does not have ("layout 3 does not exist (this
+// build has 1 to 2)"), and the check that every reader of a layout makes with it (a run's
+// config, config.txt, traces, the Python envs, build_model): std::invalid_argument.
+std::string layout_error(int layout);
+void check_layout(int layout);
 
 struct KitchenConfig {
   Visibility visibility = Visibility::Geometric;
-  int layout = kLatestLayout;  // kFirstLayout .. kLatestLayout (build_model refuses others)
+  int layout = kLatestLayout;  // valid_layout (build_model refuses others)
   int max_steps = 500;         // the paper's episode limit; then truncated
   float step_penalty = 0.04f;  // the paper's time-step penalty
   float success_reward = 1.0f;

@@ -69,9 +69,7 @@ bool apply_trace_config_flags(std::uint32_t flags, KitchenConfig* c, std::string
   if ((flags & ~kCfgKnownBits) != 0)
     return bad(err, "unknown kitchen config flags " + std::to_string(flags));
   const int layout = kFirstLayout + static_cast<int>((flags & kCfgLayoutBits) >> kCfgLayoutShift);
-  if (layout > kLatestLayout)
-    return bad(err, "kitchen layout " + std::to_string(layout) + ", this build has " +
-                        std::to_string(kFirstLayout) + " to " + std::to_string(kLatestLayout));
+  if (!valid_layout(layout)) return bad(err, layout_error(layout));
   c->end_on_success = (flags & kCfgContinueAfterSuccess) == 0;
   c->layout = layout;
   return true;

@@ -125,13 +125,7 @@ class Policy {
 };
 
 kitchen::TraceHeader header_for(const EnvConfig& env, std::uint64_t seed) {
-  if (env.patch != kitchen::kPatchSmall && env.patch != kitchen::kPatchLarge)
-    throw std::invalid_argument("patch must be 32 or 64, got " + std::to_string(env.patch));
-  if (env.max_steps < 1 || env.max_steps > 1000000)
-    throw std::invalid_argument("max_steps must be in [1, 1000000]");
-  if (env.layout < kitchen::kFirstLayout || env.layout > kitchen::kLatestLayout)
-    throw std::invalid_argument("layout must be " + std::to_string(kitchen::kFirstLayout) + " to " +
-                                std::to_string(kitchen::kLatestLayout));
+  check_env_config(env);
   kitchen::TraceHeader h = kitchen::trace_header(env.task, kitchen_config(env), seed);
   h.patch_size = env.patch;
   h.policy = kitchen::TracePolicy::Agent;

@@ -60,8 +60,7 @@ kitchen::KitchenConfig kitchen_config(const EnvConfig& cfg) {
   return kc;
 }
 
-void core_init(EnvCore& e, const EnvConfig& cfg, std::shared_ptr<const kitchen::Model> model,
-               std::shared_ptr<kitchen::Renderer> renderer) {
+void check_env_config(const EnvConfig& cfg) {
   if (cfg.patch != kitchen::kPatchSmall && cfg.patch != kitchen::kPatchLarge)
     throw std::invalid_argument("patch must be 32 or 64, got " + std::to_string(cfg.patch));
   if (cfg.max_steps < 1 || cfg.max_steps > 1000000)
@@ -69,10 +68,12 @@ void core_init(EnvCore& e, const EnvConfig& cfg, std::shared_ptr<const kitchen::
                                 std::to_string(cfg.max_steps));
   if (!kitchen::renders_visible(cfg.visibility))
     throw std::invalid_argument("visibility must be rendered or pixel-box");
-  if (cfg.layout < kitchen::kFirstLayout || cfg.layout > kitchen::kLatestLayout)
-    throw std::invalid_argument("layout must be " + std::to_string(kitchen::kFirstLayout) + " to " +
-                                std::to_string(kitchen::kLatestLayout) + ", got " +
-                                std::to_string(cfg.layout));
+  kitchen::check_layout(cfg.layout);
+}
+
+void core_init(EnvCore& e, const EnvConfig& cfg, std::shared_ptr<const kitchen::Model> model,
+               std::shared_ptr<kitchen::Renderer> renderer) {
+  check_env_config(cfg);
   const kitchen::KitchenConfig kc = kitchen_config(cfg);
   e.cfg = cfg;
   if (model && (model->task != cfg.task || model->cfg.max_steps != cfg.max_steps ||

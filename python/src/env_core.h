@@ -70,9 +70,12 @@ struct EnvCore {
   bool over = false;             // the episode ended (success or truncation)
 };
 
+// std::invalid_argument for a bad patch size, step limit, visibility (not a rendered mode)
+// or layout: what core_init and a recorded trace's header accept.
+void check_env_config(const EnvConfig& cfg);
+
 // Builds the model and renderer (the only allocations), or takes the given ones (a model
-// built for cfg, a renderer initialized for that model). std::invalid_argument for a bad
-// patch size, step limit, visibility (not a rendered mode) or layout.
+// built for cfg, a renderer initialized for that model). Checks cfg (check_env_config).
 void core_init(EnvCore& e, const EnvConfig& cfg,
                std::shared_ptr<const kitchen::Model> model = nullptr,
                std::shared_ptr<kitchen::Renderer> renderer = nullptr);

@@ -163,7 +163,7 @@ def test_bad_input_raises_with_the_cpp_message(env):
         loadkit.KitchenEnv(TASK, observation="labels")
     with pytest.raises(ValueError, match="unknown visibility 'geometric'"):
         loadkit.KitchenEnv(TASK, visibility="geometric")
-    with pytest.raises(ValueError, match="layout must be 1 to 2, got 3"):
+    with pytest.raises(ValueError, match=r"layout 3 does not exist \(this build has 1 to 2\)"):
         loadkit.KitchenEnv(TASK, layout=3)
     with pytest.raises(RuntimeError, match="step before reset"):
         loadkit.KitchenEnv(TASK).step(0)

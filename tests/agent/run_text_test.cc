@@ -52,6 +52,10 @@ TEST(RunText, DamagedConfigIsRefusedNamingLineAndField) {
       {"task fill-cup\nagent load\nseed 3", "config.txt:3: last line has no newline"},
       {"task fill-cup\nagent load\nnote \xff\xfe\n", "config.txt:3: not UTF-8"},
       {"task fill-cup\n" + std::string(5000, 'a') + " b\n", "config.txt:2: line longer"},
+      {"task fill-cup\nagent load\nlayout 3\n",
+       "config.txt:3: field 'layout': layout 3 does not exist (this build has 1 to 2)"},
+      {"task fill-cup\nagent load\nlayout 0\n", "config.txt:3: field 'layout': layout 0 does"},
+      {"task fill-cup\nagent load\nlayout two\n", "config.txt:3: field 'layout': unknown layout"},
       {"agent load\n", "config.txt: no 'task' line"},
       {"task fill-cup\nagent\n", "config.txt:2: not a 'key value' line"},
   };

@@ -195,7 +195,7 @@ TEST(TraceFile, TheLayoutIsRecordedInTheConfigFlags) {
   std::memcpy(b.data() + kFlagsAt, &flags, 4);
   reseal(b);
   EXPECT_FALSE(parse_trace(b.data(), b.size(), &u, &err));
-  EXPECT_NE(err.find("kitchen layout 3, this build has 1 to 2"), std::string::npos) << err;
+  EXPECT_NE(err.find("layout 3 does not exist (this build has 1 to 2)"), std::string::npos) << err;
 }
 
 }  // namespace
