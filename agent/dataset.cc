@@ -272,9 +272,11 @@ Dataset build_dataset(const DatasetConfig& c) {
     throw std::invalid_argument("dataset: kitchens must be 1..8");
   if (c.first_kitchen < 0 || c.first_kitchen + c.kitchens > kitchen::kNumTasks)
     throw std::invalid_argument("dataset: first kitchen + kitchens must be within the 8 tasks");
+  kitchen::check_layout(c.layout);
   Dataset ds;
   ds.seed = c.seed;
   ds.patch_size = c.patch_size;
+  ds.layout = c.layout;
   auto obs = std::make_unique<kitchen::Observation>();
   auto d = std::make_unique<kitchen::Data>();
   std::vector<std::unique_ptr<kitchen::Model>> models;
@@ -282,6 +284,7 @@ Dataset build_dataset(const DatasetConfig& c) {
   for (int i = 0; i < c.kitchens; ++i) {
     kitchen::KitchenConfig kc;
     kc.max_steps = c.episode_steps;
+    kc.layout = c.layout;
     // a completed task does not end the episode: in fill-cup and cook-potato the filled cup
     // and the cooked potato *are* the task predicate, and they are only seen (and acted on)
     // when the episode goes on (docs/probe.md)

@@ -34,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "kitchen/model.h"
 #include "kitchen/observation_contract.h"
 
 namespace agent {
@@ -45,8 +46,9 @@ inline constexpr int kNumContainment = 2;
 inline constexpr const char* kPropertyNames[kNumProperties] = {"open",   "toggled", "cooked",
                                                                "sliced", "filled",  "dirty"};
 inline constexpr const char* kContainmentNames[kNumContainment] = {"inside", "contains"};
-// File format version (docs/probe.md "File format"); bump on any layout change.
-inline constexpr std::uint32_t kDatasetVersion = 1;
+// File format version (docs/probe.md "File format"); bump on any change of the bytes.
+// 2: the header's spare u32 holds the kitchen layout (version 1 files read as layout 1).
+inline constexpr std::uint32_t kDatasetVersion = 2;
 // Head-wait steps a successful fill or cook sequence spends looking at its result: the
 // state change happens in one step, so without them the filled/cooked object is in about
 // one frame per sequence (docs/probe.md "Scripted sequences").
@@ -91,14 +93,15 @@ struct Sequence {
 
 struct DatasetConfig {
   std::uint64_t seed = 1;
-  int random_samples = 4000;  // paper: 4,000 random interaction samples
-  int episode_steps = 500;    // paper: random episodes of 500 steps
-  int patch_size = 32;        // kitchen::kPatchSmall (the paper's default patch)
-  bool scripted = true;       // include the scripted sequences
-  int max_sequences = -1;     // cap on scripted sequences (tests); -1 = all
-  int stride = 1;             // run every stride-th manifestation of each kitchen (tests)
-  int kitchens = 8;           // N task kitchens (tests use fewer); 1..8
-  int first_kitchen = 0;      // ... from this TaskId on (tests); first + N <= 8
+  int random_samples = 4000;            // paper: 4,000 random interaction samples
+  int episode_steps = 500;              // paper: random episodes of 500 steps
+  int patch_size = 32;                  // kitchen::kPatchSmall (the paper's default patch)
+  bool scripted = true;                 // include the scripted sequences
+  int max_sequences = -1;               // cap on scripted sequences (tests); -1 = all
+  int stride = 1;                       // run every stride-th manifestation of each kitchen (tests)
+  int kitchens = 8;                     // N task kitchens (tests use fewer); 1..8
+  int first_kitchen = 0;                // ... from this TaskId on (tests); first + N <= 8
+  int layout = kitchen::kLatestLayout;  // the kitchens' homes: those of the encoders probed
 };
 
 struct DatasetCounts {
@@ -113,6 +116,7 @@ struct DatasetCounts {
 struct Dataset {
   std::uint64_t seed = 0;
   int patch_size = 32;
+  int layout = kitchen::kLatestLayout;  // the kitchen layout its frames were rendered in
   std::vector<std::string> task_names;  // unique abstract-task instances, sorted
   std::vector<Sequence> sequences;
   std::vector<Tuple> tuples;

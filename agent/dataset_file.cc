@@ -1,5 +1,6 @@
 // The interaction dataset's hash and its versioned file format (see dataset.h).
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,8 @@ std::uint64_t hash_dataset(const Dataset& ds) {
   engine::Hasher h;
   h.add_pod(ds.seed);
   h.add_pod(ds.patch_size);
+  // layout 1 hashes as before layouts were recorded, so its datasets keep their hashes
+  if (ds.layout != kitchen::kFirstLayout) h.add_pod(ds.layout);
   h.add_pod(static_cast<std::uint64_t>(ds.task_names.size()));
   for (const std::string& s : ds.task_names) h.add(s.data(), s.size() + 1);
   hash_vec(h, ds.sequences);
@@ -44,7 +47,7 @@ std::uint64_t hash_dataset(const Dataset& ds) {
 }
 
 // File layout (docs/probe.md "File format"): sections, each followed by its XXH64:
-//   header: u32 magic "LKDS", u32 version, u32 patch_size, u32 pad, u64 seed,
+//   header: u32 magic "LKDS", u32 version, u32 patch_size, u32 layout, u64 seed,
 //           u32 counts[5] = task names, sequences, tuples, frames, objects
 //   task names (u32 length + bytes each) | sequences | tuples | frames | objects | patches
 // (the records are the structs of dataset.h, little-endian, as laid out in memory).
@@ -54,7 +57,7 @@ void save_dataset(const std::string& path, const Dataset& ds) {
   w.pod(kMagic);
   w.pod(kDatasetVersion);
   w.pod(static_cast<std::uint32_t>(ds.patch_size));
-  w.pod(static_cast<std::uint32_t>(0));
+  w.pod(static_cast<std::uint32_t>(ds.layout));
   w.pod(ds.seed);
   const std::uint32_t n[5] = {
       static_cast<std::uint32_t>(ds.task_names.size()),
@@ -80,17 +83,26 @@ void save_dataset(const std::string& path, const Dataset& ds) {
 Dataset load_dataset(const std::string& path) {
   Reader r(path);
   const auto bad = [&](const char* why) { return FormatError(path + ": " + why); };
-  std::uint32_t magic = 0, version = 0, patch = 0, pad = 0;
+  std::uint32_t magic = 0, version = 0, patch = 0, layout = 0;
   r.pod(&magic);
   if (magic != kMagic) throw bad("not a loadkit dataset (bad magic)");
   r.pod(&version);
-  if (version != kDatasetVersion)
-    throw bad(("dataset version " + std::to_string(version) + ", expected " +
+  if (version < 1 || version > kDatasetVersion)
+    throw bad(("dataset version " + std::to_string(version) + ", this build reads 1 to " +
                std::to_string(kDatasetVersion))
                   .c_str());
   r.pod(&patch);
-  r.pod(&pad);
+  r.pod(&layout);  // version 1: 0, the only layout then
+  if (version == 1) {
+    if (layout != 0) throw bad("version 1 header with a nonzero spare field");
+    layout = kitchen::kFirstLayout;
+  }
+  if (layout > static_cast<std::uint32_t>(kitchen::kLatestLayout) ||
+      !kitchen::valid_layout(static_cast<int>(layout)))
+    throw bad(
+        kitchen::layout_error(static_cast<int>(std::min<std::uint32_t>(layout, 1000))).c_str());
   Dataset ds;
+  ds.layout = static_cast<int>(layout);
   r.pod(&ds.seed);
   std::uint32_t n[5];
   r.bytes(n, sizeof n);

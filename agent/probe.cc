@@ -256,6 +256,7 @@ LoadedEncoder load_checkpoint_encoder(const std::string& path) {
   out.agent = c.cfg.agent;
   out.task = c.cfg.task;
   out.preset = c.cfg.preset;
+  out.layout = c.cfg.layout;
   return out;
 }
 

@@ -101,6 +101,7 @@ ProbeResult run_probe_on_codes(const std::vector<float>& z, int d, const Dataset
 struct LoadedEncoder {
   std::unique_ptr<Learner> learner;  // learner->online is the encoder
   std::string agent, task, preset;
+  int layout = kitchen::kFirstLayout;  // the kitchen layout it was trained in
 };
 LoadedEncoder load_checkpoint_encoder(const std::string& path);
 

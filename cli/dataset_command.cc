@@ -2,6 +2,7 @@
 //
 //   loadkit dataset --out runs/interactions.lkds                 # the full dataset
 //   loadkit dataset --out runs/small.lkds --kitchens 1 --max-sequences 20 --random-samples 50
+//   loadkit dataset --out runs/layout1.lkds --layout 1     # the kitchens of layout-1 encoders
 //
 // Prints the counts beside the paper's, and the dataset hash.
 #include <chrono>
@@ -27,6 +28,7 @@ struct DatasetOptions {
   int stride = 1;
   int kitchens = 8;
   int patch = 32;
+  int layout = kitchen::kLatestLayout;
   bool no_scripted = false;
 };
 
@@ -39,6 +41,7 @@ void run_dataset(const DatasetOptions& o) {
   c.stride = o.stride;
   c.kitchens = o.kitchens;
   c.patch_size = o.patch;
+  c.layout = o.layout;
   c.scripted = !o.no_scripted;
   const auto t0 = std::chrono::steady_clock::now();
   agent::Dataset ds;
@@ -84,7 +87,7 @@ void run_dataset(const DatasetOptions& o) {
   for (int b = 0; b < agent::kNumContainment; ++b)
     std::printf(" %s %d", agent::kContainmentNames[b], contain[b]);
   std::printf("\n");
-  std::printf("wrote %s (hash %016llx) in %.1f s\n", o.out.c_str(),
+  std::printf("wrote %s (layout %d, hash %016llx) in %.1f s\n", o.out.c_str(), ds.layout,
               static_cast<unsigned long long>(agent::hash_dataset(ds)), sec);
 }
 
@@ -108,6 +111,7 @@ void add_dataset_command(CLI::App& app) {
       ->check(integer(1, 8));
   sub->add_option("--patch", o->patch, "Object patch side (32 or 64)")->check(one_of({32, 64}));
   sub->add_flag("--no-scripted", o->no_scripted, "Random play only");
+  add_layout_option(sub, &o->layout);
   sub->callback([o] { run_dataset(*o); });
 }
 

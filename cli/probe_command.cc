@@ -46,6 +46,11 @@ void run_probe_command(const ProbeOptions& o) {
   std::vector<std::string> names;
   for (const std::string& path : o.checkpoints) {
     agent::LoadedEncoder enc = agent::load_checkpoint_encoder(path);
+    // an encoder is probed on patches of the kitchen it learned in (docs/probe.md)
+    if (enc.layout != ds.layout)
+      throw Error(path + ": trained in kitchen layout " + std::to_string(enc.layout) +
+                  ", the dataset was built in layout " + std::to_string(ds.layout) +
+                  " (build one with loadkit dataset --layout " + std::to_string(enc.layout) + ")");
     try {
       results.push_back(agent::run_probe(enc.learner->online, ds, pc));
     } catch (const std::invalid_argument& e) {
@@ -79,9 +84,10 @@ void run_probe_command(const ProbeOptions& o) {
   } else {
     const agent::DatasetCounts k = agent::counts(ds);
     std::printf(
-        "dataset %s: %d objects in %d frames; split %d train / %d test objects; %d epochs\n",
-        o.dataset.c_str(), k.objects, k.frames, results[0].train_objects, results[0].test_objects,
-        o.epochs);
+        "dataset %s (layout %d): %d objects in %d frames; split %d train / %d test objects; "
+        "%d epochs\n",
+        o.dataset.c_str(), ds.layout, k.objects, k.frames, results[0].train_objects,
+        results[0].test_objects, o.epochs);
     std::fputs(agent::probe_table(results, names).c_str(), stdout);
     for (std::size_t i = 0; i < results.size(); ++i)
       std::printf("%s: encode %.1f s, train %.1f s\n", names[i].c_str(), results[i].encode_seconds,

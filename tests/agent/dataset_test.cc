@@ -210,6 +210,58 @@ TEST(Dataset, BadConfigThrows) {
   c = small_config();
   c.first_kitchen = 7;  // kitchens 7 and 8: there is no 8
   EXPECT_THROW(build_dataset(c), std::invalid_argument);
+  c = small_config();
+  c.layout = kitchen::kLatestLayout + 1;
+  EXPECT_THROW(build_dataset(c), std::invalid_argument);
+}
+
+// The dataset is built in the layout it is asked for and records it: its file says which
+// kitchen the probed encoders must have learned in. Version 1 files (no layout field yet)
+// read as layout 1 with their hash unchanged.
+TEST(Dataset, TheLayoutIsRecordedAndVersionOneReadsAsLayoutOne) {
+  DatasetConfig c1 = small_config();
+  c1.layout = kitchen::kFirstLayout;
+  const Dataset first = build_dataset(c1);
+  EXPECT_EQ(first.layout, kitchen::kFirstLayout);
+  EXPECT_EQ(small().layout, kitchen::kLatestLayout);
+  // other homes give other frames (the knife's home differs between the two layouts)
+  EXPECT_NE(hash_dataset(first), hash_dataset(small()));
+  const std::string path = tmp_path("dataset_layout.lkds");
+  save_dataset(path, small());
+  EXPECT_EQ(load_dataset(path).layout, kitchen::kLatestLayout);
+  save_dataset(path, first);
+  const std::string good = agent_test::read_bytes(path);
+  const Dataset back = load_dataset(path);
+  EXPECT_EQ(back.layout, kitchen::kFirstLayout);
+  EXPECT_EQ(hash_dataset(back), hash_dataset(first));
+  const std::vector<std::size_t> ends = agent_test::section_ends(good);
+  const auto header = [&](std::uint32_t version, std::uint32_t layout) {
+    std::string b = good;
+    std::memcpy(&b[4], &version, 4);
+    std::memcpy(&b[12], &layout, 4);
+    agent_test::reseal(b, ends);
+    return b;
+  };
+  const std::string bad = tmp_path("dataset_layout_bad.lkds");
+  const auto refusal = [&](const std::string& bytes) -> std::string {
+    agent_test::write_bytes(bad, bytes);
+    try {
+      load_dataset(bad);
+    } catch (const FormatError& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
+  agent_test::write_bytes(bad, header(1, 0));  // as a build before layouts wrote it
+  const Dataset v1 = load_dataset(bad);
+  EXPECT_EQ(v1.layout, kitchen::kFirstLayout);
+  EXPECT_EQ(hash_dataset(v1), hash_dataset(first));
+  EXPECT_NE(refusal(header(1, 2)).find("nonzero spare field"), std::string::npos);
+  EXPECT_NE(refusal(header(kDatasetVersion, 3)).find("layout 3 does not exist"), std::string::npos)
+      << refusal(header(kDatasetVersion, 3));
+  EXPECT_NE(refusal(header(kDatasetVersion, 0)).find("layout 0 does not exist"), std::string::npos);
+  EXPECT_NE(refusal(header(kDatasetVersion + 1, 1)).find("this build reads 1 to"),
+            std::string::npos);
 }
 
 // cook-potato and fill-cup, where the cooked potato / the filled cup is the task predicate:

@@ -352,6 +352,13 @@ def main():
                     "\xff\xfe", "MoveAhead," * 2000 + "Bogus"):
         c.run("render-actions", ["render", "--task", "fill-cup", "--out", "img", "--actions",
                                  actions], d)
+    # an encoder is probed only on a dataset of the kitchen layout it learned in
+    d = c.fresh("wrong-layout")
+    copy_run(good["run"], os.path.join(d, "run"))
+    sh(["dataset", "--kitchens", "1", "--max-sequences", "2", "--random-samples", "20",
+        "--stride", "4", "--layout", "1", "--out", os.path.join(d, "layout1.lkds")])
+    c.run("wrong-layout", ["probe", "--dataset", "layout1.lkds", "--checkpoint",
+                           "run/checkpoint.bin", "--epochs", "1"], d)
 
     # ---- abusive flags on real inputs (the parse refuses them before any file is touched) ----
     d = c.fresh("flags")
@@ -374,6 +381,7 @@ def main():
             ["explain", "--checkpoint", "run/checkpoint.bin", "--epsilon", "-0.1"],
             ["dataset", "--out", "x.lkds", "--max-sequences", "-2"],
             ["dataset", "--out", "x.lkds", "--kitchens", "9"],
+            ["dataset", "--out", "x.lkds", "--layout", "3"],
             ["probe", "--dataset", good["dataset"], "--random-init", "compact", "--lr", "nan"],
             ["probe", "--dataset", good["dataset"], "--random-init", "compact", "--epochs", "-1"],
             ["replay", good["trace"], "--until", "-5"],
