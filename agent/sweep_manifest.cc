@@ -264,13 +264,14 @@ std::string sbatch_text(const std::string& name, const std::string& loadkit_path
     << "# Submit with `loadkit sweep slurm DIR` (it adds --array, --chdir and the partition,\n"
     << "# time and CPU options). 120 s before the time limit the batch shell gets SIGUSR1:\n"
     << "# the cell writes its checkpoint and requeues itself, and resumes where it stopped.\n"
+    << "# Arguments after the script (sbatch sweep.sbatch --slim) go to loadkit sweep cell.\n"
     << "#SBATCH --job-name=" << name << "\n"
     << "#SBATCH --output=logs/slurm-%A_%a.out\n"
     << "#SBATCH --open-mode=append\n"
     << "#SBATCH --requeue\n"
     << "#SBATCH --signal=B:USR1@120\n"
     << "#SBATCH --ntasks=1\n"
-    << "exec \"${LOADKIT:-" << loadkit_path << "}\" sweep cell . \"$SLURM_ARRAY_TASK_ID\"\n";
+    << "exec \"${LOADKIT:-" << loadkit_path << "}\" sweep cell . \"$SLURM_ARRAY_TASK_ID\" \"$@\"\n";
   return o.str();
 }
 

@@ -10,11 +10,13 @@
 #include <cerrno>
 #include <chrono>
 #include <csignal>
+#include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <thread>
 
 #include "agent/duration_text.h"
+#include "agent/serialize.h"
 #include "agent/sweep_status.h"
 
 namespace agent {
@@ -69,21 +71,16 @@ struct Launch {
   pid_t pid = -1;
   int lock_fd = -1;
   std::size_t cell = 0;
+  bool slimming = false;  // the child is `loadkit slim`, not the cell's train
 };
 
-// Forks `loadkit train` for cell c in dir; false when another process holds the cell.
-// own_group: the child leads its own process group, so a terminal's Ctrl-C reaches the
-// runner only, which then stops the cells one by one.
-bool start_cell(const std::string& dir, const SweepCell& c, const std::string& loadkit,
-                bool own_group, Launch* out) {
-  const int lock = try_lock_cell(dir, c);
-  if (lock < 0) return false;
-  const bool resume = exists(dir + "/" + c.run_dir + "/checkpoint.bin");
-  std::vector<std::string> args = {loadkit, "train"};
-  if (resume)
-    args.insert(args.end(), {"--resume", c.run_dir});
-  else
-    args.insert(args.end(), c.train_args.begin(), c.train_args.end());
+// Forks args (args[0]: the loadkit binary) in the sweep directory, its output appended to
+// the cell's log after the line `head`; the child inherits `lock`, so the cell stays locked
+// until it ends whatever the runner does. own_group: the child leads its own process
+// group, so a terminal's Ctrl-C reaches the runner only, which then stops the cells one by
+// one. Closes `lock` and throws SweepError when the log cannot be written or fork fails.
+void spawn_logged(const std::string& dir, const SweepCell& c, std::vector<std::string> args,
+                  const std::string& head, int lock, bool own_group, Launch* out) {
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(&a[0]);
   argv.push_back(nullptr);
@@ -93,8 +90,6 @@ bool start_cell(const std::string& dir, const SweepCell& c, const std::string& l
     close(lock);
     throw SweepError("cannot write " + log);
   }
-  const std::string head = "== loadkit sweep: cell " + std::to_string(c.index) +
-                           (resume ? " resumes" : " starts") + " at " + timestamp() + " ==\n";
   if (write(log_fd, head.data(), head.size()) < 0) {
     close(lock);
     close(log_fd);
@@ -113,7 +108,7 @@ bool start_cell(const std::string& dir, const SweepCell& c, const std::string& l
     if (null_fd >= 0) dup2(null_fd, 0);
     dup2(log_fd, 1);
     dup2(log_fd, 2);
-    fcntl(lock, F_SETFD, 0);  // train keeps the lock until it ends, whatever the runner does
+    fcntl(lock, F_SETFD, 0);
     for (const int s : {SIGINT, SIGTERM, SIGUSR1}) signal(s, SIG_DFL);
     if (chdir(dir.c_str()) != 0) _exit(126);
     execv(argv[0], argv.data());
@@ -124,7 +119,61 @@ bool start_cell(const std::string& dir, const SweepCell& c, const std::string& l
   close(log_fd);
   out->pid = pid;
   out->lock_fd = lock;
+}
+
+// Forks `loadkit train` for cell c in dir; false when another process holds the cell. A
+// new attempt makes the cell's slim record stale.
+bool start_cell(const std::string& dir, const SweepCell& c, const std::string& loadkit,
+                bool own_group, Launch* out) {
+  const int lock = try_lock_cell(dir, c);
+  if (lock < 0) return false;
+  std::remove(cell_slim_path(dir, c).c_str());
+  const bool resume = exists(dir + "/" + c.run_dir + "/checkpoint.bin");
+  std::vector<std::string> args = {loadkit, "train"};
+  if (resume)
+    args.insert(args.end(), {"--resume", c.run_dir});
+  else
+    args.insert(args.end(), c.train_args.begin(), c.train_args.end());
+  spawn_logged(dir, c, args,
+               "== loadkit sweep: cell " + std::to_string(c.index) +
+                   (resume ? " resumes" : " starts") + " at " + timestamp() + " ==\n",
+               lock, own_group, out);
+  out->slimming = false;
   return true;
+}
+
+// Forks `loadkit slim RUN_DIR` (in place) for done cell c; false when the cell is locked.
+bool start_slim(const std::string& dir, const SweepCell& c, const std::string& loadkit,
+                bool own_group, Launch* out) {
+  const int lock = try_lock_cell(dir, c);
+  if (lock < 0) return false;
+  spawn_logged(dir, c, {loadkit, "slim", c.run_dir},
+               "== loadkit sweep: cell " + std::to_string(c.index) + " slims its checkpoint at " +
+                   timestamp() + " ==\n",
+               lock, own_group, out);
+  out->slimming = true;
+  return true;
+}
+
+// A done cell that --slim still has to slim.
+bool wants_slim(const std::string& dir, const SweepCell& c) {
+  return exists(dir + "/" + c.run_dir + "/checkpoint.bin") && !exists(cell_slim_path(dir, c));
+}
+
+// Ends a slim child: records success in logs/NAME.slim, releases the lock; returns the
+// status.
+int finish_slim(const std::string& dir, const SweepCell& c, Launch& l, int wait_status) {
+  int status = decode(wait_status);
+  if (status == 0) {
+    try {
+      write_file_atomic(cell_slim_path(dir, c), "slim\n");
+    } catch (const std::exception&) {
+      status = 1;  // the checkpoint is slim, but unrecorded: the next --slim does it again
+    }
+  }
+  close(l.lock_fd);
+  l.lock_fd = -1;
+  return status;
 }
 
 // Records the attempt's status, releases the lock; returns the status.
@@ -165,15 +214,17 @@ int usable_cores() {
 SweepRunResult run_sweep(const std::string& dir, const std::vector<SweepCell>& cells,
                          const SweepRunOptions& o) {
   // every cell directory is checked before anything starts
-  std::vector<std::size_t> todo;
+  std::vector<std::size_t> todo, slim_todo;  // cells to train; done cells to slim
   SweepRunResult r;
   std::vector<bool> done(cells.size(), false);
   for (std::size_t i = 0; i < cells.size(); ++i) {
     const CellStatus s = cell_status(dir, cells[i]);
-    if (s.state == CellState::kDone)
+    if (s.state == CellState::kDone) {
       done[i] = true, ++r.done;
-    else
+      if (o.slim && wants_slim(dir, cells[i])) slim_todo.push_back(i);
+    } else {
       todo.push_back(i);
+    }
   }
   const bool tty = isatty(fileno(o.out)) != 0;
   std::uint64_t total = 0, start_steps = 0;
@@ -218,13 +269,17 @@ SweepRunResult run_sweep(const std::string& dir, const std::vector<SweepCell>& c
     last_line_drawn.clear();
   };
   while (true) {
-    // start cells while there is room and no stop was asked for
+    // start cells while there is room and no stop was asked for; slims first, as they
+    // free the disk the next cells fill
     while (g_signals == 0 && running.size() < static_cast<std::size_t>(o.jobs) &&
-           next < todo.size()) {
-      const std::size_t i = todo[next++];
+           (!slim_todo.empty() || next < todo.size())) {
+      const bool slim = !slim_todo.empty();
+      const std::size_t i = slim ? slim_todo.front() : todo[next++];
+      if (slim) slim_todo.erase(slim_todo.begin());
       Launch l;
       l.cell = i;
-      if (start_cell(dir, cells[i], o.loadkit, /*own_group=*/true, &l))
+      if (slim ? start_slim(dir, cells[i], o.loadkit, /*own_group=*/true, &l)
+               : start_cell(dir, cells[i], o.loadkit, /*own_group=*/true, &l))
         running.push_back(l);
       else {
         ++r.busy;
@@ -252,11 +307,24 @@ SweepRunResult run_sweep(const std::string& dir, const std::vector<SweepCell>& c
         continue;
       }
       const SweepCell& c = cells[running[k].cell];
-      const int status = finish_cell(dir, c, running[k], ws);
       const std::string name = "cell " + std::to_string(c.index) + " (" + c.run_dir + ")";
+      if (running[k].slimming) {
+        const int status = finish_slim(dir, c, running[k], ws);
+        if (status == 0) {
+          ++r.slimmed;
+        } else if (!is_stop_status(status)) {
+          ++r.slim_failed;
+          say("sweep: " + name + " is done but its slim failed (exit " + std::to_string(status) +
+              "; the full checkpoint is kept): " + last_line(cell_log_path(dir, c)));
+        }
+        running.erase(running.begin() + static_cast<long>(k));
+        continue;
+      }
+      const int status = finish_cell(dir, c, running[k], ws);
       if (status == 0) {
         done[running[k].cell] = true;
         ++r.done;
+        if (o.slim) slim_todo.push_back(running[k].cell);
       } else if (is_stop_status(status)) {
         if (stops_sent == 0)  // stopped by someone else's signal: pending, like status says
           say("sweep: " + name + " was stopped with its checkpoint; it resumes next time");
@@ -278,12 +346,44 @@ SweepRunResult run_sweep(const std::string& dir, const std::vector<SweepCell>& c
   return r;
 }
 
+namespace {
+
+// Slims done cell c in the foreground; returns the slim's status. A terminal's Ctrl-C
+// reaches the slim too (one process group) and stops it, which leaves the full checkpoint;
+// SIGTERM or Slurm's SIGUSR1 to this process alone waits for the slim to end.
+int slim_foreground(const std::string& dir, const SweepCell& c, const std::string& loadkit,
+                    std::FILE* out) {
+  Launch l;
+  if (!start_slim(dir, c, loadkit, /*own_group=*/false, &l))
+    throw SweepError("cell " + std::to_string(c.index) + " (" + c.run_dir +
+                     ") is running elsewhere (" + cell_lock_path(dir, c) + " is held)");
+  install({SIGINT, SIGTERM, SIGUSR1});
+  int ws = 0;
+  while (true) {
+    const pid_t p = waitpid(l.pid, &ws, 0);
+    if (p == l.pid || (p < 0 && errno != EINTR)) break;
+  }
+  restore({SIGINT, SIGTERM, SIGUSR1});
+  const int status = finish_slim(dir, c, l, ws);
+  if (status == 0)
+    std::fprintf(out, "loadkit sweep: cell %d (%s): %s\n", c.index, c.run_dir.c_str(),
+                 last_line(cell_log_path(dir, c)).c_str());
+  else
+    std::fprintf(out,
+                 "loadkit sweep: cell %d (%s) is done but its slim failed with status %d (the "
+                 "full checkpoint is kept): %s\n",
+                 c.index, c.run_dir.c_str(), status, last_line(cell_log_path(dir, c)).c_str());
+  return status;
+}
+
+}  // namespace
+
 int run_cell_foreground(const std::string& dir, const SweepCell& c, const std::string& loadkit,
-                        std::FILE* out) {
+                        std::FILE* out, bool slim) {
   const CellStatus s = cell_status(dir, c);
   if (s.state == CellState::kDone) {
     std::fprintf(out, "loadkit sweep: cell %d (%s) is done already\n", c.index, c.run_dir.c_str());
-    return 0;
+    return slim && wants_slim(dir, c) ? slim_foreground(dir, c, loadkit, out) : 0;
   }
   const bool slurm = std::getenv("SLURM_JOB_ID") != nullptr;
   install({SIGINT, SIGTERM, SIGUSR1});
@@ -317,7 +417,7 @@ int run_cell_foreground(const std::string& dir, const SweepCell& c, const std::s
   const int status = finish_cell(dir, c, l, ws);
   if (status == 0) {
     std::fprintf(out, "loadkit sweep: cell %d (%s) done\n", c.index, c.run_dir.c_str());
-    return 0;
+    return slim ? slim_foreground(dir, c, loadkit, out) : 0;
   }
   if (requeue && is_stop_status(status)) {
     // the checkpoint is written: back into the queue, to resume from it

@@ -12,6 +12,13 @@
 // agent/train.h) and no new cell starts; a second signal kills them (their previous
 // checkpoint stays). run_cell_foreground turns SIGUSR1 (Slurm's warning before the time
 // limit, sweep.sbatch) into SIGTERM to the cell and then `scontrol requeue $SLURM_JOB_ID`.
+//
+// With `slim`, a done cell's checkpoint is then replaced by its slim copy (`loadkit slim
+// RUN_DIR`, its output in the cell's log): ~15 MB instead of the 1-3 GB of the replay and
+// SIL buffers, and still resumable and readable by eval, record and probe (the buffers are
+// rebuilt from episodes.bin; agent/slim_checkpoint.h). Done cells of an earlier run without
+// it are slimmed too; logs/NAME.slim records each, so none is slimmed twice. A slim that
+// fails leaves the full checkpoint in place and is reported.
 #pragma once
 
 #include <cstdio>
@@ -27,14 +34,17 @@ struct SweepRunOptions {
   int jobs = 1;             // cells at once
   std::FILE* out = stderr;  // progress line and messages
   double poll_seconds = 0.2;
+  bool slim = false;  // slim each done cell's checkpoint (above)
 };
 
 struct SweepRunResult {
-  int done = 0;        // cells done (this time or before)
-  int failed = 0;      // cells whose attempt failed this time
-  int busy = 0;        // cells skipped because another process runs them
-  int pending = 0;     // cells not finished (stopped, or never started)
-  int stopped_by = 0;  // the signal that stopped the sweep, else 0
+  int done = 0;         // cells done (this time or before)
+  int failed = 0;       // cells whose attempt failed this time
+  int busy = 0;         // cells skipped because another process runs them
+  int pending = 0;      // cells not finished (stopped, or never started)
+  int stopped_by = 0;   // the signal that stopped the sweep, else 0
+  int slimmed = 0;      // done cells whose checkpoint was slimmed this time
+  int slim_failed = 0;  // ... whose slim failed (their full checkpoint stays)
 };
 
 // Runs every cell of `cells` that is not done (failed ones again), opts.jobs at a time, and
@@ -43,10 +53,11 @@ struct SweepRunResult {
 SweepRunResult run_sweep(const std::string& sweep_dir, const std::vector<SweepCell>& cells,
                          const SweepRunOptions& opts);
 
-// Runs one cell to its end (or stop) in the foreground; returns its exit status (0 when
-// it was already done, or when it stopped on SIGUSR1 and requeued itself).
+// Runs one cell to its end (or stop) in the foreground, then with `slim` slims it; returns
+// its exit status (0 when it was already done, or when it stopped on SIGUSR1 and requeued
+// itself; a failed slim's status otherwise).
 int run_cell_foreground(const std::string& sweep_dir, const SweepCell& cell,
-                        const std::string& loadkit, std::FILE* out = stdout);
+                        const std::string& loadkit, std::FILE* out = stdout, bool slim = false);
 
 // Online CPUs this process may use (sched_getaffinity), at least 1.
 int usable_cores();

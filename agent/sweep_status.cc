@@ -80,6 +80,9 @@ std::string cell_exit_path(const std::string& dir, const SweepCell& c) {
 std::string cell_lock_path(const std::string& dir, const SweepCell& c) {
   return dir + "/logs/" + c.run_dir + ".lock";
 }
+std::string cell_slim_path(const std::string& dir, const SweepCell& c) {
+  return dir + "/logs/" + c.run_dir + ".slim";
+}
 
 void check_cell_dir(const std::string& dir, const SweepCell& c) {
   const std::string run = dir + "/" + c.run_dir;
@@ -178,6 +181,7 @@ CellStatus cell_status(const std::string& dir, const SweepCell& c) {
     s.state = CellState::kFailed;
   else
     s.state = CellState::kPending;
+  s.slim = s.state == CellState::kDone && exists(cell_slim_path(dir, c));
   return s;
 }
 
@@ -198,6 +202,8 @@ std::string status_table(const std::vector<SweepCell>& cells, const std::vector<
       note = "exit " + std::to_string(s.exit_status) + ": " + s.last_log_line;
     else if (s.state == CellState::kPending && s.resumable)
       note = "resumes from its checkpoint";
+    else if (s.slim)
+      note = "slim checkpoint";
     std::snprintf(line, sizeof line, "%5d  %-36s %-8s %9llu %9s  %s\n", cells[i].index,
                   cells[i].run_dir.c_str(), cell_state_name(s.state),
                   static_cast<unsigned long long>(s.step), eval, note.c_str());
@@ -220,7 +226,8 @@ std::string status_json(const std::vector<SweepCell>& cells, const std::vector<C
                                 {"state", cell_state_name(s.state)},
                                 {"step", s.step},
                                 {"steps", cells[i].steps},
-                                {"resumable", s.resumable}};
+                                {"resumable", s.resumable},
+                                {"slim", s.slim}};
     c["last_eval_success"] =
         s.has_eval ? nlohmann::ordered_json(s.last_eval_success) : nlohmann::ordered_json();
     c["exit_status"] =

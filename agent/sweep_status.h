@@ -9,7 +9,8 @@
 // Per cell (run directory NAME): logs/NAME.log (the train command's output, every attempt
 // appended), logs/NAME.exit (the last attempt's exit status, one line), logs/NAME.lock
 // (flock-held while an attempt runs, so a cell never runs twice at once, and status sees
-// it run on any host that shares the directory).
+// it run on any host that shares the directory), logs/NAME.slim (written when `--slim`
+// replaced the done run's checkpoint by its slim copy, removed when an attempt starts).
 #pragma once
 
 #include <cstdint>
@@ -31,11 +32,13 @@ struct CellStatus {
   double last_eval_success = 0;  // that row's eval_success
   int exit_status = -1;          // the last recorded attempt's status (-1: none recorded)
   std::string last_log_line;     // the log's last non-empty line ("" without a log)
+  bool slim = false;             // done, and its checkpoint was slimmed (logs/NAME.slim)
 };
 
 std::string cell_log_path(const std::string& sweep_dir, const SweepCell& c);
 std::string cell_exit_path(const std::string& sweep_dir, const SweepCell& c);
 std::string cell_lock_path(const std::string& sweep_dir, const SweepCell& c);
+std::string cell_slim_path(const std::string& sweep_dir, const SweepCell& c);
 
 // Throws SweepError when the cell's run directory holds another run: a config.txt that is
 // not c.expected_config (the message names the first differing line).

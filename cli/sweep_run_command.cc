@@ -1,6 +1,7 @@
 // `loadkit sweep run`: a sweep's cells on this machine, K at a time (agent/sweep_process.h).
 //
 //   loadkit sweep run sweeps/NAME [--jobs K]     # default: one cell per usable core
+//   loadkit sweep run sweeps/NAME --slim         # done cells keep a ~15 MB checkpoint
 //
 // Done cells are skipped, stopped ones resume from their checkpoints, failed ones run again.
 // Ctrl-C stops the running cells with their checkpoints (exit status 130); the next
@@ -21,10 +22,14 @@ void add_sweep_run_command(CLI::App& sweep) {
   struct Opts {
     std::string dir;
     int jobs = 0;
+    bool slim = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("sweep", o->dir, "Sweep directory (loadkit sweep plan --out)")->required();
   cmd->add_option("--jobs", o->jobs, "Cells at once (default: one per usable core)");
+  cmd->add_flag("--slim", o->slim,
+                "Replace each done cell's checkpoint by its slim copy (loadkit slim: no replay "
+                "buffers, rebuilt from episodes.bin when needed)");
   cmd->callback([o, cmd] {
     // a bound on K: more processes than this would only contend for the same cores
     constexpr int kMaxJobs = 1024;
@@ -36,6 +41,7 @@ void add_sweep_run_command(CLI::App& sweep) {
     agent::SweepRunOptions opts;
     opts.loadkit = loadkit_binary();
     opts.jobs = jobs;
+    opts.slim = o->slim;
     std::fprintf(stderr, "sweep %s: %zu cells, %d at a time\n", o->dir.c_str(), cells.size(), jobs);
     const agent::SweepRunResult r = agent::run_sweep(o->dir, cells, opts);
     if (r.stopped_by != 0)
@@ -48,10 +54,16 @@ void add_sweep_run_command(CLI::App& sweep) {
     if (r.failed > 0)
       throw Error(std::to_string(r.failed) + " of " + std::to_string(cells.size()) +
                   " cells failed (their logs: loadkit sweep status " + o->dir + ")");
+    if (r.slim_failed > 0)
+      throw Error(std::to_string(r.slim_failed) +
+                  " done cells could not be slimmed and keep their full checkpoints (the "
+                  "reason is at the end of each one's log)");
     if (r.busy > 0)
       throw Exit(1, std::to_string(r.busy) + " cells were running elsewhere and were skipped");
-    std::printf("sweep %s: all %zu cells done; report: loadkit report %s\n", o->dir.c_str(),
-                cells.size(), o->dir.c_str());
+    std::printf("sweep %s: all %zu cells done%s; report: loadkit report %s\n", o->dir.c_str(),
+                cells.size(),
+                r.slimmed > 0 ? (", " + std::to_string(r.slimmed) + " slimmed").c_str() : "",
+                o->dir.c_str());
   });
 }
 

@@ -3,8 +3,8 @@
 // task runs (one cell, started or resumed, agent/sweep_process.h).
 //
 //   loadkit sweep slurm sweeps/NAME [--partition P] [--time HH:MM:SS] [--max-parallel K]
-//                      [--cpus-per-task C] [--mem SIZE]
-//   loadkit sweep cell sweeps/NAME INDEX
+//                      [--cpus-per-task C] [--mem SIZE] [--slim]
+//   loadkit sweep cell sweeps/NAME INDEX [--slim]
 //
 // Submitting again (after the cluster went down, say) submits the cells not done yet;
 // each resumes from its checkpoint. Job output goes to NAME/logs/ (docs/sweeps.md).
@@ -17,6 +17,7 @@
 #include <cstdlib>
 #include <ctime>
 #include <fstream>
+#include <iterator>
 #include <memory>
 
 #include "agent/sweep_process.h"
@@ -106,6 +107,7 @@ void add_sweep_slurm_command(CLI::App& sweep) {
   struct Opts {
     std::string dir, partition, time, mem;
     int max_parallel = 0, cpus = 1;
+    bool slim = false;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("sweep", o->dir, "Sweep directory")->required();
@@ -115,6 +117,9 @@ void add_sweep_slurm_command(CLI::App& sweep) {
   cmd->add_option("--cpus-per-task", o->cpus, "CPUs per cell (default 1)");
   cmd->add_option("--mem", o->mem,
                   "Memory per cell (e.g. 8G; a compact pixel agent's replay alone is ~3 GB)");
+  cmd->add_flag("--slim", o->slim,
+                "Each array task slims its cell's checkpoint when the cell is done (loadkit "
+                "sweep cell --slim)");
   cmd->callback([o] {
     if (o->max_parallel < 0 || o->cpus < 1)
       throw Error("--max-parallel must be >= 0 and --cpus-per-task >= 1");
@@ -123,8 +128,12 @@ void add_sweep_slurm_command(CLI::App& sweep) {
         throw Error("'" + *v + "' is not a Slurm option value (letters, digits, ._+-=,:/)");
     const std::vector<agent::SweepCell> cells = load_sweep(o->dir);
     std::vector<int> todo;
-    for (const agent::SweepCell& c : cells)
-      if (agent::cell_status(o->dir, c).state != agent::CellState::kDone) todo.push_back(c.index);
+    for (const agent::SweepCell& c : cells) {
+      const agent::CellStatus s = agent::cell_status(o->dir, c);
+      // with --slim, a done cell with a full checkpoint gets an array task that slims it
+      if (s.state != agent::CellState::kDone || (o->slim && s.resumable && !s.slim))
+        todo.push_back(c.index);
+    }
     if (todo.empty()) {
       std::printf("all %zu cells of %s are done: nothing submitted (report: loadkit report %s)\n",
                   cells.size(), o->dir.c_str(), o->dir.c_str());
@@ -137,6 +146,15 @@ void add_sweep_slurm_command(CLI::App& sweep) {
           "here with loadkit sweep run " +
           o->dir);
     const std::string dir = absolute(o->dir);
+    if (o->slim) {
+      std::ifstream in(dir + "/sweep.sbatch");
+      const std::string text((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
+      if (text.find("\"$@\"") == std::string::npos)
+        throw Error(o->dir +
+                    "/sweep.sbatch passes no arguments to loadkit sweep cell (an older loadkit "
+                    "wrote it): end its exec line with \"$@\", or plan into a new directory");
+    }
     std::vector<std::string> common = {sbatch, "--parsable", "--chdir=" + dir};
     if (!o->partition.empty()) common.push_back("--partition=" + o->partition);
     if (!o->time.empty()) common.push_back("--time=" + o->time);
@@ -147,6 +165,7 @@ void add_sweep_slurm_command(CLI::App& sweep) {
     array.push_back("--cpus-per-task=" + std::to_string(o->cpus));
     if (!o->mem.empty()) array.push_back("--mem=" + o->mem);
     array.push_back(dir + "/sweep.sbatch");
+    if (o->slim) array.push_back("--slim");
     std::string array_id = run_capture(array);
     array_id = array_id.substr(0, array_id.find(';'));  // --parsable: "ID" or "ID;CLUSTER"
     // the report over whatever the cells reached, once every array task has ended
@@ -172,17 +191,20 @@ void add_sweep_slurm_command(CLI::App& sweep) {
   struct CellOpts {
     std::string dir;
     int index = -1;
+    bool slim = false;
   };
   auto co = std::make_shared<CellOpts>();
   cell->add_option("sweep", co->dir, "Sweep directory")->required();
   cell->add_option("index", co->index, "Cell index (manifest.tsv's first column)")->required();
+  cell->add_flag("--slim", co->slim,
+                 "When the cell is done, replace its checkpoint by its slim copy (loadkit slim)");
   cell->callback([co] {
     const std::vector<agent::SweepCell> cells = load_sweep(co->dir);
     if (co->index < 0 || co->index >= static_cast<int>(cells.size()))
       throw Error("cell " + std::to_string(co->index) + " is not in " + co->dir + " (it has " +
                   std::to_string(cells.size()) + " cells)");
     const int status = agent::run_cell_foreground(
-        co->dir, cells[static_cast<std::size_t>(co->index)], loadkit_binary());
+        co->dir, cells[static_cast<std::size_t>(co->index)], loadkit_binary(), stdout, co->slim);
     if (status != 0)
       throw Exit(status, "cell " + std::to_string(co->index) + " ended with status " +
                              std::to_string(status));

@@ -23,6 +23,15 @@ add_dependencies(view_browser_tests loadkit)
 gtest_discover_tests(view_browser_tests DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
                      PROPERTIES LABELS browser TIMEOUT 300)
 
+# `loadkit sweep` run as a user runs it (real train processes of tiny cells, a few seconds
+# each): a GoogleTest binary of its own, as it links no library, only starts the binary.
+add_executable(cli_sweep_tests cli/sweep_command_test.cc)
+target_link_libraries(cli_sweep_tests PRIVATE GTest::gtest GTest::gtest_main loadkit_flags)
+target_compile_definitions(cli_sweep_tests PRIVATE LOADKIT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(cli_sweep_tests loadkit)
+gtest_discover_tests(cli_sweep_tests DISCOVERY_TIMEOUT 120 WORKING_DIRECTORY ${PROJECT_BINARY_DIR}
+                     PROPERTIES LABELS cli TIMEOUT 600)
+
 # The CLI is tested as a user runs it: bad input must give one line and a non-zero exit.
 add_test(NAME cli.version_prints_fingerprint COMMAND ${PROJECT_BINARY_DIR}/loadkit version)
 set_tests_properties(cli.version_prints_fingerprint PROPERTIES

@@ -193,8 +193,9 @@ TEST(SweepManifest, SbatchSignalsBeforeTheLimitAndRequeues) {
   EXPECT_NE(s.find("#SBATCH --requeue\n"), std::string::npos);
   EXPECT_NE(s.find("#SBATCH --open-mode=append\n"), std::string::npos);
   EXPECT_NE(s.find("#SBATCH --output=logs/slurm-%A_%a.out\n"), std::string::npos);
+  // the script's own arguments (sweep slurm --slim) are passed on to the cell
   EXPECT_NE(s.find("exec \"${LOADKIT:-/opt/loadkit/bin/loadkit}\" sweep cell . "
-                   "\"$SLURM_ARRAY_TASK_ID\"\n"),
+                   "\"$SLURM_ARRAY_TASK_ID\" \"$@\"\n"),
             std::string::npos);
 }
 

@@ -61,11 +61,12 @@ std::string fresh(const std::string& name) {
   return d;
 }
 
-// A refusal: non-zero, one line "loadkit: error: ..." holding `want`.
+// A refusal: non-zero, one line "loadkit: ..." holding `want` ("loadkit: error: ..." from a
+// command, "loadkit: --flag: ..." from the option parser).
 void expect_refused(const Out& o, const std::string& want) {
   EXPECT_NE(o.status, 0) << o.text;
   EXPECT_EQ(lines(o.text), 1) << o.text;
-  EXPECT_EQ(o.text.rfind("loadkit: error: ", 0), 0u) << o.text;
+  EXPECT_EQ(o.text.rfind("loadkit: ", 0), 0u) << o.text;
   EXPECT_NE(o.text.find(want), std::string::npos) << o.text;
 }
 
@@ -132,7 +133,7 @@ TEST(SweepCommand, BadInputIsOneLineAndWritesNothing) {
                  "unknown task 'fill-mug'");
   expect_refused(sh(base + " --tasks fill-cup --agents lod --out " + d), "unknown agent 'lod'");
   expect_refused(sh(base + " --tasks fill-cup --agents load --patch 48 --out " + d),
-                 "patch must be 32 or 64");
+                 "--patch: 48 is not one of 32|64");
   expect_refused(sh(kLoadkit + " sweep plan --seeds 3-1 --tasks fill-cup --agents load --out " + d),
                  "bad seed list");
   EXPECT_FALSE(exists(d));
@@ -248,6 +249,68 @@ TEST(SweepCommand, RunReportsAFailedCellAndResumesAfterSigint) {
   const Out json = sh(kLoadkit + " sweep status " + d + " --json");
   EXPECT_NE(json.text.find("\"state\": \"done\""), std::string::npos) << json.text;
   EXPECT_EQ(json.text.find("\"state\": \"failed\""), std::string::npos) << json.text;
+}
+
+long file_size(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  return in ? static_cast<long>(in.tellg()) : -1;
+}
+
+int count(const std::string& text, const std::string& what) {
+  int n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+// --slim: a cell done before (with its full checkpoint) and a cell trained now are both
+// slimmed once, their checkpoints shrink and still serve eval and a resume's rebuild; a
+// second --slim run slims nothing; status shows it.
+TEST(SweepCommand, SlimReplacesDoneCheckpointsOnce) {
+  const std::string d = fresh("loadkit_sweep_slim");
+  ASSERT_EQ(sh(kLoadkit + " sweep plan --tasks fill-cup --agents oracle --seeds 1-2" + kTiny +
+               " --out " + d)
+                .status,
+            0);
+  const Out first = sh(kLoadkit + " sweep cell " + d + " 0");
+  ASSERT_EQ(first.status, 0) << first.text;
+  const std::string c0 = d + "/fill-cup-oracle-1/checkpoint.bin";
+  const std::string c1 = d + "/fill-cup-oracle-2/checkpoint.bin";
+  const long full = file_size(c0);
+  ASSERT_GT(full, 0);
+  EXPECT_FALSE(exists(d + "/logs/fill-cup-oracle-1.slim"));
+  const std::string metrics0 = read(d + "/fill-cup-oracle-1/metrics.csv");
+
+  const Out r = sh(kLoadkit + " sweep run " + d + " --jobs 1 --slim");
+  ASSERT_EQ(r.status, 0) << r.text;
+  EXPECT_NE(r.text.find("all 2 cells done, 2 slimmed"), std::string::npos) << r.text;
+  for (const std::string& c : {c0, c1}) {
+    EXPECT_GT(file_size(c), 0) << c;
+    EXPECT_LT(file_size(c), full / 2) << c;
+  }
+  EXPECT_TRUE(exists(d + "/logs/fill-cup-oracle-1.slim"));
+  EXPECT_TRUE(exists(d + "/logs/fill-cup-oracle-2.slim"));
+  EXPECT_EQ(read(d + "/fill-cup-oracle-1/metrics.csv"), metrics0);  // the run's record stays
+  const std::string log0 = read(d + "/logs/fill-cup-oracle-1.log");
+  EXPECT_EQ(count(log0, "slims its checkpoint"), 1) << log0;
+  EXPECT_NE(log0.find("slim: step 1200"), std::string::npos) << log0;
+  const Out json = sh(kLoadkit + " sweep status " + d + " --json");
+  EXPECT_EQ(count(json.text, "\"slim\": true"), 2) << json.text;
+  EXPECT_NE(sh(kLoadkit + " sweep status " + d).text.find("slim checkpoint"), std::string::npos);
+
+  // nothing left to slim: no second slim, in the runner or in a cell of its own
+  const Out again = sh(kLoadkit + " sweep run " + d + " --slim");
+  EXPECT_EQ(again.status, 0) << again.text;
+  EXPECT_NE(again.text.find("all 2 cells done;"), std::string::npos) << again.text;
+  const Out cell = sh(kLoadkit + " sweep cell " + d + " 1 --slim");
+  EXPECT_EQ(cell.status, 0) << cell.text;
+  EXPECT_EQ(count(read(d + "/logs/fill-cup-oracle-2.log"), "slims its checkpoint"), 1);
+  // the slim checkpoint is a policy and a resumable state (its buffers rebuilt from the log)
+  const Out ev = sh(kLoadkit + " eval --checkpoint " + c1 + " --episodes 1");
+  EXPECT_EQ(ev.status, 0) << ev.text;
+  const Out more = sh(kLoadkit + " train --resume " + d + "/fill-cup-oracle-2 --steps 1300");
+  EXPECT_EQ(more.status, 0) << more.text;
+  EXPECT_NE(more.text.find("rebuilding the replay and SIL buffers"), std::string::npos)
+      << more.text;
 }
 
 }  // namespace

@@ -103,7 +103,7 @@ say "cluster up (munged, slurmctld, slurmd: pids ${pids[*]})"
 tiny="--preset tiny --steps 2000 --eval-every 500 --eval-frames 60 --learn-start 200 --replay 1024 --sil 1024"
 # shellcheck disable=SC2086
 "$L" sweep plan --tasks fill-cup,toast-bread --agents oracle,aodqn --seeds 1 $tiny --out "$S/sweep"
-out=$("$L" sweep slurm "$S/sweep" --partition test --time 00:10:00 --max-parallel 2)
+out=$("$L" sweep slurm "$S/sweep" --partition test --time 00:10:00 --max-parallel 2 --slim)
 echo "$out"
 array=$(echo "$out" | sed -n 's/^submitted job array \([0-9]*\) .*/\1/p')
 report=$(echo "$out" | sed -n 's/.* report job \([0-9]*\) .*/\1/p')
@@ -139,6 +139,11 @@ say "array and report job ended"
 "$L" sweep status "$S/sweep"
 "$L" sweep status "$S/sweep" | grep -q '^4 cells: 4 done, 0 running, 0 failed, 0 pending$' ||
   fail "not every cell is done"
+# --slim: each array task slimmed its cell once it was done
+for c in fill-cup-oracle-1 fill-cup-aodqn-1 toast-bread-oracle-1 toast-bread-aodqn-1; do
+  [ -f "$S/sweep/logs/$c.slim" ] || fail "$c was not slimmed: $(tail -3 "$S/sweep/logs/$c.log")"
+  [ "$(grep -c 'slims its checkpoint' "$S/sweep/logs/$c.log")" -eq 1 ] || fail "$c: not one slim"
+done
 for c in 0 1; do
   scontrol show job "${array}_$c" | grep -q 'Restarts=1' || fail "cell $c was not requeued: $(scontrol show job "${array}_$c")"
 done
