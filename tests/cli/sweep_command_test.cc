@@ -313,4 +313,32 @@ TEST(SweepCommand, SlimReplacesDoneCheckpointsOnce) {
       << more.text;
 }
 
+// A slim that cannot be done (the run's episode log is gone, so its buffers cannot be
+// rebuilt) keeps the full checkpoint, is reported with the log's reason, and fails the run.
+TEST(SweepCommand, AFailedSlimKeepsTheFullCheckpoint) {
+  const std::string d = fresh("loadkit_sweep_slim_fails");
+  ASSERT_EQ(sh(kLoadkit + " sweep plan --tasks fill-cup --agents oracle --seeds 1" + kTiny +
+               " --out " + d)
+                .status,
+            0);
+  ASSERT_EQ(sh(kLoadkit + " sweep cell " + d + " 0").status, 0);
+  const std::string ckpt = d + "/fill-cup-oracle-1/checkpoint.bin";
+  const std::string before = read(ckpt);
+  std::remove((d + "/fill-cup-oracle-1/episodes.bin").c_str());
+  const Out r = sh(kLoadkit + " sweep run " + d + " --slim");
+  EXPECT_EQ(r.status, 1) << r.text;
+  EXPECT_NE(r.text.find("sweep: cell 0 (fill-cup-oracle-1) is done but its slim failed (exit 1; "
+                        "the full checkpoint is kept): loadkit: error: "),
+            std::string::npos)
+      << r.text;
+  EXPECT_NE(r.text.find("loadkit: error: 1 done cells could not be slimmed"), std::string::npos)
+      << r.text;
+  EXPECT_EQ(read(ckpt), before);
+  EXPECT_FALSE(exists(d + "/logs/fill-cup-oracle-1.slim"));
+  const Out cell = sh(kLoadkit + " sweep cell " + d + " 0 --slim");
+  EXPECT_EQ(cell.status, 1) << cell.text;
+  EXPECT_NE(cell.text.find("is done but its slim failed"), std::string::npos) << cell.text;
+  EXPECT_EQ(read(ckpt), before);
+}
+
 }  // namespace
