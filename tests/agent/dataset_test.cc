@@ -35,6 +35,19 @@ std::string tmp_path(const char* name) {
   return std::string(LOADKIT_BINARY_DIR) + "/tests/" + name;
 }
 
+// What load_dataset says of `bytes` written to the test file `name`: its FormatError's
+// message, or "accepted".
+std::string load_refusal(const char* name, const std::string& bytes) {
+  const std::string path = tmp_path(name);
+  agent_test::write_bytes(path, bytes);
+  try {
+    load_dataset(path);
+  } catch (const FormatError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
 TEST(Dataset, DeterministicFromItsSeed) {
   const Dataset again = build_dataset(small_config());
   EXPECT_EQ(hash_dataset(again), hash_dataset(small()));
@@ -166,15 +179,8 @@ TEST(Dataset, DamageBehindTheChecksumsIsRefused) {
   const std::string good = agent_test::read_bytes(path);
   const std::vector<std::size_t> ends = agent_test::section_ends(good);
   ASSERT_EQ(ends.size(), 7u);  // header, names, sequences, tuples, frames, objects, patches
-  const std::string bad = tmp_path("dataset_sealed_bad.lkds");
-  const auto refusal = [&](const std::string& bytes) -> std::string {
-    agent_test::write_bytes(bad, bytes);
-    try {
-      load_dataset(bad);
-    } catch (const FormatError& e) {
-      return e.what();
-    }
-    return "accepted";
+  const auto refusal = [](const std::string& bytes) {
+    return load_refusal("dataset_sealed_bad.lkds", bytes);
   };
   EXPECT_NE(refusal(good + "xyz").find("trailing bytes"), std::string::npos);
   std::string id = good;
@@ -242,16 +248,10 @@ TEST(Dataset, TheLayoutIsRecordedAndVersionOneReadsAsLayoutOne) {
     agent_test::reseal(b, ends);
     return b;
   };
-  const std::string bad = tmp_path("dataset_layout_bad.lkds");
-  const auto refusal = [&](const std::string& bytes) -> std::string {
-    agent_test::write_bytes(bad, bytes);
-    try {
-      load_dataset(bad);
-    } catch (const FormatError& e) {
-      return e.what();
-    }
-    return "accepted";
+  const auto refusal = [](const std::string& bytes) {
+    return load_refusal("dataset_layout_bad.lkds", bytes);
   };
+  const std::string bad = tmp_path("dataset_layout_bad.lkds");
   agent_test::write_bytes(bad, header(1, 0));  // as a build before layouts wrote it
   const Dataset v1 = load_dataset(bad);
   EXPECT_EQ(v1.layout, kitchen::kFirstLayout);

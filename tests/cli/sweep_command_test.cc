@@ -70,6 +70,15 @@ void expect_refused(const Out& o, const std::string& want) {
   EXPECT_NE(o.text.find(want), std::string::npos) << o.text;
 }
 
+// A fresh sweep directory `name` planned with tiny fill-cup oracle cells of `seeds`.
+std::string plan_tiny_oracle(const std::string& name, const std::string& seeds) {
+  const std::string d = fresh(name);
+  const Out o = sh(kLoadkit + " sweep plan --tasks fill-cup --agents oracle --seeds " + seeds +
+                   kTiny + " --out " + d);
+  EXPECT_EQ(o.status, 0) << o.text;
+  return d;
+}
+
 TEST(SweepCommand, PlanIsANoOpWithTheSameSettingsAndRefusesOthers) {
   const std::string d = fresh("loadkit_sweep_plan");
   const std::string plan = kLoadkit +
@@ -205,11 +214,7 @@ int wait_status(pid_t pid) {
 // with its log's last line, the other cell runs to its end. Then a sweep stopped by SIGINT
 // while its cell runs continues from the checkpoint on the next `sweep run`.
 TEST(SweepCommand, RunReportsAFailedCellAndResumesAfterSigint) {
-  const std::string d = fresh("loadkit_sweep_run");
-  ASSERT_EQ(sh(kLoadkit + " sweep plan --tasks fill-cup --agents oracle --seeds 1-2" + kTiny +
-               " --out " + d)
-                .status,
-            0);
+  const std::string d = plan_tiny_oracle("loadkit_sweep_run", "1-2");
   // cell 0 cannot make its run directory: a file of that name is in the way
   std::ofstream(d + "/fill-cup-oracle-1") << "in the way";
   const Out r = sh(kLoadkit + " sweep run " + d + " --jobs 2");
@@ -266,11 +271,7 @@ int count(const std::string& text, const std::string& what) {
 // slimmed once, their checkpoints shrink and still serve eval and a resume's rebuild; a
 // second --slim run slims nothing; status shows it.
 TEST(SweepCommand, SlimReplacesDoneCheckpointsOnce) {
-  const std::string d = fresh("loadkit_sweep_slim");
-  ASSERT_EQ(sh(kLoadkit + " sweep plan --tasks fill-cup --agents oracle --seeds 1-2" + kTiny +
-               " --out " + d)
-                .status,
-            0);
+  const std::string d = plan_tiny_oracle("loadkit_sweep_slim", "1-2");
   const Out first = sh(kLoadkit + " sweep cell " + d + " 0");
   ASSERT_EQ(first.status, 0) << first.text;
   const std::string c0 = d + "/fill-cup-oracle-1/checkpoint.bin";
@@ -316,11 +317,7 @@ TEST(SweepCommand, SlimReplacesDoneCheckpointsOnce) {
 // A slim that cannot be done (the run's episode log is gone, so its buffers cannot be
 // rebuilt) keeps the full checkpoint, is reported with the log's reason, and fails the run.
 TEST(SweepCommand, AFailedSlimKeepsTheFullCheckpoint) {
-  const std::string d = fresh("loadkit_sweep_slim_fails");
-  ASSERT_EQ(sh(kLoadkit + " sweep plan --tasks fill-cup --agents oracle --seeds 1" + kTiny +
-               " --out " + d)
-                .status,
-            0);
+  const std::string d = plan_tiny_oracle("loadkit_sweep_slim_fails", "1");
   ASSERT_EQ(sh(kLoadkit + " sweep cell " + d + " 0").status, 0);
   const std::string ckpt = d + "/fill-cup-oracle-1/checkpoint.bin";
   const std::string before = read(ckpt);
