@@ -12,7 +12,8 @@
 namespace agent {
 
 EvalResult run_eval(Learner& L, Env& env, std::uint64_t frames, std::uint64_t episodes_max,
-                    std::uint64_t seed, float epsilon, EpisodeLog* log, std::uint64_t step) {
+                    std::uint64_t seed, float epsilon, EpisodeLog* log, std::uint64_t step,
+                    ExploreStats* stages) {
   constexpr EpisodeKind kEval = EpisodeKind::Evaluation;
   EvalResult r;
   engine::Rng rng = engine::Rng::from_seed(seed, 0x6576616cull);
@@ -27,13 +28,17 @@ EvalResult run_eval(Learner& L, Env& env, std::uint64_t frames, std::uint64_t ep
   while ((frames == 0 || r.frames < frames) && (episodes_max == 0 || r.episodes < episodes_max)) {
     const kitchen::Action a = decode_action(act(L, env_frame(env), epsilon, rng));
     if (log != nullptr) episode_log_action(*log, a, kEval);
+    const int target = stages != nullptr ? explore_target(*env.data, a) : -1;
+    if (stages != nullptr) explore_frame(*stages, *env.model, *env.data);
     const kitchen::StepResult s = env_step(env, a);
+    if (stages != nullptr) explore_action(*stages, *env.model, *env.data, a, target, s);
     ++r.frames;
     ret += s.reward;
     if (s.done) {
       if (log != nullptr) episode_log_end(*log, kitchen::hash(*env.data), kEval, step);
       ++r.episodes;
       r.successes += s.success ? 1 : 0;
+      if (stages != nullptr) explore_episode_end(*stages, s.success);
       ret_sum += ret;
       ret = 0.0;
       reset();
@@ -45,7 +50,8 @@ EvalResult run_eval(Learner& L, Env& env, std::uint64_t frames, std::uint64_t ep
 }
 
 EvalResult evaluate_checkpoint(const std::string& checkpoint, std::uint64_t episodes,
-                               std::uint64_t seed, float epsilon, int threads) {
+                               std::uint64_t seed, float epsilon, int threads,
+                               ExploreStats* stages) {
   if (episodes < 1 || episodes > 1000000)
     throw std::invalid_argument("episodes must be in [1, 1000000]");
   if (!(epsilon >= 0.0f && epsilon <= 1.0f))
@@ -56,7 +62,8 @@ EvalResult evaluate_checkpoint(const std::string& checkpoint, std::uint64_t epis
   set_pool(*p->learner, pool.get());
   Env env;
   env_init(env, p->task, p->cfg.patch, kitchen_config_of(p->cfg));
-  return run_eval(*p->learner, env, 0, episodes, seed, epsilon);
+  if (stages != nullptr) explore_stats_init(*stages, *env.model);
+  return run_eval(*p->learner, env, 0, episodes, seed, epsilon, nullptr, 0, stages);
 }
 
 }  // namespace agent

@@ -1,6 +1,7 @@
 // Per-stage counts of exploring episodes (agent/explore_stats.h).
 #include "agent/explore_stats.h"
 
+#include <cstdio>
 #include <string>
 
 #include "kitchen/catalog.h"
@@ -129,6 +130,12 @@ void explore_frame(ExploreStats& s, const kitchen::Model& m, const kitchen::Data
   }
 }
 
+int explore_target(const kitchen::Data& d, kitchen::Action a) {
+  return !kitchen::is_navigation(a.type) && static_cast<std::size_t>(a.target) < d.visible.size()
+             ? d.visible[a.target]
+             : -1;
+}
+
 void explore_action(ExploreStats& s, const kitchen::Model& m, const kitchen::Data& d,
                     kitchen::Action a, int target_id, const kitchen::StepResult& r) {
   if (a.type >= kitchen::kNumActionTypes) return;
@@ -195,6 +202,26 @@ engine::Json explore_stats_json(const ExploreStats& s) {
   }
   j["interactions"] = inter;
   return j;
+}
+
+std::string explore_stages_text(const ExploreStats& s) {
+  const engine::Json j = explore_stats_json(s);
+  std::string out;
+  char line[512];
+  for (const engine::Json& g : j["stages"]) {
+    std::snprintf(
+        line, sizeof line,
+        "  %-26s episodes: reachable %5.1f%%  possible %5.1f%%  done %5.1f%%  in order %5.1f%%; "
+        "frames: reachable %.2f%%  reachable+listed %.2f%%  reachable+box %.2f%%  possible "
+        "%.3f%%\n",
+        g["stage"].get<std::string>().c_str(), 100 * g["episodes_reachable"].get<double>(),
+        100 * g["episodes_legal"].get<double>(), 100 * g["episodes_done"].get<double>(),
+        100 * g["episodes_done_in_order"].get<double>(), 100 * g["frames_reachable"].get<double>(),
+        100 * g["frames_reachable_listed"].get<double>(),
+        100 * g["frames_reachable_box"].get<double>(), 100 * g["frames_legal"].get<double>());
+    out += line;
+  }
+  return out;
 }
 
 }  // namespace agent

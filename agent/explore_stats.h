@@ -12,6 +12,10 @@
 //   agent::explore_action(s, m, d, a, target, r); // target: the object id acted on, or -1
 //   agent::explore_episode_end(s, success);
 //   engine::Json j = agent::explore_stats_json(s, m);   // `loadkit bench explore --json`
+//   std::string t = agent::explore_stages_text(s);       // one line per stage
+//
+// Played by the epsilon = 1 policy in `loadkit bench explore --stages`, by a checkpoint's
+// epsilon-greedy policy in `loadkit eval --stages` (where a trained agent's episodes stop).
 //
 // A measurement, not a hot path: explore_frame tests each stage's interaction on a copy of
 // Data (step() on the copy) and the box test with kitchen::refresh_visible_geometric on a
@@ -70,13 +74,20 @@ bool stage_target(const kitchen::Model& m, const kitchen::Data& d, const StageCo
 // "Pickup Knife", "ToggleOn KnobUnderPot": the action and the script's target.
 std::string explore_stage_name(const StageCounts& st);
 void explore_frame(ExploreStats& s, const kitchen::Model& m, const kitchen::Data& d);
+// The object an action is aimed at: d.visible[a.target] for an interaction on a listed
+// slot, else -1 (navigation, or a slot past the list). Call it before the step.
+int explore_target(const kitchen::Data& d, kitchen::Action a);
 // `d` is the state after the step; `target_id` the object the interaction was aimed at
-// (d.visible[a.target] before the step), or -1 for navigation or a bad index.
+// (explore_target before the step).
 void explore_action(ExploreStats& s, const kitchen::Model& m, const kitchen::Data& d,
                     kitchen::Action a, int target_id, const kitchen::StepResult& r);
 void explore_episode_end(ExploreStats& s, bool success);
 // {"frames", "mean_visible", "mean_actions", "stages": [...], "interactions": {...}};
 // stage frame and episode figures are fractions of all frames / episodes.
 engine::Json explore_stats_json(const ExploreStats& s);
+// One line per stage: the episodes in which its target was within reach, its interaction
+// possible, done, done in order; the frames in which its target was reachable, reachable
+// and listed, reachable and box-visible, its interaction possible.
+std::string explore_stages_text(const ExploreStats& s);
 
 }  // namespace agent

@@ -44,22 +44,6 @@ struct BenchExploreOptions {
   std::string draw = "uniform";
 };
 
-// One line per stage: episodes in which the stage's target was within reach, listed and
-// reachable, the interaction possible, done, done in order.
-void print_stages(const agent::ExploreStats& s) {
-  const engine::Json j = agent::explore_stats_json(s);
-  for (const engine::Json& g : j["stages"])
-    std::printf(
-        "  %-26s episodes: reachable %5.1f%%  possible %5.1f%%  done %5.1f%%  in order %5.1f%%; "
-        "frames: reachable %.2f%%  reachable+listed %.2f%%  reachable+box %.2f%%  possible "
-        "%.3f%%\n",
-        g["stage"].get<std::string>().c_str(), 100 * g["episodes_reachable"].get<double>(),
-        100 * g["episodes_legal"].get<double>(), 100 * g["episodes_done"].get<double>(),
-        100 * g["episodes_done_in_order"].get<double>(), 100 * g["frames_reachable"].get<double>(),
-        100 * g["frames_reachable_listed"].get<double>(),
-        100 * g["frames_reachable_box"].get<double>(), 100 * g["frames_legal"].get<double>());
-}
-
 void run(const BenchExploreOptions& o) {
   if (o.episodes <= 0) throw Error("--episodes must be positive");
   const kitchen::TaskId t = parse_task_or_throw(o.task);
@@ -91,10 +75,7 @@ void run(const BenchExploreOptions& o) {
       const int a = agent::random_action(draw, n, rng);
       const kitchen::Action act = agent::decode_action(a);
       agent::explore_frame(stats, *env.model, *env.data);
-      const int target = !kitchen::is_navigation(act.type) &&
-                                 static_cast<std::size_t>(act.target) < env.data->visible.size()
-                             ? env.data->visible[act.target]
-                             : -1;
+      const int target = agent::explore_target(*env.data, act);
       const kitchen::StepResult r = agent::env_step(env, act);
       agent::explore_action(stats, *env.model, *env.data, act, target, r);
       ++steps;
@@ -146,7 +127,7 @@ void run(const BenchExploreOptions& o) {
         static_cast<double>(stats.visible_sum) / static_cast<double>(stats.frames),
         static_cast<double>(stats.actions_sum) / static_cast<double>(stats.frames),
         static_cast<double>(steps) / seconds);
-    if (o.stages) print_stages(stats);
+    if (o.stages) std::fputs(agent::explore_stages_text(stats).c_str(), stdout);
   }
 }
 

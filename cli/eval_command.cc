@@ -1,8 +1,11 @@
 // `loadkit eval`: evaluate a run checkpoint with epsilon-greedy actions (paper: 0.1).
 //
 //   loadkit eval --checkpoint runs/fill-cup-load-1/checkpoint.bin --episodes 20
+//   loadkit eval --checkpoint runs/x/checkpoint.bin --episodes 200 --stages   # where they stop
 //
-// Prints the success rate and mean return over the finished episodes.
+// Prints the success rate and mean return over the finished episodes; --stages adds, per
+// stage of the task's script, how often the policy's episodes reached its target, could
+// do its interaction and did it (agent/explore_stats.h, as bench explore for epsilon = 1).
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -21,6 +24,7 @@ void add_eval_command(CLI::App& app) {
     std::uint64_t episodes = 20, seed = 12345;
     float epsilon = 0.1f;
     bool json = false;
+    bool stages = false;
     int threads = nets::default_threads();
   };
   auto o = std::make_shared<Opts>();
@@ -35,9 +39,13 @@ void add_eval_command(CLI::App& app) {
                   "Network threads (default: the machine's cores; the results are the same)")
       ->check(integer(1, nets::kMaxThreads));
   cmd->add_flag("--json", o->json, "Print one JSON object");
+  cmd->add_flag("--stages", o->stages,
+                "Per script stage: how often its target was reachable, its interaction "
+                "possible, done (agent/explore_stats.h)");
   cmd->callback([o] {
-    const agent::EvalResult r =
-        agent::evaluate_checkpoint(o->checkpoint, o->episodes, o->seed, o->epsilon, o->threads);
+    agent::ExploreStats stats;
+    const agent::EvalResult r = agent::evaluate_checkpoint(
+        o->checkpoint, o->episodes, o->seed, o->epsilon, o->threads, o->stages ? &stats : nullptr);
     if (o->json) {
       engine::Json j;
       j["episodes"] = r.episodes;
@@ -45,11 +53,17 @@ void add_eval_command(CLI::App& app) {
       j["success_rate"] = engine::decimals(r.success_rate, 4);
       j["mean_return"] = engine::decimals(r.mean_return, 4);
       j["frames"] = r.frames;
+      if (o->stages) {
+        const engine::Json x = agent::explore_stats_json(stats);
+        for (const char* k : {"mean_visible", "mean_actions", "stages", "interactions"})
+          j[k] = x[k];
+      }
       std::printf("%s\n", engine::json_text(j).c_str());
     } else {
       std::printf("%llu episodes, success rate %.3f, mean return %.3f (%llu frames)\n",
                   static_cast<unsigned long long>(r.episodes), r.success_rate, r.mean_return,
                   static_cast<unsigned long long>(r.frames));
+      if (o->stages) std::fputs(agent::explore_stages_text(stats).c_str(), stdout);
     }
   });
 }
