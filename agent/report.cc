@@ -15,6 +15,7 @@
 
 #include "agent/agents.h"
 #include "agent/metrics.h"
+#include "agent/paper_results.h"
 #include "agent/run_text.h"
 
 namespace agent {
@@ -241,6 +242,65 @@ Report aggregate(const std::vector<RunRecord>& runs) {
   return rep;
 }
 
+namespace {
+
+// Per task, the agent other than the oracle whose AUC comes closest to the oracle's (every
+// agent tied at the highest % is named), and on how many of the tasks it was compared on
+// each agent is closest: the paper's sample-efficiency claim is "closest to the oracle on
+// k of 8 tasks".
+std::string closest_to_oracle(const Report& r) {
+  struct Tally {
+    std::string agent;
+    int closest = 0, compared = 0;
+  };
+  std::vector<Tally> tally;
+  const auto of = [&](const std::string& a) -> Tally& {
+    for (Tally& x : tally)
+      if (x.agent == a) return x;
+    tally.push_back({a, 0, 0});
+    return tally.back();
+  };
+  std::ostringstream o;
+  char b[160];
+  bool any = false;
+  for (const std::string& t : r.tasks) {
+    double best = -1;
+    for (const Curve& c : r.curves)
+      if (c.task == t && c.agent != "oracle") best = std::max(best, c.oracle_auc_pct);
+    if (best < 0) continue;
+    if (!any)
+      o << "\n## Closest to the oracle\n\nPer task, the agent other than the oracle with the "
+           "highest % of oracle AUC:\n\n| task | closest | % of oracle AUC |\n| --- | --- | "
+           "--- |\n";
+    any = true;
+    std::string names;
+    for (const Curve& c : r.curves) {
+      if (c.task != t || c.agent == "oracle" || c.oracle_auc_pct < 0) continue;
+      Tally& x = of(c.agent);
+      ++x.compared;
+      if (c.oracle_auc_pct != best) continue;
+      ++x.closest;
+      names += (names.empty() ? "" : ", ") + c.agent;
+    }
+    std::snprintf(b, sizeof b, "| %s | %s | %.1f |\n", t.c_str(), names.c_str(), best);
+    o << b;
+  }
+  if (!any) return "";
+  std::sort(tally.begin(), tally.end(), [](const Tally& x, const Tally& y) {
+    return agent_order(x.agent) < agent_order(y.agent);
+  });
+  o << "\nClosest on:";
+  for (std::size_t i = 0; i < tally.size(); ++i) {
+    std::snprintf(b, sizeof b, "%s %s %d of %d", i ? ";" : "", tally[i].agent.c_str(),
+                  tally[i].closest, tally[i].compared);
+    o << b;
+  }
+  o << " tasks it was compared on (a tie counts for each agent tied).\n";
+  return o.str();
+}
+
+}  // namespace
+
 std::string report_markdown(const Report& r) {
   std::ostringstream o;
   char b[128];
@@ -276,13 +336,20 @@ std::string report_markdown(const Report& r) {
         o << b;
         // seeds in progress: the pooled maximum covers only the steps every seed reached
         if (c->seed_went_further) o << ", " << to_step(c->step.back());
-        o << ") |";
+        o << ")";
+        double pm, pse;
+        if (paper_max_success(t, a, &pm, &pse)) {
+          std::snprintf(b, sizeof b, "; paper %.1f ± %.1f", pm, pse);
+          o << b;
+        }
+        o << " |";
       }
     }
     o << "\n";
   }
   o << "\n(value ± s.e. (seeds); \"to STEP\": a seed has gone further, and the cell pools the "
-       "steps every seed reached, to STEP)\n\n## Sample efficiency\n\n| task | agent | seeds | "
+       "steps every seed reached, to STEP; \"paper\": the paper's Table 3 cell, mean ± s.e. "
+       "over its seeds)\n\n## Sample efficiency\n\n| task | agent | seeds | "
        "last step | mean AUC | % of oracle AUC |\n| --- | --- | --- | --- | --- | --- |\n";
   for (const Curve& c : r.curves) {
     std::snprintf(b, sizeof b, "| %s | %s | %d | %.0f | %.3f | ", c.task.c_str(), c.agent.c_str(),
@@ -298,6 +365,7 @@ std::string report_markdown(const Report& r) {
       o << "n/a |\n";
     }
   }
+  o << closest_to_oracle(r);
   return o.str();
 }
 

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "agent/metrics.h"
+#include "agent/paper_results.h"
 
 namespace {
 
@@ -48,8 +49,11 @@ TEST(Report, MeanStandardErrorAucAndTable) {
   EXPECT_NEAR(load.oracle_auc_pct, 100.0 * (0.15 + 0.5) / (0.25 + 0.75), 1e-9);
   const std::string md = agent::report_markdown(r);
   // seed 2 went further: the cell says to which step it pools; the oracle's one seed does not
-  EXPECT_NE(md.find("| LOAD (`load`) | 70.0 ± 10.0 (2, to 50K) |"), std::string::npos) << md;
-  EXPECT_NE(md.find("(`oracle`) | 100.0 ± 0.0 (1) |"), std::string::npos) << md;
+  // beside each cell, the paper's Table 3 cell (fill-cup: LOAD 94.5 ± 1.0, oracle 95.2 ± 0.4)
+  EXPECT_NE(md.find("| LOAD (`load`) | 70.0 ± 10.0 (2, to 50K); paper 94.5 ± 1.0 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("(`oracle`) | 100.0 ± 0.0 (1); paper 95.2 ± 0.4 |"), std::string::npos) << md;
   // the plot draws something in each series' colour
   const std::vector<std::uint8_t> rgb =
       agent::render_plot(agent::task_plot(r, "fill-cup"), 400, 300);
@@ -75,6 +79,30 @@ TEST(Report, OracleAucPercentSaysWhereAShorterOracleEnds) {
   EXPECT_NE(md.find("| fill-cup | load | 1 | 75000 | 0.433 | 50.0 (to 25K) |"), std::string::npos)
       << md;
   EXPECT_NE(md.find("| fill-cup | oracle | 1 | 25000 | 0.200 | 100.0 |"), std::string::npos) << md;
+}
+
+// The paper's sample-efficiency claim is a count: closest to the oracle's AUC on k tasks.
+// Per task the closest agent other than the oracle (all of a tie), then per agent on how
+// many of the tasks it was compared on; an agent without the paper's cell has none.
+TEST(Report, ClosestToTheOracleCountsTasksAndTies) {
+  const std::string root = ::testing::TempDir() + "loadkit_report_closest";
+  std::system(("rm -rf '" + root + "'").c_str());
+  fake_run(root + "/o", "oracle", 1, {0.5, 1.0});
+  fake_run(root + "/l", "load", 1, {0.2, 0.6});
+  fake_run(root + "/a", "aodqn", 1, {0.2, 0.6});  // a tie with load
+  fake_run(root + "/d", "dqn", 1, {0.0, 0.1});
+  const std::string md = agent::report_markdown(agent::aggregate(agent::load_runs({root})));
+  EXPECT_NE(md.find("| fill-cup | aodqn, load | 50.0 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("Closest on: aodqn 1 of 1; load 1 of 1; dqn 0 of 1 tasks"), std::string::npos)
+      << md;
+  // dqn is not in the paper's Table 3: its cell has no "paper" part
+  EXPECT_NE(md.find("(`dqn`) | 10.0 ± 0.0 (1) |"), std::string::npos) << md;
+  double mean = 0, se = 0;
+  EXPECT_TRUE(agent::paper_max_success("slice-apple-potato-lettuce", "oracle", &mean, &se));
+  EXPECT_EQ(mean, 80.2);  // the paper's lowest oracle cell
+  EXPECT_EQ(se, 10.8);
+  EXPECT_FALSE(agent::paper_max_success("fill-cup", "dqn", &mean, &se));
+  EXPECT_FALSE(agent::paper_max_success("no-such-task", "load", &mean, &se));
 }
 
 // metrics.csv counts training episodes cumulatively; the report's training curve is the
