@@ -1,6 +1,5 @@
 // The interaction dataset's hash and its versioned file format (see dataset.h).
 
-#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -97,10 +96,7 @@ Dataset load_dataset(const std::string& path) {
     if (layout != 0) throw bad("version 1 header with a nonzero spare field");
     layout = kitchen::kFirstLayout;
   }
-  if (layout > static_cast<std::uint32_t>(kitchen::kLatestLayout) ||
-      !kitchen::valid_layout(static_cast<int>(layout)))
-    throw bad(
-        kitchen::layout_error(static_cast<int>(std::min<std::uint32_t>(layout, 1000))).c_str());
+  if (!kitchen::valid_layout(layout)) throw bad(kitchen::layout_error(layout).c_str());
   Dataset ds;
   ds.layout = static_cast<int>(layout);
   r.pod(&ds.seed);

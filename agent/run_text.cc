@@ -87,8 +87,8 @@ void check_value(const std::string& path, const ConfigEntry& e) {
     std::uint64_t v;
     if (!parse_u64(e.value, &v) || v > 1000)
       field("unknown layout '" + e.value + "'");
-    else if (!kitchen::valid_layout(static_cast<int>(v)))
-      field(kitchen::layout_error(static_cast<int>(v)));
+    else if (!kitchen::valid_layout(static_cast<long long>(v)))
+      field(kitchen::layout_error(static_cast<long long>(v)));
   } else if (e.key == "sil_return_bound") {
     if (e.value != "0" && e.value != "1") field("'" + e.value + "' is not 0 or 1");
   }

@@ -240,7 +240,7 @@ void add_slices(Builder& b, int id) {
 
 }  // namespace
 
-std::string layout_error(int layout) {
+std::string layout_error(long long layout) {
   return "layout " + std::to_string(layout) + " does not exist (this build has " +
          std::to_string(kFirstLayout) + " to " + std::to_string(kLatestLayout) + ")";
 }

@@ -73,13 +73,14 @@ bool parse_rendered_visibility(const std::string& name, Visibility* out);
 // boxes. Runs, checkpoints and traces record theirs, so each replays in its kitchen.
 inline constexpr int kFirstLayout = 1;
 inline constexpr int kLatestLayout = 2;
-inline bool valid_layout(int layout) {
+// (long long: a file's u32 field and an option's int both fit)
+inline bool valid_layout(long long layout) {
   return layout >= kFirstLayout && layout <= kLatestLayout;
 }
 // The one message for a layout this build does not have ("layout 3 does not exist (this
 // build has 1 to 2)"), and the check that every reader of a layout makes with it (a run's
 // config, config.txt, traces, the Python envs, build_model): std::invalid_argument.
-std::string layout_error(int layout);
+std::string layout_error(long long layout);
 void check_layout(int layout);
 
 struct KitchenConfig {
