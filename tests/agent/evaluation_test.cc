@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <string>
 
 #include "agent/explore_stats.h"
@@ -14,7 +15,8 @@
 namespace {
 
 TEST(Evaluation, StageCountsSeeTheSameEpisodesAndChangeNone) {
-  const std::string dir = ::testing::TempDir() + "evaluation_stages";
+  const std::string dir = ::testing::TempDir() + "loadkit_evaluation_stages";
+  std::system(("rm -rf '" + dir + "'").c_str());  // a run left by an earlier test run
   agent::train(agent_test::tiny_train_config("oracle", dir));
   const std::string ckpt = dir + "/checkpoint.bin";
   // epsilon 1: random episodes, so every stage of fill-cup's script gets tried
