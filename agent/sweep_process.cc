@@ -155,11 +155,6 @@ bool start_slim(const std::string& dir, const SweepCell& c, const std::string& l
   return true;
 }
 
-// A done cell that --slim still has to slim.
-bool wants_slim(const std::string& dir, const SweepCell& c) {
-  return exists(dir + "/" + c.run_dir + "/checkpoint.bin") && !exists(cell_slim_path(dir, c));
-}
-
 // Ends a slim child: records success in logs/NAME.slim, releases the lock; returns the
 // status.
 int finish_slim(const std::string& dir, const SweepCell& c, Launch& l, int wait_status) {
@@ -221,7 +216,7 @@ SweepRunResult run_sweep(const std::string& dir, const std::vector<SweepCell>& c
     const CellStatus s = cell_status(dir, cells[i]);
     if (s.state == CellState::kDone) {
       done[i] = true, ++r.done;
-      if (o.slim && wants_slim(dir, cells[i])) slim_todo.push_back(i);
+      if (o.slim && needs_slim(s)) slim_todo.push_back(i);
     } else {
       todo.push_back(i);
     }
@@ -383,7 +378,7 @@ int run_cell_foreground(const std::string& dir, const SweepCell& c, const std::s
   const CellStatus s = cell_status(dir, c);
   if (s.state == CellState::kDone) {
     std::fprintf(out, "loadkit sweep: cell %d (%s) is done already\n", c.index, c.run_dir.c_str());
-    return slim && wants_slim(dir, c) ? slim_foreground(dir, c, loadkit, out) : 0;
+    return slim && needs_slim(s) ? slim_foreground(dir, c, loadkit, out) : 0;
   }
   const bool slurm = std::getenv("SLURM_JOB_ID") != nullptr;
   install({SIGINT, SIGTERM, SIGUSR1});

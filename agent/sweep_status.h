@@ -46,6 +46,10 @@ void check_cell_dir(const std::string& sweep_dir, const SweepCell& c);
 // check_cell_dir, then: running when its lock is held, done when summary.txt exists, failed
 // when the last attempt ended with a status other than 0 or a stop (130, 143), else pending.
 CellStatus cell_status(const std::string& sweep_dir, const SweepCell& c);
+// A done cell whose checkpoint is still the full one: what --slim slims.
+inline bool needs_slim(const CellStatus& s) {
+  return s.state == CellState::kDone && s.resumable && !s.slim;
+}
 
 // Takes the cell's lock without waiting: the open descriptor, or -1 when another process
 // holds it. A file system without flock support gives a descriptor without the lock.

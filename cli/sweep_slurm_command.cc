@@ -131,7 +131,7 @@ void add_sweep_slurm_command(CLI::App& sweep) {
     for (const agent::SweepCell& c : cells) {
       const agent::CellStatus s = agent::cell_status(o->dir, c);
       // with --slim, a done cell with a full checkpoint gets an array task that slims it
-      if (s.state != agent::CellState::kDone || (o->slim && s.resumable && !s.slim))
+      if (s.state != agent::CellState::kDone || (o->slim && agent::needs_slim(s)))
         todo.push_back(c.index);
     }
     if (todo.empty()) {
