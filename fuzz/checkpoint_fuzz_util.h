@@ -23,17 +23,14 @@
 #include "agent/slim_checkpoint.h"
 #include "agent/train.h"
 #include "engine/hash.h"
+#include "fuzz/fuzz_scratch.h"
 #include "tests/agent/sealed_sections.h"
 #include "tests/agent/tiny_config.h"
 
 namespace checkpoint_fuzz {
 
 inline std::string scratch_dir() {
-  // tmpfs when there is one: every input is written to a file and fsync is slow on disk
-  const char* t = std::getenv("TMPDIR");
-  std::string base =
-      t != nullptr ? t : (std::filesystem::is_directory("/dev/shm") ? "/dev/shm" : "/tmp");
-  return base + "/loadkit_ckpt_fuzz." + std::to_string(::getpid());
+  return fuzz_scratch::path("loadkit_ckpt_fuzz");
 }
 
 inline std::vector<std::uint8_t> file_bytes(const std::string& path) {

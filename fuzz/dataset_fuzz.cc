@@ -7,8 +7,6 @@
 // section is written with its checksum, so the fuzzer reaches the count, trailing-byte and
 // index validation behind the checksums. A loaded dataset's indices are all in range.
 #include <fuzzer/FuzzedDataProvider.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include <cstdint>
 #include <cstdio>
@@ -18,18 +16,12 @@
 
 #include "agent/dataset.h"
 #include "agent/serialize.h"
+#include "fuzz/fuzz_scratch.h"
 
 namespace {
 
 const std::string& temp_file() {
-  static const std::string path = [] {
-    // tmpfs when there is one: every input is written to a file and fsync is slow on disk
-    const char* dir = std::getenv("TMPDIR");
-    std::string base = dir != nullptr ? dir : "/tmp";
-    struct stat st {};
-    if (dir == nullptr && ::stat("/dev/shm", &st) == 0 && S_ISDIR(st.st_mode)) base = "/dev/shm";
-    return base + "/loadkit_dataset_fuzz." + std::to_string(::getpid());
-  }();
+  static const std::string path = fuzz_scratch::path("loadkit_dataset_fuzz");
   return path;
 }
 

@@ -1,7 +1,7 @@
 # tests/<module>/<file>_test.cc mirror the source tree; one GoogleTest binary per module.
 include(GoogleTest)
 # The CLI's tests are the cli.* cases below: they run the binary as a user does.
-foreach(module arena engine kitchen nets agent)
+foreach(module arena engine kitchen nets agent fuzz)
   file(GLOB _test_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cc)
   add_executable(${module}_tests ${_test_srcs})
   target_include_directories(${module}_tests PRIVATE ${PROJECT_SOURCE_DIR})
