@@ -287,6 +287,7 @@ float no_epsilon(const void*, int) {
 struct LoggedEpsilon {
   const TrainConfig* cfg;
   const LoggedEpisode* e;
+  std::uint64_t first_success_step;  // the checkpoint's (a schedule from the first success)
 };
 // Evaluation episodes act with the evaluation epsilon; a training episode's step k ran at
 // training step e.step - n + k (e.step: where it ended), on the run's schedule.
@@ -297,7 +298,8 @@ float logged_epsilon(const void* ctx, int step) {
   const std::uint64_t at = c->e->step + static_cast<std::uint64_t>(step) >= n
                                ? c->e->step + static_cast<std::uint64_t>(step) - n
                                : 0;
-  return epsilon_at(c->cfg->epsilon, at, c->cfg->steps);
+  return epsilon_since(c->cfg->epsilon, at, c->cfg->steps, c->cfg->epsilon_from_first_success,
+                       c->first_success_step);
 }
 
 }  // namespace
@@ -330,7 +332,7 @@ ViewRun view_logged_episode(ViewImages& images, const EpisodeLogHeader& log_head
   for (std::size_t k = 0; k < e.actions.size(); ++k) in[k].action = e.actions[k];
   if (!in.empty()) in.back().want_hash = e.final_hash;  // the log keeps the final state only
   const TrainConfig cfg = agent != nullptr ? agent->cfg : TrainConfig{};
-  const LoggedEpsilon eps{&cfg, &e};
+  const LoggedEpsilon eps{&cfg, &e, agent != nullptr ? agent->first_success_step : 0};
   ViewRun run = view_inputs(images, h, e.seed, in, agent, logged_epsilon, &eps, range);
   run.title = std::string(kitchen::task_slug(h.task)) + " " + episode_kind_name(e.kind) +
               " episode " + std::to_string(e.index) + " (step " + std::to_string(e.step) +

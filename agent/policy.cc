@@ -19,6 +19,7 @@ std::unique_ptr<CheckpointAgent> load_checkpoint_agent(const std::string& checkp
   p->cfg = c.cfg;
   kitchen::parse_task(p->cfg.task, &p->task);
   p->learner = std::move(c.learner);
+  p->first_success_step = c.first_success_step;
   return p;
 }
 

@@ -27,7 +27,8 @@ namespace agent {
 struct CheckpointAgent {
   TrainConfig cfg;  // the run's configuration (task, agent, preset, patch, seed)
   kitchen::TaskId task{};
-  std::unique_ptr<Learner> learner;  // the trained weights (online network acts)
+  std::unique_ptr<Learner> learner;      // the trained weights (online network acts)
+  std::uint64_t first_success_step = 0;  // the run's first training success (0: none yet)
 };
 
 // Reads the run header (read_run_header) and the learner section; the rest of the file

@@ -73,7 +73,8 @@ StepReport train_step(Run& run) {
   TrainState& st = run.st;
   StepReport out;
   // act, step, store
-  out.epsilon = epsilon_at(c.epsilon, st.step, c.steps);
+  out.epsilon = epsilon_since(c.epsilon, st.step, c.steps, c.epsilon_from_first_success,
+                              st.first_success_step);
   const int a = act(*run.learner, env_frame(run.env), out.epsilon, st.explore);
   const kitchen::Action action = decode_action(a);
   if (run.episodes) episode_log_action(*run.episodes, action);  // episode log hook
@@ -88,7 +89,7 @@ StepReport train_step(Run& run) {
       episode_log_end(*run.episodes, kitchen::hash(*run.env.data), EpisodeKind::Training, st.step);
     ++st.episodes;
     if (r.success) {
-      ++st.successes;
+      if (st.successes++ == 0) st.first_success_step = st.step;
       memory_copy_episode(run.main, st.episode_start, run.sil);
     }
     start_episode(run);

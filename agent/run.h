@@ -24,28 +24,30 @@
 namespace agent {
 
 // Everything of the loop that is not in the learner, the env or the experience memory: one list for
-// save, load and hash.
+// save, load and hash. X(name, type, since): `since` is the run-checkpoint version that added
+// the field (an older checkpoint does not hold it, and reads it as 0).
 // clang-format off
-#define LK_TRAIN_STATE(X)                                                          \
-  X(step, std::uint64_t)            /* env steps taken */                          \
-  X(episodes, std::uint64_t)        /* training episodes finished */               \
-  X(successes, std::uint64_t)       /* ... of which successful */                  \
-  X(episode_seeds, std::uint64_t)   /* splitmix state: one seed per episode */     \
-  X(explore, engine::Rng)           /* epsilon-greedy draws */                     \
-  X(episode_start, std::uint64_t)   /* memory seq of the episode's first frame */  \
-  X(episode_return, double)                                                        \
-  X(loss_sum, double)               /* since the last metrics row */               \
-  X(aux_sum, double)                                                               \
-  X(loss_n, std::uint64_t)                                                         \
-  X(evals, std::uint64_t)           /* metrics rows written */                     \
-  X(max_eval_success, double)                                                      \
-  X(last_eval_success, double)                                                     \
-  X(seconds, double)                /* wall time spent training (not evaluating) */    \
-  X(logged_episodes, std::uint64_t) /* records in OUT/episodes.bin at the checkpoint */
+#define LK_TRAIN_STATE(X)                                                              \
+  X(step, std::uint64_t, 1)            /* env steps taken */                          \
+  X(episodes, std::uint64_t, 1)        /* training episodes finished */               \
+  X(successes, std::uint64_t, 1)       /* ... of which successful */                  \
+  X(episode_seeds, std::uint64_t, 1)   /* splitmix state: one seed per episode */     \
+  X(explore, engine::Rng, 1)           /* epsilon-greedy draws */                     \
+  X(episode_start, std::uint64_t, 1)   /* memory seq of the episode's first frame */  \
+  X(episode_return, double, 1)                                                        \
+  X(loss_sum, double, 1)               /* since the last metrics row */               \
+  X(aux_sum, double, 1)                                                               \
+  X(loss_n, std::uint64_t, 1)                                                         \
+  X(evals, std::uint64_t, 1)           /* metrics rows written */                     \
+  X(max_eval_success, double, 1)                                                      \
+  X(last_eval_success, double, 1)                                                     \
+  X(seconds, double, 1)                /* wall time spent training (not evaluating) */ \
+  X(logged_episodes, std::uint64_t, 1) /* records in OUT/episodes.bin at the checkpoint */ \
+  X(first_success_step, std::uint64_t, 12) /* step at which the first success ended (0: none) */
 // clang-format on
 
 struct TrainState {
-#define LK_X(name, T) T name{};
+#define LK_X(name, T, since) T name{};
   LK_TRAIN_STATE(LK_X)
 #undef LK_X
 };

@@ -56,12 +56,13 @@ void get_field(Reader& r, T* v, const char*) {
 }
 
 void save_state(const TrainState& s, Writer& w) {
-#define LK_X(name, T) w.pod(s.name);
+#define LK_X(name, T, since) w.pod(s.name);
   LK_TRAIN_STATE(LK_X)
 #undef LK_X
 }
-void load_state(TrainState& s, Reader& r) {
-#define LK_X(name, T) r.pod(&s.name);
+void load_state(TrainState& s, Reader& r, std::uint32_t version) {
+#define LK_X(name, T, since) \
+  if (version >= since) r.pod(&s.name);
   LK_TRAIN_STATE(LK_X)
 #undef LK_X
 }
@@ -150,10 +151,10 @@ namespace {
 // The sections after the learner (state, then the replay and SIL experience memories when
 // stored), read as load_run reads them but kept nowhere: every
 // checksum is verified and no byte may follow the last section, so a policy reader refuses
-// the damage that resume would refuse.
-void verify_after_learner(Reader& r, std::uint32_t version) {
+// the damage that resume would refuse. Returns the loop state's first_success_step.
+std::uint64_t verify_after_learner(Reader& r, std::uint32_t version) {
   TrainState st;
-  load_state(st, r);
+  load_state(st, r, version);
   auto saved = std::make_unique<kitchen::Data>();
   r.bytes(saved.get(), sizeof(kitchen::Data));
   auto open = std::make_unique<OpenEpisode>();
@@ -180,6 +181,7 @@ void verify_after_learner(Reader& r, std::uint32_t version) {
     r.section_end();
   }
   r.expect_end();  // bytes after the last section: not this format, or appended to
+  return st.first_success_step;
 }
 
 }  // namespace
@@ -192,7 +194,7 @@ CheckpointLearner read_checkpoint_learner(const std::string& checkpoint) {
   p.learner = make_learner(p.cfg);
   learner_load(*p.learner, r);
   r.section_end();
-  verify_after_learner(r, version);
+  p.first_success_step = verify_after_learner(r, version);
   return p;
 }
 
@@ -237,7 +239,7 @@ void load_run(Run& run, const std::string& run_dir, bool progress, LoadedRun& ou
   build_run(run, c);
   learner_load(*run.learner, r);
   r.section_end();
-  load_state(run.st, r);
+  load_state(run.st, r, version);
   if (run.st.step > c.steps)
     throw FormatError(r.path() + ": malformed state (step " + std::to_string(run.st.step) +
                       " beyond the run's budget of " + std::to_string(c.steps) + ")");

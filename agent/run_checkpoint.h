@@ -33,7 +33,9 @@ class Writer;
 // 9: the protocol's name after the preset (an older checkpoint reads as protocol_of)
 // 10: visibility after the patch (an older checkpoint reads as "rendered", the only mode it had)
 // 11: layout after the visibility (an older checkpoint reads as layout 1, the only one it had)
-inline constexpr std::uint32_t kRunVersion = 11;
+// 12: epsilon_from_first_success after the schedule, and the loop state's first_success_step
+//     (an older checkpoint reads as off and 0: its schedule ran from step 0)
+inline constexpr std::uint32_t kRunVersion = 12;
 inline constexpr std::uint32_t kOldestRunVersion = 6;
 // What a checkpoint may ask for, checked before anything is allocated from it (a forged
 // header would otherwise size the buffers by its numbers): buffer capacities up to 4x the
@@ -57,7 +59,8 @@ TrainConfig read_run_header(Reader& r, std::uint32_t* version = nullptr);
 // `train --resume` refuses them (FormatError, one line naming the file).
 struct CheckpointLearner {
   TrainConfig cfg;
-  std::unique_ptr<Learner> learner;  // agent/run.h make_learner, then the saved weights
+  std::unique_ptr<Learner> learner;      // agent/run.h make_learner, then the saved weights
+  std::uint64_t first_success_step = 0;  // the loop state's (0: no training success yet)
 };
 CheckpointLearner read_checkpoint_learner(const std::string& checkpoint);
 

@@ -1,6 +1,7 @@
 // Checking and recording a run's configuration (see train_config.h).
 #include "agent/train_config.h"
 
+#include <cstring>
 #include <sstream>
 #include <stdexcept>
 
@@ -27,6 +28,13 @@ void put_value(std::ostream& o, const EpsilonSchedule& e) {
 template <class T>
 void put_value(std::ostream& o, const T& v) {
   o << v;
+}
+
+// A setting added after config.txt's lines settled is written only when it is on, so that
+// the config.txt of a run without it (and a sweep's expected config.txt of such a run) is
+// the one earlier builds wrote.
+bool left_out(const TrainConfig& c, const char* name) {
+  return std::strcmp(name, "epsilon_from_first_success") == 0 && !c.epsilon_from_first_success;
 }
 
 }  // namespace
@@ -117,10 +125,12 @@ kitchen::KitchenConfig kitchen_config_of(const TrainConfig& c) {
 
 std::string config_text(const TrainConfig& c) {
   std::ostringstream o;
-#define LK_X(name, since) \
-  o << #name " ";         \
-  put_value(o, c.name);   \
-  o << "\n";
+#define LK_X(name, since)    \
+  if (!left_out(c, #name)) { \
+    o << #name " ";          \
+    put_value(o, c.name);    \
+    o << "\n";               \
+  }
   LK_TRAIN_CONFIG(LK_X)
 #undef LK_X
   return o.str();

@@ -27,14 +27,17 @@ struct TrainConfig {
   std::string preset = "compact";
   std::string protocol = "paper";  // the named protocol the settings start from
   std::uint64_t seed = 1;
-  std::uint64_t steps = 500000;          // the paper's sample budget
-  std::uint64_t eval_every = 25000;      // paper: evaluate every 25K frames ...
-  std::uint64_t eval_frames = 5000;      // ... for 5K frames
-  float eval_epsilon = 0.1f;             // paper appendix table
-  std::uint64_t learn_start = 1000;      // env steps before the first update (paper silent)
-  int update_every = 0;                  // env steps per gradient step; 0: the preset's
-                                         // default_update_every (docs/agent.md)
-  EpsilonSchedule epsilon;               // 1 -> 0.1 (docs/agent.md)
+  std::uint64_t steps = 500000;      // the paper's sample budget
+  std::uint64_t eval_every = 25000;  // paper: evaluate every 25K frames ...
+  std::uint64_t eval_frames = 5000;  // ... for 5K frames
+  float eval_epsilon = 0.1f;         // paper appendix table
+  std::uint64_t learn_start = 1000;  // env steps before the first update (paper silent)
+  int update_every = 0;              // env steps per gradient step; 0: the preset's
+                                     // default_update_every (docs/agent.md)
+  EpsilonSchedule epsilon;           // 1 -> 0.1 (docs/agent.md)
+  // the schedule's clock starts at the end of the first successful training episode, and
+  // epsilon stays at its start until then (docs/agent.md "Exploration"; off: the paper's)
+  bool epsilon_from_first_success = false;
   float lr = 1.8e-5f;                    // Adam learning rate (paper appendix table)
   float target_tau = 0.00067f;           // Polyak target smoothing per gradient step (paper)
   float q_init = 0.0f;                   // added to the Q heads' output biases at init
@@ -74,6 +77,7 @@ struct TrainConfig {
   X(learn_start, 1)         \
   X(update_every, 1)        \
   X(epsilon, 1)             \
+  X(epsilon_from_first_success, 12) \
   X(lr, 4)                  \
   X(target_tau, 4)          \
   X(q_init, 5)              \

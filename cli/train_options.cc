@@ -26,6 +26,9 @@ void add_train_config_options(CLI::App* cmd, agent::TrainConfig& c) {
   cmd->add_option("--epsilon-fraction", c.epsilon.fraction,
                   "Fraction of the steps over which epsilon goes 1 -> 0.1")
       ->check(real(0, 1));
+  cmd->add_flag("--epsilon-from-first-success", c.epsilon_from_first_success,
+                "Epsilon stays at 1 until a training episode first succeeds, and its schedule "
+                "runs from there (off: from step 0, the paper's)");
   cmd->add_option("--lr", c.lr, "Adam learning rate (paper: 1.8e-5)")
       ->check(real(0, 1, Open::Both));
   cmd->add_option("--target-tau", c.target_tau,

@@ -53,6 +53,7 @@ agent::TrainConfig unusual_config() {
   c.epsilon.start = 0.9f;
   c.epsilon.end = 0.05f;
   c.epsilon.fraction = 0.3f;
+  c.epsilon_from_first_success = true;
   c.lr = 3e-4f;
   c.target_tau = 0.02f;
   c.q_init = -1.5f;
@@ -93,6 +94,11 @@ TEST(RunCheckpoint, HeaderWritesReadsAndListsEveryField) {
   EXPECT_NE(text.find("\nprotocol results\n"), std::string::npos) << text;
   EXPECT_NE(text.find("\nepsilon 0.9 -> 0.05 over 0.3 of the steps\n"), std::string::npos);
   EXPECT_NE(text.find("\nsil_return_bound 1\n"), std::string::npos);
+  EXPECT_NE(text.find("\nepsilon_from_first_success 1\n"), std::string::npos);
+  // off, the setting has no line: config.txt is the one earlier builds wrote
+  agent::TrainConfig off = c;
+  off.epsilon_from_first_success = false;
+  EXPECT_EQ(agent::config_text(off).find("epsilon_from_first_success"), std::string::npos);
 }
 
 // A version-8 header (before the protocol's name, the visibility and the layout) still
@@ -149,6 +155,7 @@ TEST(RunCheckpoint, Version8HeadersReadWithTheirSettingsProtocol) {
     EXPECT_EQ(back.sil_return_bound, c.sil_return_bound);
     EXPECT_EQ(back.visibility, "rendered");         // the only mode before version 10
     EXPECT_EQ(back.layout, kitchen::kFirstLayout);  // the only layout before version 11
+    EXPECT_FALSE(back.epsilon_from_first_success);  // the schedule ran from step 0 before 12
   }
 }
 
@@ -256,7 +263,7 @@ TEST(RunCheckpoint, ForgedCountsStepsAndTrailingBytesAreRefused) {
   // the kitchen state behind the state's counters: a held object that is not held
   {
     constexpr std::size_t kStateBytes = 0
-#define LK_X(name, T) +sizeof(T)
+#define LK_X(name, T, since) +sizeof(T)
         LK_TRAIN_STATE(LK_X)
 #undef LK_X
         ;
@@ -277,6 +284,65 @@ TEST(RunCheckpoint, ForgedCountsStepsAndTrailingBytesAreRefused) {
 // The policy reader (eval, explain, record --policy, probe) verifies the whole file as
 // resume does: damage after the learner section and bytes after the last section are refused
 // in one line naming the file, for a full and a slim checkpoint.
+// A version-11 checkpoint (before the first-success clock) resumes: its header has no
+// epsilon_from_first_success and its state no first_success_step, which read as off and 0
+// while every other field reads as written. Made from a version-12 file: the version set to
+// 11 and both fields cut out.
+TEST(RunCheckpoint, Version11CheckpointsResumeWithoutTheFirstSuccessClock) {
+  const std::string dir = fresh_dir("v11") + "/run";
+  agent::TrainConfig c = agent_test::tiny_train_config("oracle", dir);
+  c.task = "toast-bread";
+  c.seed = 5;  // a random run of this seed succeeds in its first 3,000 steps
+  c.steps = c.eval_every = 3000;
+  c.learn_start = 3000;  // no update
+  agent::train(c);
+  const std::string path = dir + "/checkpoint.bin";
+  std::string b = agent_test::read_bytes(path);
+  std::vector<std::size_t> ends = agent_test::section_ends(b);
+  // the header's byte of the setting: where a header with it on differs
+  std::string on;
+  {
+    agent::Reader r(path);
+    agent::TrainConfig h = agent::read_run_header(r);
+    h.epsilon_from_first_success = true;
+    const std::string tmp = dir + "/on.bin";
+    agent::Writer w;
+    w.open(tmp);
+    agent::write_run_header(h, w);
+    w.commit();
+    on = agent_test::read_bytes(tmp);
+  }
+  std::size_t flag = 0;
+  while (flag < ends[0] && on[flag] == b[flag]) ++flag;
+  ASSERT_LT(flag, ends[0]);
+  ASSERT_EQ(b[flag], '\0');
+  b.erase(flag, 1);
+  for (std::size_t& e : ends) e -= 1;
+  // the state's last field
+  constexpr std::size_t kStateBytes = 0
+#define LK_X(name, T, since) +sizeof(T)
+      LK_TRAIN_STATE(LK_X)
+#undef LK_X
+      ;
+  const std::size_t field = agent_test::section_begin(ends, 2) + kStateBytes - 8;
+  std::uint64_t first = 0;
+  std::memcpy(&first, &b[field], 8);
+  ASSERT_GT(first, 0u) << "the reference run has no training success to lose";
+  b.erase(field, 8);
+  for (std::size_t i = 2; i < ends.size(); ++i) ends[i] -= 8;
+  const std::uint32_t version = 11;
+  std::memcpy(&b[8], &version, 4);  // after the 8-byte magic
+  agent_test::reseal(b, ends);
+  agent_test::write_bytes(path, b);
+  agent::Run run;
+  agent::LoadedRun loaded;
+  agent::load_run(run, dir, false, loaded);
+  EXPECT_EQ(run.st.first_success_step, 0u);
+  EXPECT_EQ(run.st.step, 3000u);
+  EXPECT_GT(run.st.successes, 0u);
+  EXPECT_FALSE(run.cfg.epsilon_from_first_success);
+}
+
 TEST(RunCheckpoint, PolicyReaderVerifiesTheWholeFile) {
   const std::string dir = fresh_dir("policy_whole") + "/run";
   agent::TrainConfig c = agent_test::tiny_train_config("aodqn", dir);

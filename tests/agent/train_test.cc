@@ -16,6 +16,7 @@
 #include <string>
 
 #include "agent/evaluation.h"
+#include "agent/run.h"
 #include "agent/run_checkpoint.h"
 #include "agent/serialize.h"
 #include "agent/slim_checkpoint.h"
@@ -134,6 +135,69 @@ void train_killed_at(agent::TrainConfig c, std::uint64_t kill_step) {
     return 0;  // not reached
   });
   ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL);
+}
+
+// --epsilon-from-first-success: epsilon is the schedule's start until a training episode
+// first succeeds, then the schedule counted from that episode's end; without it, the
+// schedule from step 0. Both runs record the step of their first success.
+TEST(Train, EpsilonFromTheFirstSuccessHoldsUntilItAndRunsFromIt) {
+  for (const bool anchored : {false, true}) {
+    agent::TrainConfig c = tiny_run("oracle", "");
+    c.task = "toast-bread";
+    c.seed = 5;  // its first training success comes in its first 3,000 steps
+    c.steps = 6000;
+    c.learn_start = 6000;  // random acting only: the test is about the schedule
+    c.epsilon.fraction = 0.5f;
+    c.epsilon_from_first_success = anchored;
+    agent::Run run;
+    agent::build_run(run, c);
+    agent::start_episode(run);
+    std::uint64_t first = 0;
+    int checked_after = 0;
+    while (run.st.step < c.steps) {
+      const std::uint64_t at = run.st.step;
+      const agent::StepReport s = agent::train_step(run);
+      const float want = !anchored    ? agent::epsilon_at(c.epsilon, at, c.steps)
+                         : first == 0 ? c.epsilon.start
+                                      : agent::epsilon_at(c.epsilon, at - first, c.steps);
+      ASSERT_EQ(s.epsilon, want) << "step " << at << (anchored ? " anchored" : "");
+      if (first != 0) ++checked_after;
+      if (s.result.done && s.result.success && first == 0) first = run.st.step;
+    }
+    ASSERT_GT(first, 0u) << "no training success in the budget: the test cannot see the clock";
+    EXPECT_GT(first, 100u) << "a first success this early leaves the hold untested";
+    EXPECT_GT(checked_after, 0);
+    EXPECT_EQ(run.st.first_success_step, first);
+  }
+}
+
+// The first-success clock survives a kill and resume: the resumed run is the whole one.
+TEST(Train, EpsilonFromTheFirstSuccessResumesBitIdentically) {
+  const std::string whole = fresh_dir("anchored_whole"), killed = fresh_dir("anchored_killed");
+  const auto anchored = [](const std::string& dir) {
+    agent::TrainConfig c = tiny_run("oracle", dir);
+    c.task = "toast-bread";
+    c.seed = 5;  // its first training success comes before the checkpoint at 3,000
+    c.steps = 6000;
+    c.eval_every = 3000;
+    c.update_every = 16;
+    c.epsilon.fraction = 0.5f;
+    c.epsilon_from_first_success = true;
+    return c;
+  };
+  const agent::TrainResult r = agent::train(anchored(whole));
+  agent::TrainConfig plain = anchored("");
+  plain.epsilon_from_first_success = false;
+  EXPECT_NE(agent::train(plain).weights_hash, r.weights_hash) << "the setting changed nothing";
+  ASSERT_NO_FATAL_FAILURE(train_killed_at(anchored(killed), 4500));
+  const agent::CheckpointLearner at_kill =
+      agent::read_checkpoint_learner(killed + "/checkpoint.bin");
+  ASSERT_GT(at_kill.first_success_step, 0u) << "the checkpoint resumed from holds no first success";
+  const agent::TrainResult resumed = agent::resume(killed);
+  EXPECT_EQ(resumed.weights_hash, r.weights_hash);
+  EXPECT_EQ(deterministic_metrics(killed), deterministic_metrics(whole));
+  EXPECT_NE(file_bytes(whole + "/config.txt").find("\nepsilon_from_first_success 1\n"),
+            std::string::npos);
 }
 
 TEST(Train, ResumeAfterSigkillIsBitIdentical) {
