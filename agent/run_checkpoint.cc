@@ -245,6 +245,13 @@ void load_run(Run& run, const std::string& run_dir, bool progress, LoadedRun& ou
                       " beyond the run's budget of " + std::to_string(c.steps) + ")");
   if (run.st.logged_episodes > 0xFFFFFFFFull)
     throw FormatError(r.path() + ": malformed state (episode log record count)");
+  // since version 12 the first success's step is recorded with the success count
+  if (version >= 12 && (run.st.first_success_step > run.st.step ||
+                        (run.st.first_success_step == 0) != (run.st.successes == 0)))
+    throw FormatError(r.path() + ": malformed state (first success at step " +
+                      std::to_string(run.st.first_success_step) + " with " +
+                      std::to_string(run.st.successes) + " successes in " +
+                      std::to_string(run.st.step) + " steps)");
   auto saved = std::make_unique<kitchen::Data>();
   r.bytes(saved.get(), sizeof(kitchen::Data));
   std::string why;  // the checksum proves the bytes were written, not that the state is one

@@ -277,13 +277,18 @@ TEST(RunCheckpoint, ForgedCountsStepsAndTrailingBytesAreRefused) {
     agent_test::reseal(b, ends);
     const std::string why = refusal(b);
     EXPECT_NE(why.find("malformed kitchen state (held_id 3"), std::string::npos) << why;
+    // the state's last field, the first success's step: past the step, or set without a
+    // success (this run has none)
+    for (const std::uint64_t first : {std::uint64_t{~0ull}, std::uint64_t{7}}) {
+      std::string f = good;
+      std::memcpy(&f[at - 8], &first, 8);
+      agent_test::reseal(f, ends);
+      EXPECT_NE(refusal(f).find("malformed state (first success"), std::string::npos) << refusal(f);
+    }
   }
   EXPECT_EQ(refusal(good), "accepted");
 }
 
-// The policy reader (eval, explain, record --policy, probe) verifies the whole file as
-// resume does: damage after the learner section and bytes after the last section are refused
-// in one line naming the file, for a full and a slim checkpoint.
 // A version-11 checkpoint (before the first-success clock) resumes: its header has no
 // epsilon_from_first_success and its state no first_success_step, which read as off and 0
 // while every other field reads as written. Made from a version-12 file: the version set to
@@ -343,6 +348,9 @@ TEST(RunCheckpoint, Version11CheckpointsResumeWithoutTheFirstSuccessClock) {
   EXPECT_FALSE(run.cfg.epsilon_from_first_success);
 }
 
+// The policy reader (eval, explain, record --policy, probe) verifies the whole file as
+// resume does: damage after the learner section and bytes after the last section are refused
+// in one line naming the file, for a full and a slim checkpoint.
 TEST(RunCheckpoint, PolicyReaderVerifiesTheWholeFile) {
   const std::string dir = fresh_dir("policy_whole") + "/run";
   agent::TrainConfig c = agent_test::tiny_train_config("aodqn", dir);
