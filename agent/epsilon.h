@@ -13,7 +13,7 @@ namespace agent {
 struct EpsilonSchedule {
   float start = 1.0f;
   float end = 0.1f;
-  float fraction = 0.4f;  // of the training budget (docs/agent.md "Exploration")
+  float fraction = 0.4f;  // of the training budget (docs/agent.md "Learning")
 };
 
 inline float epsilon_at(const EpsilonSchedule& e, std::uint64_t step, std::uint64_t total) {

@@ -36,7 +36,7 @@ struct TrainConfig {
                                      // default_update_every (docs/agent.md)
   EpsilonSchedule epsilon;           // 1 -> 0.1 (docs/agent.md)
   // the schedule's clock starts at the end of the first successful training episode, and
-  // epsilon stays at its start until then (docs/agent.md "Exploration"; off: the paper's)
+  // epsilon stays at its start until then (docs/agent.md "Learning"; off: the paper's)
   bool epsilon_from_first_success = false;
   float lr = 1.8e-5f;                    // Adam learning rate (paper appendix table)
   float target_tau = 0.00067f;           // Polyak target smoothing per gradient step (paper)
@@ -64,29 +64,29 @@ struct TrainConfig {
 // of an older version does not hold it, and reads it as TrainConfig's default - or, for
 // the protocol, as agent::protocol_of).
 // clang-format off
-#define LK_TRAIN_CONFIG(X)  \
-  X(task, 1)                \
-  X(agent, 1)               \
-  X(preset, 1)              \
-  X(protocol, 9)            \
-  X(seed, 1)                \
-  X(steps, 1)               \
-  X(eval_every, 1)          \
-  X(eval_frames, 1)         \
-  X(eval_epsilon, 1)        \
-  X(learn_start, 1)         \
-  X(update_every, 1)        \
-  X(epsilon, 1)             \
+#define LK_TRAIN_CONFIG(X)          \
+  X(task, 1)                        \
+  X(agent, 1)                       \
+  X(preset, 1)                      \
+  X(protocol, 9)                    \
+  X(seed, 1)                        \
+  X(steps, 1)                       \
+  X(eval_every, 1)                  \
+  X(eval_frames, 1)                 \
+  X(eval_epsilon, 1)                \
+  X(learn_start, 1)                 \
+  X(update_every, 1)                \
+  X(epsilon, 1)                     \
   X(epsilon_from_first_success, 12) \
-  X(lr, 4)                  \
-  X(target_tau, 4)          \
-  X(q_init, 5)              \
-  X(model_temperature, 6)   \
-  X(sil_return_bound, 7)    \
-  X(replay_frames, 1)       \
-  X(sil_frames, 1)          \
-  X(patch, 1)               \
-  X(visibility, 10)         \
+  X(lr, 4)                          \
+  X(target_tau, 4)                  \
+  X(q_init, 5)                      \
+  X(model_temperature, 6)           \
+  X(sil_return_bound, 7)            \
+  X(replay_frames, 1)               \
+  X(sil_frames, 1)                  \
+  X(patch, 1)                       \
+  X(visibility, 10)                 \
   X(layout, 11)
 // clang-format on
 

@@ -283,7 +283,8 @@ TEST(RunCheckpoint, ForgedCountsStepsAndTrailingBytesAreRefused) {
       std::string f = good;
       std::memcpy(&f[at - 8], &first, 8);
       agent_test::reseal(f, ends);
-      EXPECT_NE(refusal(f).find("malformed state (first success"), std::string::npos) << refusal(f);
+      const std::string first_why = refusal(f);
+      EXPECT_NE(first_why.find("malformed state (first success"), std::string::npos) << first_why;
     }
   }
   EXPECT_EQ(refusal(good), "accepted");
