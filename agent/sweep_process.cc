@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <csignal>
@@ -18,6 +19,7 @@
 #include "agent/duration_text.h"
 #include "agent/serialize.h"
 #include "agent/sweep_status.h"
+#include "nets/thread_pool.h"
 
 namespace agent {
 
@@ -121,22 +123,49 @@ void spawn_logged(const std::string& dir, const SweepCell& c, std::vector<std::s
   out->lock_fd = lock;
 }
 
-// Forks `loadkit train` for cell c in dir; false when another process holds the cell. A
-// new attempt makes the cell's slim record stale.
-bool start_cell(const std::string& dir, const SweepCell& c, const std::string& loadkit,
+// The value of a planned command's --threads (either spelling; at, len: where its tokens
+// are), len 0 when it has none. Not a number reads as 0, which train refuses.
+int planned_threads(const std::vector<std::string>& args, std::size_t* at, std::size_t* len) {
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "--threads" && i + 1 < args.size()) {
+      *at = i;
+      *len = 2;
+      return std::atoi(args[i + 1].c_str());
+    }
+    if (a.rfind("--threads=", 0) == 0) {
+      *at = i;
+      *len = 1;
+      return std::atoi(a.c_str() + 10);
+    }
+  }
+  return 0;
+}
+
+// Forks `loadkit train` for cell c in dir with `threads` learner threads; false when
+// another process holds the cell. A new attempt makes the cell's slim record stale.
+bool start_cell(const std::string& dir, const SweepCell& c, const std::string& loadkit, int threads,
                 bool own_group, Launch* out) {
   const int lock = try_lock_cell(dir, c);
   if (lock < 0) return false;
   std::remove(cell_slim_path(dir, c).c_str());
   const bool resume = exists(dir + "/" + c.run_dir + "/checkpoint.bin");
   std::vector<std::string> args = {loadkit, "train"};
-  if (resume)
+  if (resume) {
     args.insert(args.end(), {"--resume", c.run_dir});
-  else
+  } else {
     args.insert(args.end(), c.train_args.begin(), c.train_args.end());
+    std::size_t at = 0, len = 0;
+    planned_threads(c.train_args, &at, &len);  // replaced by the one --threads below
+    if (len > 0) args.erase(args.begin() + 2 + at, args.begin() + 2 + at + len);
+  }
+  args.insert(args.end(), {"--threads", std::to_string(threads)});
+  std::string command = "loadkit";
+  for (std::size_t i = 1; i < args.size(); ++i) command += " " + args[i];
   spawn_logged(dir, c, args,
                "== loadkit sweep: cell " + std::to_string(c.index) +
-                   (resume ? " resumes" : " starts") + " at " + timestamp() + " ==\n",
+                   (resume ? " resumes" : " starts") + " at " + timestamp() + ": " + command +
+                   " ==\n",
                lock, own_group, out);
   out->slimming = false;
   return true;
@@ -198,12 +227,14 @@ std::uint64_t steps_reached(const std::string& dir, const SweepCell& c, bool don
 
 }  // namespace
 
-int usable_cores() {
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) return CPU_COUNT(&set);
-  const long n = sysconf(_SC_NPROCESSORS_ONLN);
-  return n > 0 ? static_cast<int>(n) : 1;
+int cell_threads(const SweepCell& c, int threads, int jobs, int allocated) {
+  if (threads > 0) return threads;
+  std::size_t at = 0, len = 0;
+  const int planned = planned_threads(c.train_args, &at, &len);
+  if (len > 0) return planned;
+  if (allocated > 0) return std::min(allocated, nets::kMaxThreads);
+  const int share = nets::usable_cpus() / (jobs > 0 ? jobs : 1);
+  return std::min(std::max(share, 1), nets::kMaxThreads);
 }
 
 SweepRunResult run_sweep(const std::string& dir, const std::vector<SweepCell>& cells,
@@ -274,7 +305,8 @@ SweepRunResult run_sweep(const std::string& dir, const std::vector<SweepCell>& c
       Launch l;
       l.cell = i;
       if (slim ? start_slim(dir, cells[i], o.loadkit, /*own_group=*/true, &l)
-               : start_cell(dir, cells[i], o.loadkit, /*own_group=*/true, &l))
+               : start_cell(dir, cells[i], o.loadkit, cell_threads(cells[i], o.threads, o.jobs),
+                            /*own_group=*/true, &l))
         running.push_back(l);
       else {
         ++r.busy;
@@ -374,7 +406,7 @@ int slim_foreground(const std::string& dir, const SweepCell& c, const std::strin
 }  // namespace
 
 int run_cell_foreground(const std::string& dir, const SweepCell& c, const std::string& loadkit,
-                        std::FILE* out, bool slim) {
+                        std::FILE* out, bool slim, int threads) {
   const CellStatus s = cell_status(dir, c);
   if (s.state == CellState::kDone) {
     std::fprintf(out, "loadkit sweep: cell %d (%s) is done already\n", c.index, c.run_dir.c_str());
@@ -384,7 +416,10 @@ int run_cell_foreground(const std::string& dir, const SweepCell& c, const std::s
   install({SIGINT, SIGTERM, SIGUSR1});
   Launch l;
   // same process group: a terminal's Ctrl-C and Slurm's signals reach the cell directly
-  if (!start_cell(dir, c, loadkit, /*own_group=*/false, &l)) {
+  const char* slurm_cpus = std::getenv("SLURM_CPUS_PER_TASK");
+  const int allocated = slurm_cpus != nullptr ? std::atoi(slurm_cpus) : 0;
+  if (!start_cell(dir, c, loadkit, cell_threads(c, threads, 1, allocated), /*own_group=*/false,
+                  &l)) {
     restore({SIGINT, SIGTERM, SIGUSR1});
     throw SweepError("cell " + std::to_string(c.index) + " (" + c.run_dir +
                      ") is running elsewhere (" + cell_lock_path(dir, c) + " is held)");

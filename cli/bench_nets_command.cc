@@ -46,7 +46,7 @@ void add_bench_nets_command(CLI::App& bench) {
   cmd->add_option("--updates", o->updates, "Timed updates after one warm-up")
       ->check(integer(1, 100000));
   cmd->add_flag("--no-sgemm", o->no_sgemm, "Skip the SGEMM reference measurement");
-  cmd->add_option("--threads", o->threads, "Threads (default: the machine's cores)")
+  cmd->add_option("--threads", o->threads, "Threads (default: the cores this process may use)")
       ->check(CLI::Range(1, nets::kMaxThreads));
   cmd->callback([o] {
     if (o->preset != "paper" && o->preset != "compact")

@@ -35,8 +35,9 @@ void add_eval_command(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "Evaluation seed");
   cmd->add_option("--epsilon", o->epsilon, "Exploration during evaluation (paper: 0.1)")
       ->check(real(0, 1));
-  cmd->add_option("--threads", o->threads,
-                  "Network threads (default: the machine's cores; the results are the same)")
+  cmd->add_option(
+         "--threads", o->threads,
+         "Network threads (default: the cores this process may use; the results are the same)")
       ->check(integer(1, nets::kMaxThreads));
   cmd->add_flag("--json", o->json, "Print one JSON object");
   cmd->add_flag("--stages", o->stages,

@@ -24,6 +24,7 @@
 #include "agent/sweep_status.h"
 #include "cli/commands.h"
 #include "cli/sweep_cells.h"
+#include "nets/thread_pool.h"
 
 namespace cli {
 
@@ -191,6 +192,7 @@ void add_sweep_slurm_command(CLI::App& sweep) {
   struct CellOpts {
     std::string dir;
     int index = -1;
+    int threads = 0;
     bool slim = false;
   };
   auto co = std::make_shared<CellOpts>();
@@ -198,13 +200,18 @@ void add_sweep_slurm_command(CLI::App& sweep) {
   cell->add_option("index", co->index, "Cell index (manifest.tsv's first column)")->required();
   cell->add_flag("--slim", co->slim,
                  "When the cell is done, replace its checkpoint by its slim copy (loadkit slim)");
+  cell->add_option("--threads", co->threads,
+                   "Learner threads (default: the plan's --threads, else SLURM_CPUS_PER_TASK, "
+                   "else the usable cores)")
+      ->check(integer(1, nets::kMaxThreads));
   cell->callback([co] {
     const std::vector<agent::SweepCell> cells = load_sweep(co->dir);
     if (co->index < 0 || co->index >= static_cast<int>(cells.size()))
       throw Error("cell " + std::to_string(co->index) + " is not in " + co->dir + " (it has " +
                   std::to_string(cells.size()) + " cells)");
-    const int status = agent::run_cell_foreground(
-        co->dir, cells[static_cast<std::size_t>(co->index)], loadkit_binary(), stdout, co->slim);
+    const int status =
+        agent::run_cell_foreground(co->dir, cells[static_cast<std::size_t>(co->index)],
+                                   loadkit_binary(), stdout, co->slim, co->threads);
     if (status != 0)
       throw Exit(status, "cell " + std::to_string(co->index) + " ended with status " +
                              std::to_string(status));

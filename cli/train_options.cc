@@ -56,8 +56,9 @@ void add_train_config_options(CLI::App* cmd, agent::TrainConfig& c) {
       ->capture_default_str();
   add_layout_option(cmd, &c.layout);
   c.threads = nets::default_threads();
-  cmd->add_option("--threads", c.threads,
-                  "Learner threads (default: the machine's cores; the results are the same)")
+  cmd->add_option(
+         "--threads", c.threads,
+         "Learner threads (default: the cores this process may use; the results are the same)")
       ->check(integer(1, nets::kMaxThreads));
 }
 

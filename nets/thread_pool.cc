@@ -1,5 +1,8 @@
 #include "nets/thread_pool.h"
 
+#include <sched.h>
+#include <unistd.h>
+
 #include <stdexcept>
 #include <string>
 
@@ -29,10 +32,17 @@ inline void cpu_relax() {
 
 }  // namespace
 
+int usable_cpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0 && CPU_COUNT(&set) > 0) return CPU_COUNT(&set);
+  const long n = sysconf(_SC_NPROCESSORS_ONLN);
+  return n > 0 ? static_cast<int>(n) : 1;
+}
+
 int default_threads() {
-  const unsigned n = std::thread::hardware_concurrency();
-  if (n == 0) return 1;
-  return n > static_cast<unsigned>(kMaxThreads) ? kMaxThreads : static_cast<int>(n);
+  const int n = usable_cpus();
+  return n > kMaxThreads ? kMaxThreads : n;
 }
 
 ThreadPool::ThreadPool(int threads) : threads_(threads) {

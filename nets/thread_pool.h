@@ -82,7 +82,11 @@ class ThreadPool {
   void* ctx_ = nullptr;
 };
 
-// Threads of the machine (std::thread::hardware_concurrency, at least 1, at most kMaxThreads).
+// CPUs this process may run on, at least 1: its affinity mask, which taskset, a Slurm
+// allocation or a cgroup cpuset narrow (std::thread::hardware_concurrency counts the whole
+// machine's, many times a Slurm cell's share on a large node).
+int usable_cpus();
+// The learner's default thread count: usable_cpus(), at most kMaxThreads.
 int default_threads();
 
 // f(task, thread) for task in [0, tasks); f is called by reference (no copy, no allocation).

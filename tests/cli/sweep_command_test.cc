@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -52,6 +53,12 @@ bool exists(const std::string& path) {
 int lines(const std::string& s) {
   int n = 0;
   for (const char ch : s) n += ch == '\n';
+  return n;
+}
+
+int count(const std::string& text, const std::string& what) {
+  int n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
   return n;
 }
 
@@ -225,6 +232,17 @@ TEST(SweepCommand, RunReportsAFailedCellAndResumesAfterSigint) {
       << r.text;
   EXPECT_NE(r.text.find("loadkit: error: 1 of 2 cells failed"), std::string::npos) << r.text;
   EXPECT_TRUE(exists(d + "/fill-cup-oracle-2/summary.txt"));
+  // the log opens with the command, whose one --threads shares the usable cores between the
+  // two cells at once
+  const int share = std::max(1, std::atoi(sh("nproc").text.c_str()) / 2);
+  const std::string log2 = read(d + "/logs/fill-cup-oracle-2.log");
+  EXPECT_NE(log2.find(": loadkit train --task fill-cup --agent oracle --seed 2 "),
+            std::string::npos)
+      << log2;
+  EXPECT_NE(log2.find(" --out fill-cup-oracle-2 --threads " + std::to_string(share) + " ==\n"),
+            std::string::npos)
+      << log2;
+  EXPECT_EQ(count(log2, "--threads"), 1) << log2;
   const Out st = sh(kLoadkit + " sweep status " + d);
   EXPECT_NE(st.text.find("failed"), std::string::npos) << st.text;
   EXPECT_NE(st.text.find("2 cells: 1 done, 0 running, 1 failed, 0 pending"), std::string::npos)
@@ -243,11 +261,16 @@ TEST(SweepCommand, RunReportsAFailedCellAndResumesAfterSigint) {
   EXPECT_FALSE(exists(d + "/fill-cup-oracle-1/summary.txt"));
   EXPECT_NE(sh(kLoadkit + " sweep status " + d).text.find("resumes from its checkpoint"),
             std::string::npos);
-  const Out again = sh(kLoadkit + " sweep run " + d);
+  const Out again = sh(kLoadkit + " sweep run " + d + " --threads 2");
   EXPECT_EQ(again.status, 0) << again.text;
   EXPECT_TRUE(exists(d + "/fill-cup-oracle-1/summary.txt"));
   const std::string log = read(d + "/logs/fill-cup-oracle-1.log");
   EXPECT_NE(log.find("cell 0 resumes"), std::string::npos) << log;
+  // a resume gets --threads too (a checkpoint does not keep it): --threads 2 on the command
+  // line of this one
+  EXPECT_NE(log.find(": loadkit train --resume fill-cup-oracle-1 --threads 2 ==\n"),
+            std::string::npos)
+      << log;
   // one row per evaluation, none repeated across the stop
   const std::string m = read(d + "/fill-cup-oracle-1/metrics.csv");
   EXPECT_EQ(lines(m), 5) << m;
@@ -259,12 +282,6 @@ TEST(SweepCommand, RunReportsAFailedCellAndResumesAfterSigint) {
 long file_size(const std::string& path) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   return in ? static_cast<long>(in.tellg()) : -1;
-}
-
-int count(const std::string& text, const std::string& what) {
-  int n = 0;
-  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
-  return n;
 }
 
 // --slim: a cell done before (with its full checkpoint) and a cell trained now are both

@@ -152,6 +152,11 @@ grep -q 'cell 1 stopped before the time limit; requeued' "$S/sweep/logs/slurm-${
 for c in fill-cup-oracle-1 fill-cup-aodqn-1; do
   grep -q 'resumes' "$S/sweep/logs/$c.log" || fail "$c did not resume: $(cat "$S/sweep/logs/$c.log")"
 done
+# every start and resume ran with the CPUs Slurm gave the cell (--cpus-per-task, default 1)
+for c in fill-cup-oracle-1 fill-cup-aodqn-1 toast-bread-oracle-1 toast-bread-aodqn-1; do
+  grep '^== loadkit sweep: cell .* \(starts\|resumes\) at ' "$S/sweep/logs/$c.log" | grep -vq -- '--threads 1 ==$' &&
+    fail "$c ran with another thread count: $(grep '^== ' "$S/sweep/logs/$c.log")"
+done
 scontrol show job "$report" | grep -q 'ExitCode=0:0' || fail "report job: $(scontrol show job "$report")"
 [ -s "$S/sweep/report/report.md" ] || fail "no report/report.md"
 ls "$S/sweep/report/plot_fill-cup.png" "$S/sweep/report/plot_toast-bread.png" > /dev/null

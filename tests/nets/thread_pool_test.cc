@@ -1,7 +1,9 @@
 #include "nets/thread_pool.h"
 
 #include <gtest/gtest.h>
+#include <sched.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdint>
 #include <cstdlib>
@@ -75,6 +77,25 @@ TEST(ThreadPool, RefusesAThreadCountOutsideItsCapacity) {
   EXPECT_THROW(nets::ThreadPool(0), std::invalid_argument);
   EXPECT_THROW(nets::ThreadPool(nets::kMaxThreads + 1), std::invalid_argument);
   EXPECT_GE(nets::default_threads(), 1);
+}
+
+// The default follows the affinity mask (taskset, a Slurm allocation), not the machine's
+// core count: a process bound to one CPU gets one learner thread.
+TEST(ThreadPool, DefaultThreadsAreTheCpusThisProcessMayUse) {
+  cpu_set_t all;
+  CPU_ZERO(&all);
+  ASSERT_EQ(sched_getaffinity(0, sizeof all, &all), 0);
+  EXPECT_EQ(nets::usable_cpus(), CPU_COUNT(&all));
+  EXPECT_EQ(nets::default_threads(), std::min(CPU_COUNT(&all), nets::kMaxThreads));
+  int first = 0;
+  while (!CPU_ISSET(first, &all)) ++first;
+  cpu_set_t one;
+  CPU_ZERO(&one);
+  CPU_SET(first, &one);
+  ASSERT_EQ(sched_setaffinity(0, sizeof one, &one), 0);
+  const int bound = nets::default_threads();
+  ASSERT_EQ(sched_setaffinity(0, sizeof all, &all), 0);
+  EXPECT_EQ(bound, 1);
 }
 
 TEST(ThreadPool, RegionsDoNotAllocateAndWorkersAllocationsAreCounted) {
