@@ -148,11 +148,30 @@ TrainConfig read_run_header(Reader& r, std::uint32_t* version_out) {
 
 namespace {
 
+// The loop state's counts against each other and the run's budget: what a checksum cannot
+// prove (it proves the bytes were written, not that they are a state).
+void check_state(const TrainState& st, const TrainConfig& c, std::uint32_t version,
+                 const std::string& path) {
+  if (st.step > c.steps)
+    throw FormatError(path + ": malformed state (step " + std::to_string(st.step) +
+                      " beyond the run's budget of " + std::to_string(c.steps) + ")");
+  if (st.logged_episodes > 0xFFFFFFFFull)
+    throw FormatError(path + ": malformed state (episode log record count)");
+  // since version 12 the first success's step is recorded with the success count
+  if (version >= 12 &&
+      (st.first_success_step > st.step || (st.first_success_step == 0) != (st.successes == 0)))
+    throw FormatError(path + ": malformed state (first success at step " +
+                      std::to_string(st.first_success_step) + " with " +
+                      std::to_string(st.successes) + " successes in " + std::to_string(st.step) +
+                      " steps)");
+}
+
 // The sections after the learner (state, then the replay and SIL experience memories when
-// stored), read as load_run reads them but kept nowhere: every
-// checksum is verified and no byte may follow the last section, so a policy reader refuses
-// the damage that resume would refuse. Returns the loop state's first_success_step.
-std::uint64_t verify_after_learner(Reader& r, std::uint32_t version) {
+// stored), read as load_run reads them but kept nowhere: every checksum is verified, the
+// state is checked as load_run checks it, and no byte may follow the last section, so a
+// policy reader refuses the damage that resume would refuse. Returns the loop state's
+// first_success_step.
+std::uint64_t verify_after_learner(Reader& r, const TrainConfig& c, std::uint32_t version) {
   TrainState st;
   load_state(st, r, version);
   auto saved = std::make_unique<kitchen::Data>();
@@ -174,6 +193,7 @@ std::uint64_t verify_after_learner(Reader& r, std::uint32_t version) {
     }
   }
   r.section_end();
+  check_state(st, c, version, r.path());  // after the checksum: damage reads as damage
   if (storage == MemoryStorage::Stored) {
     memory_skip(r);
     r.section_end();
@@ -194,7 +214,7 @@ CheckpointLearner read_checkpoint_learner(const std::string& checkpoint) {
   p.learner = make_learner(p.cfg);
   learner_load(*p.learner, r);
   r.section_end();
-  p.first_success_step = verify_after_learner(r, version);
+  p.first_success_step = verify_after_learner(r, p.cfg, version);
   return p;
 }
 
@@ -240,18 +260,7 @@ void load_run(Run& run, const std::string& run_dir, bool progress, LoadedRun& ou
   learner_load(*run.learner, r);
   r.section_end();
   load_state(run.st, r, version);
-  if (run.st.step > c.steps)
-    throw FormatError(r.path() + ": malformed state (step " + std::to_string(run.st.step) +
-                      " beyond the run's budget of " + std::to_string(c.steps) + ")");
-  if (run.st.logged_episodes > 0xFFFFFFFFull)
-    throw FormatError(r.path() + ": malformed state (episode log record count)");
-  // since version 12 the first success's step is recorded with the success count
-  if (version >= 12 && (run.st.first_success_step > run.st.step ||
-                        (run.st.first_success_step == 0) != (run.st.successes == 0)))
-    throw FormatError(r.path() + ": malformed state (first success at step " +
-                      std::to_string(run.st.first_success_step) + " with " +
-                      std::to_string(run.st.successes) + " successes in " +
-                      std::to_string(run.st.step) + " steps)");
+  check_state(run.st, c, version, r.path());
   auto saved = std::make_unique<kitchen::Data>();
   r.bytes(saved.get(), sizeof(kitchen::Data));
   std::string why;  // the checksum proves the bytes were written, not that the state is one

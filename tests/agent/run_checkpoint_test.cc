@@ -225,6 +225,16 @@ TEST(RunCheckpoint, ForgedCountsStepsAndTrailingBytesAreRefused) {
     }
     return "accepted";
   };
+  // what eval, record and probe read: the same state checks as a resume
+  const auto policy_refusal = [&](const std::string& bytes) -> std::string {
+    agent_test::write_bytes(path, bytes);
+    try {
+      agent::read_checkpoint_learner(path);
+    } catch (const agent::FormatError& e) {
+      return e.what();
+    }
+    return "accepted";
+  };
   // a header of another configuration, in front of the file's other sections
   const auto with_header = [&](const agent::TrainConfig& h) {
     const std::string tmp = dir + "/header.bin";
@@ -258,6 +268,9 @@ TEST(RunCheckpoint, ForgedCountsStepsAndTrailingBytesAreRefused) {
     agent_test::reseal(b, ends);
     const std::string why = refusal(b);
     EXPECT_NE(why.find("malformed state (step " + std::to_string(step)), std::string::npos) << why;
+    if (step > c.steps) {  // (the policy reader does not read the buffers)
+      EXPECT_EQ(policy_refusal(b), why);
+    }
   }
   EXPECT_NE(refusal(good + std::string(8, '\0')).find("8 trailing bytes"), std::string::npos);
   // the kitchen state behind the state's counters: a held object that is not held
@@ -285,9 +298,11 @@ TEST(RunCheckpoint, ForgedCountsStepsAndTrailingBytesAreRefused) {
       agent_test::reseal(f, ends);
       const std::string first_why = refusal(f);
       EXPECT_NE(first_why.find("malformed state (first success"), std::string::npos) << first_why;
+      EXPECT_EQ(policy_refusal(f), first_why);
     }
   }
   EXPECT_EQ(refusal(good), "accepted");
+  EXPECT_EQ(policy_refusal(good), "accepted");
 }
 
 // A version-11 checkpoint (before the first-success clock) resumes: its header has no
