@@ -11,12 +11,14 @@
 #include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 #include <utility>
 
 #include "agent/agents.h"
 #include "agent/metrics.h"
 #include "agent/paper_results.h"
 #include "agent/run_text.h"
+#include "engine/fingerprint.h"
 
 namespace agent {
 
@@ -77,6 +79,19 @@ RunRecord read_run(const std::string& dir) {
         ended > 0 ? static_cast<double>(row.train_successes - successes_before) / ended : 0.0);
     episodes_before = row.train_episodes;
     successes_before = row.train_successes;
+  }
+  const std::string summary = dir + "/summary.txt";
+  if (is_file(summary)) {
+    try {
+      r.summary = read_summary(summary);
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(std::string("report: ") + e.what());
+    }
+    if (r.summary.task != r.task || r.summary.agent != r.agent || r.summary.seed != r.seed)
+      throw std::runtime_error("report: " + summary + " is of another run (" + r.summary.task +
+                               " " + r.summary.agent + " seed " + std::to_string(r.summary.seed) +
+                               ")");
+    r.finished = true;
   }
   return r;
 }
@@ -218,6 +233,20 @@ Report aggregate(const std::vector<RunRecord>& runs) {
     if (std::find(rep.tasks.begin(), rep.tasks.end(), c.task) == rep.tasks.end())
       rep.tasks.push_back(c.task);
   }
+  for (const RunRecord& x : runs) {
+    RunCompute c;
+    c.task = x.task;
+    c.agent = x.agent;
+    c.seed = x.seed;
+    c.last_step = x.step.empty() ? 0.0 : x.step.back();
+    c.finished = x.finished;
+    c.summary = x.summary;
+    rep.compute.push_back(c);
+  }
+  std::sort(rep.compute.begin(), rep.compute.end(), [](const RunCompute& a, const RunCompute& b) {
+    return std::make_tuple(a.task, agent_order(a.agent), a.seed) <
+           std::make_tuple(b.task, agent_order(b.agent), b.seed);
+  });
   // % of the oracle's AUC, both from step 0 (success 0 before learning) to the shorter end
   for (Curve& c : rep.curves) {
     const Curve* oracle = nullptr;
@@ -299,6 +328,48 @@ std::string closest_to_oracle(const Report& r) {
   return o.str();
 }
 
+// n with a comma every three digits ("23,112").
+std::string grouped(std::uint64_t n) {
+  std::string s = std::to_string(n);
+  for (int i = static_cast<int>(s.size()) - 3; i > 0; i -= 3)
+    s.insert(static_cast<std::size_t>(i), ",");
+  return s;
+}
+
+// Each run's training wall time (summary.txt) and the total of the finished runs.
+std::string compute_section(const Report& r) {
+  std::ostringstream o;
+  o << "\n## Compute\n\nTraining wall time of each run, from its summary.txt: the training "
+       "steps and updates, evaluations and checkpoints not counted. A run without one has not "
+       "finished its budget and is not in the total.\n\n"
+       "| task | agent | seed | steps | training episodes | updates | training wall time | "
+       "weights |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  double total = 0;
+  int finished = 0, running = 0;
+  for (const RunCompute& c : r.compute) {
+    o << "| " << c.task << " | " << c.agent << " | " << c.seed << " | ";
+    if (!c.finished) {
+      o << grouped(static_cast<std::uint64_t>(c.last_step))
+        << " (not finished) | - | - | - | - |\n";
+      ++running;
+      continue;
+    }
+    const RunSummary& s = c.summary;
+    o << grouped(s.steps) << " | " << grouped(s.episodes) << " | " << grouped(s.updates) << " | "
+      << grouped(static_cast<std::uint64_t>(s.train_seconds)) << " s | " << engine::hex64(s.weights)
+      << " |\n";
+    total += s.train_seconds;
+    ++finished;
+  }
+  char b[160];
+  std::snprintf(b, sizeof b, "\nTotal: %d finished runs, %s s (%.1f h) of training wall time",
+                finished, grouped(static_cast<std::uint64_t>(total)).c_str(), total / 3600.0);
+  o << b;
+  if (running > 0) o << "; " << running << " not finished";
+  o << ".\n";
+  return o.str();
+}
+
 }  // namespace
 
 std::string report_markdown(const Report& r) {
@@ -366,6 +437,7 @@ std::string report_markdown(const Report& r) {
     }
   }
   o << closest_to_oracle(r);
+  o << compute_section(r);
   return o.str();
 }
 

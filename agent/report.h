@@ -1,6 +1,7 @@
 // Aggregation of training runs: per (task, agent) mean +- standard error of the evaluation
-// success rate over seeds, % of the oracle's success-rate AUC, and the max-success table
-// in the layout of the paper's Table 3 (agents as rows, tasks as columns).
+// success rate over seeds, % of the oracle's success-rate AUC, the max-success table in the
+// layout of the paper's Table 3 (agents as rows, tasks as columns), and each run's training
+// wall time with their total.
 //
 //   std::vector<agent::RunRecord> runs = agent::load_runs({"runs/"});   // dirs or parents
 //   agent::Report r = agent::aggregate(runs);
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "agent/plot.h"
+#include "agent/run_summary.h"
 
 namespace agent {
 
@@ -28,6 +30,9 @@ struct RunRecord {
   // success rate of the training episodes that ended in each evaluation interval (from the
   // cumulative train_episodes / train_successes columns; 0 when none ended)
   std::vector<double> train_success;
+  // summary.txt (checked whole): present once the run has trained its whole budget
+  bool finished = false;
+  RunSummary summary;
 };
 
 struct Curve {
@@ -42,9 +47,19 @@ struct Curve {
   double oracle_auc_to = 0;                  // the last of those steps (the shorter curve's end)
 };
 
+// One run's compute: its training wall time once it has finished (summary.txt).
+struct RunCompute {
+  std::string task, agent;
+  std::uint64_t seed = 0;
+  double last_step = 0;  // of its metrics.csv
+  bool finished = false;
+  RunSummary summary;  // when finished
+};
+
 struct Report {
   std::vector<Curve> curves;  // sorted by task, then agent slug order
   std::vector<std::string> tasks;
+  std::vector<RunCompute> compute;  // every run, by task, agent slug order, seed
 };
 
 // Each path is a run directory (has metrics.csv + config.txt) or a directory whose

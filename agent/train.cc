@@ -16,6 +16,7 @@
 #include "agent/metrics.h"
 #include "agent/run.h"
 #include "agent/run_checkpoint.h"
+#include "agent/run_summary.h"
 #include "agent/run_text.h"
 #include "agent/serialize.h"
 #include "arena/alloc_counter.h"
@@ -129,16 +130,19 @@ TrainResult loop(Run& run, std::uint64_t saved_step) {
   res.weights_hash = weights_hash(L);
   res.seconds = st.seconds;
   if (!c.out.empty() && res.stopped_by == 0) {
-    char line[512];
-    std::snprintf(line, sizeof line,
-                  "done: task %s agent %s preset %s seed %llu steps %llu episodes %llu "
-                  "max eval success %.3f final %.3f updates %llu train time %.0f s weights %s\n",
-                  c.task.c_str(), c.agent.c_str(), c.preset.c_str(),
-                  static_cast<unsigned long long>(c.seed), static_cast<unsigned long long>(st.step),
-                  static_cast<unsigned long long>(st.episodes), st.max_eval_success,
-                  st.last_eval_success, static_cast<unsigned long long>(L.updates), st.seconds,
-                  engine::hex64(res.weights_hash).c_str());
-    write_file_atomic(join(c.out, "summary.txt"), line);
+    RunSummary s;
+    s.task = c.task;
+    s.agent = c.agent;
+    s.preset = c.preset;
+    s.seed = c.seed;
+    s.steps = st.step;
+    s.episodes = st.episodes;
+    s.max_eval_success = st.max_eval_success;
+    s.final_eval_success = st.last_eval_success;
+    s.updates = L.updates;
+    s.train_seconds = st.seconds;
+    s.weights = res.weights_hash;
+    write_file_atomic(join(c.out, "summary.txt"), summary_text(s));
   }
   return res;
 }

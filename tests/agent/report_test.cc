@@ -210,4 +210,67 @@ TEST(Report, RowsWithImpossibleValuesAreErrors) {
   }
 }
 
+// The Compute section: each run's training wall time from its summary.txt, the finished
+// runs' total, and the runs without one listed as not finished at their last row's step. A
+// damaged summary, or one of another run, is refused.
+TEST(Report, ComputeListsEachRunsWallTimeAndTheFinishedRunsTotal) {
+  const std::string root = ::testing::TempDir() + "loadkit_report_compute";
+  std::system(("rm -rf '" + root + "'").c_str());
+  fake_run(root + "/a", "load", 1, {0.2, 0.6});
+  fake_run(root + "/b", "load", 2, {0.4});
+  fake_run(root + "/c", "oracle", 1, {0.5, 1.0});
+  agent::RunSummary s;
+  s.task = "fill-cup";
+  s.agent = "load";
+  s.preset = "compact";
+  s.seed = 1;
+  s.steps = 50000;
+  s.episodes = 1234;
+  s.max_eval_success = 0.6;
+  s.final_eval_success = 0.6;
+  s.updates = 12251;
+  s.train_seconds = 5400;
+  s.weights = 0xabcdefull;
+  std::ofstream(root + "/a/summary.txt") << agent::summary_text(s);
+  s.agent = "oracle";
+  s.max_eval_success = s.final_eval_success = 1.0;
+  s.train_seconds = 1800;
+  std::ofstream(root + "/c/summary.txt") << agent::summary_text(s);
+  const agent::Report r = agent::aggregate(agent::load_runs({root}));
+  ASSERT_EQ(r.compute.size(), 3u);
+  EXPECT_TRUE(r.compute[0].finished);
+  EXPECT_FALSE(r.compute[1].finished);
+  const std::string md = agent::report_markdown(r);
+  EXPECT_NE(md.find("| fill-cup | load | 1 | 50,000 | 1,234 | 12,251 | 5,400 s | "
+                    "0000000000abcdef |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| fill-cup | load | 2 | 25,000 (not finished) | - | - | - | - |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("Total: 2 finished runs, 7,200 s (2.0 h) of training wall time; 1 not "
+                    "finished."),
+            std::string::npos)
+      << md;
+  // a summary of another seed, then a damaged one
+  s.seed = 2;
+  std::ofstream(root + "/c/summary.txt") << agent::summary_text(s);
+  try {
+    agent::load_runs({root});
+    ADD_FAILURE() << "a summary of another run was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("is of another run (fill-cup oracle seed 2)"),
+              std::string::npos)
+        << e.what();
+  }
+  std::ofstream(root + "/c/summary.txt") << "done: task fill-cup\n";
+  try {
+    agent::load_runs({root});
+    ADD_FAILURE() << "a damaged summary was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("c/summary.txt: not a run summary"), std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
