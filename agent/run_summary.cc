@@ -35,15 +35,19 @@ bool parse_hex64(const std::string& s, std::uint64_t* out) {
 }  // namespace
 
 std::string summary_text(const RunSummary& s) {
-  char line[512];
-  std::snprintf(line, sizeof line,
-                "done: task %s agent %s preset %s seed %llu steps %llu episodes %llu "
-                "max eval success %.3f final %.3f updates %llu train time %.0f s weights %s\n",
-                s.task.c_str(), s.agent.c_str(), s.preset.c_str(),
-                static_cast<unsigned long long>(s.seed), static_cast<unsigned long long>(s.steps),
-                static_cast<unsigned long long>(s.episodes), s.max_eval_success,
-                s.final_eval_success, static_cast<unsigned long long>(s.updates), s.train_seconds,
-                engine::hex64(s.weights).c_str());
+  const char* const kFormat =
+      "done: task %s agent %s preset %s seed %llu steps %llu episodes %llu max eval success "
+      "%.3f final %.3f updates %llu train time %.0f s weights %s\n";
+  const auto print = [&](char* out, std::size_t cap) {
+    return std::snprintf(out, cap, kFormat, s.task.c_str(), s.agent.c_str(), s.preset.c_str(),
+                         static_cast<unsigned long long>(s.seed),
+                         static_cast<unsigned long long>(s.steps),
+                         static_cast<unsigned long long>(s.episodes), s.max_eval_success,
+                         s.final_eval_success, static_cast<unsigned long long>(s.updates),
+                         s.train_seconds, engine::hex64(s.weights).c_str());
+  };
+  std::string line(static_cast<std::size_t>(print(nullptr, 0)) + 1, '\0');
+  line.resize(static_cast<std::size_t>(print(&line[0], line.size())));
   return line;
 }
 
