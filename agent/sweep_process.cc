@@ -123,20 +123,30 @@ void spawn_logged(const std::string& dir, const SweepCell& c, std::vector<std::s
   out->lock_fd = lock;
 }
 
+// A thread count as a command line gives it: 0 for anything but a decimal in [1, 1000],
+// which train then refuses in one line (its own bound is nets::kMaxThreads).
+int thread_count(const char* text) {
+  char* end = nullptr;
+  errno = 0;
+  const long v = std::strtol(text, &end, 10);
+  return errno == 0 && end != text && *end == '\0' && v >= 1 && v <= 1000 ? static_cast<int>(v) : 0;
+}
+
 // The value of a planned command's --threads (either spelling; at, len: where its tokens
-// are), len 0 when it has none. Not a number reads as 0, which train refuses.
+// are), len 0 when it has none.
 int planned_threads(const std::vector<std::string>& args, std::size_t* at, std::size_t* len) {
+  *len = 0;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (a == "--threads" && i + 1 < args.size()) {
       *at = i;
       *len = 2;
-      return std::atoi(args[i + 1].c_str());
+      return thread_count(args[i + 1].c_str());
     }
     if (a.rfind("--threads=", 0) == 0) {
       *at = i;
       *len = 1;
-      return std::atoi(a.c_str() + 10);
+      return thread_count(a.c_str() + 10);
     }
   }
   return 0;

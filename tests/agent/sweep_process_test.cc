@@ -36,8 +36,11 @@ TEST(SweepProcess, CellThreadsAreTheFlagThenThePlanThenSlurmThenTheCoresShared) 
   EXPECT_EQ(agent::cell_threads(planned, 0, cpus), 5);
   EXPECT_EQ(agent::cell_threads(planned, 0, 1, 3), 5);
   EXPECT_EQ(agent::cell_threads(cell_with({"--threads=6"}), 0, 1, 3), 6);
-  // not a number: 0, which train refuses in one line
+  // not a count: 0, which train refuses in one line
   EXPECT_EQ(agent::cell_threads(cell_with({"--threads", "two"}), 0, 1), 0);
+  EXPECT_EQ(agent::cell_threads(cell_with({"--threads", "99999999999999999999"}), 0, 1), 0);
+  EXPECT_EQ(agent::cell_threads(cell_with({"--threads", "3x"}), 0, 1), 0);
+  EXPECT_EQ(agent::cell_threads(cell_with({"--threads=-2"}), 0, 1), 0);
   // sweep run --threads / sweep cell --threads comes first
   EXPECT_EQ(agent::cell_threads(planned, 2, cpus, 3), 2);
 }
