@@ -87,11 +87,10 @@ RunRecord read_run(const std::string& dir) {
     } catch (const std::runtime_error& e) {
       throw std::runtime_error(std::string("report: ") + e.what());
     }
-    if (r.summary.task != r.task || r.summary.agent != r.agent || r.summary.seed != r.seed)
-      throw std::runtime_error("report: " + summary + " is of another run (" + r.summary.task +
-                               " " + r.summary.agent + " seed " + std::to_string(r.summary.seed) +
-                               ")");
-    r.finished = true;
+    const RunSummary& s = *r.summary;
+    if (s.task != r.task || s.agent != r.agent || s.seed != r.seed)
+      throw std::runtime_error("report: " + summary + " is of another run (" + s.task + " " +
+                               s.agent + " seed " + std::to_string(s.seed) + ")");
   }
   return r;
 }
@@ -233,17 +232,8 @@ Report aggregate(const std::vector<RunRecord>& runs) {
     if (std::find(rep.tasks.begin(), rep.tasks.end(), c.task) == rep.tasks.end())
       rep.tasks.push_back(c.task);
   }
-  for (const RunRecord& x : runs) {
-    RunCompute c;
-    c.task = x.task;
-    c.agent = x.agent;
-    c.seed = x.seed;
-    c.last_step = x.step.empty() ? 0.0 : x.step.back();
-    c.finished = x.finished;
-    c.summary = x.summary;
-    rep.compute.push_back(c);
-  }
-  std::sort(rep.compute.begin(), rep.compute.end(), [](const RunCompute& a, const RunCompute& b) {
+  rep.runs = runs;
+  std::sort(rep.runs.begin(), rep.runs.end(), [](const RunRecord& a, const RunRecord& b) {
     return std::make_tuple(a.task, agent_order(a.agent), a.seed) <
            std::make_tuple(b.task, agent_order(b.agent), b.seed);
   });
@@ -346,15 +336,15 @@ std::string compute_section(const Report& r) {
        "weights |\n| --- | --- | --- | --- | --- | --- | --- | --- |\n";
   double total = 0;
   int finished = 0, running = 0;
-  for (const RunCompute& c : r.compute) {
+  for (const RunRecord& c : r.runs) {
     o << "| " << c.task << " | " << c.agent << " | " << c.seed << " | ";
-    if (!c.finished) {
-      o << grouped(static_cast<std::uint64_t>(c.last_step))
+    if (!c.summary) {
+      o << grouped(static_cast<std::uint64_t>(c.step.empty() ? 0.0 : c.step.back()))
         << " (not finished) | - | - | - | - |\n";
       ++running;
       continue;
     }
-    const RunSummary& s = c.summary;
+    const RunSummary& s = *c.summary;
     o << grouped(s.steps) << " | " << grouped(s.episodes) << " | " << grouped(s.updates) << " | "
       << grouped(static_cast<std::uint64_t>(s.train_seconds)) << " s | " << engine::hex64(s.weights)
       << " |\n";

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -31,8 +32,7 @@ struct RunRecord {
   // cumulative train_episodes / train_successes columns; 0 when none ended)
   std::vector<double> train_success;
   // summary.txt (checked whole): present once the run has trained its whole budget
-  bool finished = false;
-  RunSummary summary;
+  std::optional<RunSummary> summary;
 };
 
 struct Curve {
@@ -47,19 +47,10 @@ struct Curve {
   double oracle_auc_to = 0;                  // the last of those steps (the shorter curve's end)
 };
 
-// One run's compute: its training wall time once it has finished (summary.txt).
-struct RunCompute {
-  std::string task, agent;
-  std::uint64_t seed = 0;
-  double last_step = 0;  // of its metrics.csv
-  bool finished = false;
-  RunSummary summary;  // when finished
-};
-
 struct Report {
   std::vector<Curve> curves;  // sorted by task, then agent slug order
   std::vector<std::string> tasks;
-  std::vector<RunCompute> compute;  // every run, by task, agent slug order, seed
+  std::vector<RunRecord> runs;  // every run as read, by task, agent slug order, seed
 };
 
 // Each path is a run directory (has metrics.csv + config.txt) or a directory whose

@@ -237,9 +237,9 @@ TEST(Report, ComputeListsEachRunsWallTimeAndTheFinishedRunsTotal) {
   s.train_seconds = 1800;
   std::ofstream(root + "/c/summary.txt") << agent::summary_text(s);
   const agent::Report r = agent::aggregate(agent::load_runs({root}));
-  ASSERT_EQ(r.compute.size(), 3u);
-  EXPECT_TRUE(r.compute[0].finished);
-  EXPECT_FALSE(r.compute[1].finished);
+  ASSERT_EQ(r.runs.size(), 3u);
+  EXPECT_TRUE(r.runs[0].summary.has_value());
+  EXPECT_FALSE(r.runs[1].summary.has_value());
   const std::string md = agent::report_markdown(r);
   EXPECT_NE(md.find("| fill-cup | load | 1 | 50,000 | 1,234 | 12,251 | 5,400 s | "
                     "0000000000abcdef |"),
