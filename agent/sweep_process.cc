@@ -2,7 +2,6 @@
 #include "agent/sweep_process.h"
 
 #include <fcntl.h>
-#include <sched.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -123,8 +122,9 @@ void spawn_logged(const std::string& dir, const SweepCell& c, std::vector<std::s
   out->lock_fd = lock;
 }
 
-// A thread count as a command line gives it: 0 for anything but a decimal in [1, 1000],
-// which train then refuses in one line (its own bound is nets::kMaxThreads).
+// A thread count as a command line or SLURM_CPUS_PER_TASK gives it: 0 for anything but a
+// decimal in [1, 1000] (a planned --threads 0 is then refused by train in one line; its own
+// bound is nets::kMaxThreads).
 int thread_count(const char* text) {
   char* end = nullptr;
   errno = 0;
@@ -427,7 +427,7 @@ int run_cell_foreground(const std::string& dir, const SweepCell& c, const std::s
   Launch l;
   // same process group: a terminal's Ctrl-C and Slurm's signals reach the cell directly
   const char* slurm_cpus = std::getenv("SLURM_CPUS_PER_TASK");
-  const int allocated = slurm_cpus != nullptr ? std::atoi(slurm_cpus) : 0;
+  const int allocated = slurm_cpus != nullptr ? thread_count(slurm_cpus) : 0;
   if (!start_cell(dir, c, loadkit, cell_threads(c, threads, 1, allocated), /*own_group=*/false,
                   &l)) {
     restore({SIGINT, SIGTERM, SIGUSR1});
