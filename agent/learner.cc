@@ -91,6 +91,11 @@ LearnerConfig learner_config_for(const nets::ModelConfig& net) {
   return c;
 }
 
+void set_td_target_bounds(LearnerConfig& c, float step_penalty, float success_reward) {
+  c.target_max = success_reward - step_penalty;
+  c.target_min = -step_penalty / (1.0f - c.gamma);
+}
+
 void check_network_inputs(const nets::ModelConfig& net) {
   if (net.loc_in != kLocFloats) mismatch("loc_in", net.loc_in, "location floats", kLocFloats);
   if (net.oracle_features != kOracleFloats)
@@ -293,6 +298,15 @@ UpdateStats update(Learner& L, const ExperienceMemory& main, const ExperienceMem
     for (int b = 0; b < B; ++b) {
       // success is terminal (no bootstrap); time-limit truncation is not
       L.y[b] = L.term[b] ? L.rew[b] : L.rew[b] + L.cfg.gamma * q_at(qt, b, N, L.best_next[b]);
+      // no return lies outside the bounds, so a target there is the target net's error
+      // (a NaN compares false and is left for the loss to show)
+      if (L.y[b] > L.cfg.target_max) {
+        L.y[b] = L.cfg.target_max;
+        ++st.target_clamps;
+      } else if (L.y[b] < L.cfg.target_min) {
+        L.y[b] = L.cfg.target_min;
+        ++st.target_clamps;
+      }
       if (L.bound[b] > L.y[b]) {
         L.y[b] = L.bound[b];
         ++st.bound_lifts;

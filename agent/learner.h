@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <memory>
 
 #include "agent/agents.h"
@@ -37,6 +38,10 @@ struct LearnerConfig {
   // return the agent achieved, so a lower bound of Q*(s, a). Off: the SIL buffer only feeds
   // batches (the paper's text). docs/agent.md "Self-imitation".
   bool sil_return_bound = false;
+  // Every TD target clamped into [target_min, target_max] (set_td_target_bounds: the
+  // returns the reward structure allows). Infinite: no bound, the paper's.
+  float target_min = -std::numeric_limits<float>::infinity();
+  float target_max = std::numeric_limits<float>::infinity();
   // Added to the output biases of both Q heads at initialization (paper silent; 0 = the
   // standard init). -step_penalty / (1 - gamma) = -4 starts every action at the value of
   // never finishing, docs/agent.md "Initial Q values".
@@ -55,14 +60,20 @@ struct LearnerConfig {
 // The learner's sizes for a preset (d_a and f_model hidden follow the preset's widths).
 LearnerConfig learner_config_for(const nets::ModelConfig& net);
 
+// Bounds c's TD targets by the returns a kitchen's rewards allow: at most success_reward -
+// step_penalty (the task done on this step), at least -step_penalty / (1 - gamma) (never
+// done; a time limit bootstraps, so that is the fixed point). docs/agent.md "Learning".
+void set_td_target_bounds(LearnerConfig& c, float step_penalty, float success_reward);
+
 struct UpdateStats {
-  float td_loss = 0;     // mean (Q(s,a) - y)^2 over the batch
-  float aux_loss = 0;    // unscaled auxiliary loss (0 without one)
-  float aux_capped = 0;  // LOAD head: share of its logits on the cap's flat part (no gradient)
-  float grad_norm = 0;   // total norm before clipping
-  float q_mean = 0;      // mean Q(s,a)
-  int from_sil = 0;      // samples drawn from the SIL buffer
-  int bound_lifts = 0;   // ... whose TD target the return bound raised (sil_return_bound)
+  float td_loss = 0;      // mean (Q(s,a) - y)^2 over the batch
+  float aux_loss = 0;     // unscaled auxiliary loss (0 without one)
+  float aux_capped = 0;   // LOAD head: share of its logits on the cap's flat part (no gradient)
+  float grad_norm = 0;    // total norm before clipping
+  float q_mean = 0;       // mean Q(s,a)
+  int from_sil = 0;       // samples drawn from the SIL buffer
+  int bound_lifts = 0;    // ... whose TD target the return bound raised (sil_return_bound)
+  int target_clamps = 0;  // samples whose TD target was outside [target_min, target_max]
 };
 
 // Float batch of frames in the network's input layout. Written only by stage_frame, which

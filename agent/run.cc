@@ -26,6 +26,10 @@ std::unique_ptr<Learner> make_learner(const TrainConfig& c) {
   lc.q_init = c.q_init;
   lc.model.temperature = c.model_temperature;
   lc.sil_return_bound = c.sil_return_bound;
+  if (c.td_target_bound) {
+    const kitchen::KitchenConfig kc = kitchen_config_of(c);
+    set_td_target_bounds(lc, kc.step_penalty, kc.success_reward);
+  }
   return std::make_unique<Learner>(net, spec, lc, c.seed);
 }
 

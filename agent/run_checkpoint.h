@@ -35,7 +35,8 @@ class Writer;
 // 11: layout after the visibility (an older checkpoint reads as layout 1, the only one it had)
 // 12: epsilon_from_first_success after the schedule, and the loop state's first_success_step
 //     (an older checkpoint reads as off and 0: its schedule ran from step 0)
-inline constexpr std::uint32_t kRunVersion = 12;
+// 13: td_target_bound after sil_return_bound (an older checkpoint reads as off)
+inline constexpr std::uint32_t kRunVersion = 13;
 inline constexpr std::uint32_t kOldestRunVersion = 6;
 // What a checkpoint may ask for, checked before anything is allocated from it (a forged
 // header would otherwise size the buffers by its numbers): buffer capacities up to 4x the

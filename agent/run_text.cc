@@ -89,7 +89,8 @@ void check_value(const std::string& path, const ConfigEntry& e) {
       field("unknown layout '" + e.value + "'");
     else if (!kitchen::valid_layout(static_cast<long long>(v)))
       field(kitchen::layout_error(static_cast<long long>(v)));
-  } else if (e.key == "sil_return_bound" || e.key == "epsilon_from_first_success") {
+  } else if (e.key == "sil_return_bound" || e.key == "epsilon_from_first_success" ||
+             e.key == "td_target_bound") {
     if (e.value != "0" && e.value != "1") field("'" + e.value + "' is not 0 or 1");
   }
 }

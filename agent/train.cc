@@ -235,6 +235,7 @@ TrainBench bench_train(const TrainConfig& cfg, std::uint64_t timed_steps) {
       b.grad_norm += u.grad_norm;
       b.from_sil += u.from_sil;
       b.bound_lifts += u.bound_lifts;
+      b.target_clamps += u.target_clamps;
       update_seconds += s.update_seconds;
       update_allocs += s.update_allocs;
       ++b.updates;
@@ -258,6 +259,7 @@ TrainBench bench_train(const TrainConfig& cfg, std::uint64_t timed_steps) {
     b.grad_norm /= static_cast<double>(b.updates);
     b.from_sil /= static_cast<double>(b.updates);
     b.bound_lifts /= static_cast<double>(b.updates);
+    b.target_clamps /= static_cast<double>(b.updates);
   }
   b.allocs_per_step =
       static_cast<double>(guard.allocations()) / std::max<std::uint64_t>(1, timed_steps);

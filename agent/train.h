@@ -69,6 +69,7 @@ struct TrainBench {
   double td_loss = 0, grad_norm = 0;  // means over the timed updates (norm before clipping)
   double from_sil = 0;                // mean samples per update drawn from the SIL buffer
   double bound_lifts = 0;             // mean SIL targets per update the return bound raised
+  double target_clamps = 0;           // mean targets per update the TD target bound clamped
   std::uint64_t sil_frames = 0;       // SIL buffer contents when timing starts
   std::uint64_t steps = 0, updates = 0;
   int update_every = 0;  // as run (the preset's default when the config said 0)

@@ -34,7 +34,9 @@ void put_value(std::ostream& o, const T& v) {
 // the config.txt of a run without it (and a sweep's expected config.txt of such a run) is
 // the one earlier builds wrote.
 bool left_out(const TrainConfig& c, const char* name) {
-  return std::strcmp(name, "epsilon_from_first_success") == 0 && !c.epsilon_from_first_success;
+  if (std::strcmp(name, "epsilon_from_first_success") == 0) return !c.epsilon_from_first_success;
+  if (std::strcmp(name, "td_target_bound") == 0) return !c.td_target_bound;
+  return false;
 }
 
 }  // namespace

@@ -38,12 +38,15 @@ struct TrainConfig {
   // the schedule's clock starts at the end of the first successful training episode, and
   // epsilon stays at its start until then (docs/agent.md "Learning"; off: the paper's)
   bool epsilon_from_first_success = false;
-  float lr = 1.8e-5f;                    // Adam learning rate (paper appendix table)
-  float target_tau = 0.00067f;           // Polyak target smoothing per gradient step (paper)
-  float q_init = 0.0f;                   // added to the Q heads' output biases at init
-  float model_temperature = 8.75e-5f;    // LOAD head's tau (paper's hyperparameter table)
-  bool sil_return_bound = false;         // SIL targets bounded below by the return
-                                         // (agent::LearnerConfig; off: the paper's text)
+  float lr = 1.8e-5f;                  // Adam learning rate (paper appendix table)
+  float target_tau = 0.00067f;         // Polyak target smoothing per gradient step (paper)
+  float q_init = 0.0f;                 // added to the Q heads' output biases at init
+  float model_temperature = 8.75e-5f;  // LOAD head's tau (paper's hyperparameter table)
+  bool sil_return_bound = false;       // SIL targets bounded below by the return
+                                       // (agent::LearnerConfig; off: the paper's text)
+  // every TD target clamped to the returns the kitchen's rewards allow (docs/agent.md
+  // "Learning"; off: the paper's)
+  bool td_target_bound = false;
   std::uint32_t replay_frames = 150000;  // paper: regular replay buffer
   std::uint32_t sil_frames = 50000;      // paper: SIL buffer
   int patch = 32;                        // object patch side (32; 64 for slice/salad)
@@ -83,6 +86,7 @@ struct TrainConfig {
   X(q_init, 5)                      \
   X(model_temperature, 6)           \
   X(sil_return_bound, 7)            \
+  X(td_target_bound, 13)            \
   X(replay_frames, 1)               \
   X(sil_frames, 1)                  \
   X(patch, 1)                       \

@@ -7,7 +7,8 @@
 // Prints env_steps_per_sec (updates included), ms_per_update, allocs_per_update,
 // allocs_per_step and peak_rss_mb (the process's high-water resident set, buffers sized
 // as in a real run unless --replay/--sil shrink them). sil_frames, from_sil_per_update and
-// bound_lifts_per_update say whether the SIL buffer (and --sil-bound) took part: the warm-up
+// bound_lifts_per_update say whether the SIL buffer (and --sil-bound) took part, and
+// target_clamps_per_update how many targets --td-bound clamped: the warm-up
 // is --learn-start steps of the run's epsilon schedule, annealed over the bench's own
 // learn-start + steps + 1, so its epsilon stays near 1 and a short one may see no success.
 #include <sys/resource.h>
@@ -70,6 +71,7 @@ void add_bench_train_command(CLI::App& bench) {
       j["sil_frames"] = b.sil_frames;
       j["from_sil_per_update"] = engine::decimals(b.from_sil, 3);
       j["bound_lifts_per_update"] = engine::decimals(b.bound_lifts, 3);
+      j["target_clamps_per_update"] = engine::decimals(b.target_clamps, 3);
       std::printf("%s\n", engine::json_text(j).c_str());
     } else {
       std::printf(

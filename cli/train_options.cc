@@ -44,6 +44,9 @@ void add_train_config_options(CLI::App* cmd, agent::TrainConfig& c) {
   cmd->add_flag("--sil-bound,!--no-sil-bound", c.sil_return_bound,
                 "SIL samples' TD targets bounded below by their return to success (Oh et al. "
                 "2018; off: the paper's text); --no-sil-bound turns it off");
+  cmd->add_flag("--td-bound", c.td_target_bound,
+                "Every TD target clamped to the returns the rewards allow, [-4, 0.96] "
+                "(off: the paper's)");
   cmd->add_option("--replay", c.replay_frames,
                   "Replay buffer frames, the experience memory (paper: 150000)")
       ->check(integer(1024, kMaxBufferFrames));

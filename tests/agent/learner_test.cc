@@ -279,6 +279,50 @@ TEST(Learner, SilReturnBoundLiftsTargetsToTheEpisodesReturn) {
   EXPECT_EQ(agent::update(R, main, sil).bound_lifts, 0);
 }
 
+// The kitchen's rewards bound every return to [-step_penalty / (1 - gamma), success_reward
+// - step_penalty] = [-4, 0.96]. With the bounds set, a target the target net puts outside
+// them (q_init +50 or -50, far past both) is clamped to the nearer one; a success's target
+// is its reward, inside them. Without them, the bootstrapped targets stay near +-50.
+TEST(Learner, TdTargetBoundsClampTargetsToTheReturnsTheRewardsAllow) {
+  agent::LearnerConfig bounds = fast_config();
+  agent::set_td_target_bounds(bounds, 0.04f, 1.0f);
+  EXPECT_FLOAT_EQ(bounds.target_max, 0.96f);
+  EXPECT_NEAR(bounds.target_min, -4.0f, 1e-5f);  // 0.04 / (1 - 0.99) in floats
+  const agent::MemoryLayout l = tiny_layout();
+  agent::ExperienceMemory main, sil;
+  agent::memory_init(main, l, 64, 192, "main");
+  agent::memory_init(sil, l, 64, 192, "sil");
+  const FrameBuf f = bandit_frame(l, 0);
+  agent::memory_begin(main, f.view(l));
+  for (int t = 0; t < 3; ++t) agent::memory_step(main, 0, 0, -0.04f, false, f.view(l));
+  agent::memory_step(main, 8, 0, 0.96f, true, f.view(l));
+  for (const float q_init : {50.0f, -50.0f}) {
+    for (const bool bounded : {false, true}) {
+      agent::LearnerConfig c = bounded ? bounds : fast_config();
+      c.adam.lr = 0.0f;  // look at the targets only
+      c.q_init = q_init;
+      agent::Learner L(tiny_net(), spec_of("aodqn"), c, 3);
+      agent::update(L, main, sil);  // warm-up
+      arena::AllocGuard guard;
+      const agent::UpdateStats st = agent::update(L, main, sil);
+      EXPECT_EQ(guard.allocations(), 0u);
+      int terminal = 0;
+      for (int b = 0; b < c.batch; ++b) terminal += L.term[b];
+      ASSERT_GT(terminal, 0);
+      ASSERT_LT(terminal, c.batch);
+      EXPECT_EQ(st.target_clamps, bounded ? c.batch - terminal : 0) << q_init;
+      for (int b = 0; b < c.batch; ++b) {
+        if (L.term[b])
+          EXPECT_FLOAT_EQ(L.y[b], 0.96f);
+        else if (bounded)
+          EXPECT_EQ(L.y[b], q_init > 0 ? bounds.target_max : bounds.target_min) << q_init;
+        else
+          EXPECT_GT(std::abs(L.y[b]), 40.0f) << q_init;
+      }
+    }
+  }
+}
+
 class LearnerPerAgent : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(LearnerPerAgent, UpdatesDeterministicallyWithoutAllocating) {

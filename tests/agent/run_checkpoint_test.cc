@@ -59,6 +59,7 @@ agent::TrainConfig unusual_config() {
   c.q_init = -1.5f;
   c.model_temperature = 0.5f;
   c.sil_return_bound = true;
+  c.td_target_bound = true;
   c.replay_frames = 2048;
   c.sil_frames = 4096;
   c.patch = 64;
@@ -99,6 +100,9 @@ TEST(RunCheckpoint, HeaderWritesReadsAndListsEveryField) {
   agent::TrainConfig off = c;
   off.epsilon_from_first_success = false;
   EXPECT_EQ(agent::config_text(off).find("epsilon_from_first_success"), std::string::npos);
+  EXPECT_NE(text.find("\ntd_target_bound 1\n"), std::string::npos);
+  off.td_target_bound = false;
+  EXPECT_EQ(agent::config_text(off).find("td_target_bound"), std::string::npos);
 }
 
 // A version-8 header (before the protocol's name, the visibility and the layout) still
@@ -156,6 +160,7 @@ TEST(RunCheckpoint, Version8HeadersReadWithTheirSettingsProtocol) {
     EXPECT_EQ(back.visibility, "rendered");         // the only mode before version 10
     EXPECT_EQ(back.layout, kitchen::kFirstLayout);  // the only layout before version 11
     EXPECT_FALSE(back.epsilon_from_first_success);  // the schedule ran from step 0 before 12
+    EXPECT_FALSE(back.td_target_bound);             // targets were unbounded before 13
   }
 }
 
@@ -305,63 +310,86 @@ TEST(RunCheckpoint, ForgedCountsStepsAndTrailingBytesAreRefused) {
   EXPECT_EQ(policy_refusal(good), "accepted");
 }
 
-// A version-11 checkpoint (before the first-success clock) resumes: its header has no
-// epsilon_from_first_success and its state no first_success_step, which read as off and 0
-// while every other field reads as written. Made from a version-12 file: the version set to
-// 11 and both fields cut out.
-TEST(RunCheckpoint, Version11CheckpointsResumeWithoutTheFirstSuccessClock) {
-  const std::string dir = fresh_dir("v11") + "/run";
-  agent::TrainConfig c = agent_test::tiny_train_config("oracle", dir);
-  c.task = "toast-bread";
-  c.seed = 5;  // a random run of this seed succeeds in its first 3,000 steps
-  c.steps = c.eval_every = 3000;
-  c.learn_start = 3000;  // no update
-  agent::train(c);
-  const std::string path = dir + "/checkpoint.bin";
-  std::string b = agent_test::read_bytes(path);
-  std::vector<std::size_t> ends = agent_test::section_ends(b);
-  // the header's byte of the setting: where a header with it on differs
-  std::string on;
+namespace {
+
+// Where a header's one-byte setting is: the first byte at which the header of `path` and
+// the same header with the setting turned on differ (it is 0 in `path`).
+std::size_t setting_byte(const std::string& path, const std::string& b, std::size_t header_end,
+                         void (*turn_on)(agent::TrainConfig&)) {
+  agent::Reader r(path);
+  agent::TrainConfig h = agent::read_run_header(r);
+  turn_on(h);
+  const std::string tmp = path + ".on";
   {
-    agent::Reader r(path);
-    agent::TrainConfig h = agent::read_run_header(r);
-    h.epsilon_from_first_success = true;
-    const std::string tmp = dir + "/on.bin";
     agent::Writer w;
     w.open(tmp);
     agent::write_run_header(h, w);
     w.commit();
-    on = agent_test::read_bytes(tmp);
   }
-  std::size_t flag = 0;
-  while (flag < ends[0] && on[flag] == b[flag]) ++flag;
-  ASSERT_LT(flag, ends[0]);
-  ASSERT_EQ(b[flag], '\0');
-  b.erase(flag, 1);
-  for (std::size_t& e : ends) e -= 1;
-  // the state's last field
-  constexpr std::size_t kStateBytes = 0
+  const std::string on = agent_test::read_bytes(tmp);
+  std::size_t at = 0;
+  while (at < header_end && on[at] == b[at]) ++at;
+  EXPECT_LT(at, header_end);
+  EXPECT_EQ(b[at], '\0');
+  return at;
+}
+
+}  // namespace
+
+// Checkpoints of versions 11 and 12 resume. A version-12 header has no td_target_bound,
+// which reads as off; a version-11 one has no epsilon_from_first_success either and its
+// state no first_success_step, which read as off and 0. Every other field reads as
+// written. Made from a current file: the version set back and those fields cut out.
+TEST(RunCheckpoint, Version11And12CheckpointsResumeWithoutTheLaterSettings) {
+  for (const std::uint32_t version : {11u, 12u}) {
+    const std::string dir = fresh_dir("v" + std::to_string(version)) + "/run";
+    agent::TrainConfig c = agent_test::tiny_train_config("oracle", dir);
+    c.task = "toast-bread";
+    c.seed = 5;  // a random run of this seed succeeds in its first 3,000 steps
+    c.steps = c.eval_every = 3000;
+    c.learn_start = 3000;  // no update
+    agent::train(c);
+    const std::string path = dir + "/checkpoint.bin";
+    std::string b = agent_test::read_bytes(path);
+    std::vector<std::size_t> ends = agent_test::section_ends(b);
+    auto cut = [&](std::size_t at, std::size_t n, int first_section) {
+      b.erase(at, n);
+      for (std::size_t i = static_cast<std::size_t>(first_section); i < ends.size(); ++i)
+        ends[i] -= n;
+    };
+    cut(setting_byte(path, b, ends[0], [](agent::TrainConfig& h) { h.td_target_bound = true; }), 1,
+        0);
+    if (version == 11) {
+      cut(setting_byte(path, b, ends[0],
+                       [](agent::TrainConfig& h) { h.epsilon_from_first_success = true; }),
+          1, 0);
+      // the state's last field
+      constexpr std::size_t kStateBytes = 0
 #define LK_X(name, T, since) +sizeof(T)
-      LK_TRAIN_STATE(LK_X)
+          LK_TRAIN_STATE(LK_X)
 #undef LK_X
-      ;
-  const std::size_t field = agent_test::section_begin(ends, 2) + kStateBytes - 8;
-  std::uint64_t first = 0;
-  std::memcpy(&first, &b[field], 8);
-  ASSERT_GT(first, 0u) << "the reference run has no training success to lose";
-  b.erase(field, 8);
-  for (std::size_t i = 2; i < ends.size(); ++i) ends[i] -= 8;
-  const std::uint32_t version = 11;
-  std::memcpy(&b[8], &version, 4);  // after the 8-byte magic
-  agent_test::reseal(b, ends);
-  agent_test::write_bytes(path, b);
-  agent::Run run;
-  agent::LoadedRun loaded;
-  agent::load_run(run, dir, false, loaded);
-  EXPECT_EQ(run.st.first_success_step, 0u);
-  EXPECT_EQ(run.st.step, 3000u);
-  EXPECT_GT(run.st.successes, 0u);
-  EXPECT_FALSE(run.cfg.epsilon_from_first_success);
+          ;
+      const std::size_t field = agent_test::section_begin(ends, 2) + kStateBytes - 8;
+      std::uint64_t first = 0;
+      std::memcpy(&first, &b[field], 8);
+      ASSERT_GT(first, 0u) << "the reference run has no training success to lose";
+      cut(field, 8, 2);
+    }
+    std::memcpy(&b[8], &version, 4);  // after the 8-byte magic
+    agent_test::reseal(b, ends);
+    agent_test::write_bytes(path, b);
+    agent::Run run;
+    agent::LoadedRun loaded;
+    agent::load_run(run, dir, false, loaded);
+    EXPECT_EQ(run.st.step, 3000u) << version;
+    EXPECT_GT(run.st.successes, 0u) << version;
+    EXPECT_FALSE(run.cfg.td_target_bound) << version;
+    EXPECT_FALSE(run.cfg.epsilon_from_first_success) << version;
+    if (version == 11)
+      EXPECT_EQ(run.st.first_success_step, 0u);
+    else
+      EXPECT_GT(run.st.first_success_step, 0u);
+  }
 }
 
 // The policy reader (eval, explain, record --policy, probe) verifies the whole file as

@@ -423,6 +423,29 @@ TEST(Train, BenchReportsItsSilDrawsAndBoundLifts) {
   EXPECT_EQ(on.allocs_per_update, 0.0);
 }
 
+// --td-bound reaches the learner as the kitchen's return bounds, [-4, 0.96], and clamps: with
+// every value started at +10 (q_init) every bootstrapped target is above them. Off, none is
+// clamped. config.txt says so only when it is on.
+TEST(Train, TdTargetBoundIsTheRunsOwnAndClamps) {
+  agent::TrainConfig c = tiny_run("oracle", "");
+  c.learn_start = 200;
+  c.q_init = 10.0f;
+  const agent::TrainBench off = agent::bench_train(c, 40);
+  c.td_target_bound = true;
+  const agent::TrainBench on = agent::bench_train(c, 40);
+  EXPECT_EQ(off.target_clamps, 0.0);
+  EXPECT_GT(on.target_clamps, 0.0);
+  EXPECT_EQ(on.allocs_per_update, 0.0);
+  // values near 10: off, their targets are near 10 too; on, they are 0.96, (10 - 0.96)^2 away
+  EXPECT_LT(off.td_loss, 1.0);
+  EXPECT_GT(on.td_loss, 50.0);
+  const std::unique_ptr<agent::Learner> L = agent::make_learner(c);
+  EXPECT_FLOAT_EQ(L->cfg.target_max, 0.96f);
+  EXPECT_NEAR(L->cfg.target_min, -4.0f, 1e-5f);
+  c.td_target_bound = false;
+  EXPECT_TRUE(std::isinf(agent::make_learner(c)->cfg.target_max));
+}
+
 TEST(Train, BadConfigurationIsRefusedInOneLine) {
   agent::TrainConfig c = tiny_run("load", "");
   c.task = "boil-egg";
