@@ -118,18 +118,23 @@ std::pair<double, double> mean_se(const std::vector<double>& v) {
   return {mean, se};
 }
 
+// A run's value of a config.txt key; none when it has no such line (a missing line differs
+// from every value, whatever the value says).
+std::optional<std::string> setting_value(const RunRecord& r, const std::string& key) {
+  for (const auto& [k, v] : r.settings)
+    if (k == key) return v;
+  return std::nullopt;
+}
+std::string shown(const std::optional<std::string>& v) {
+  return v ? *v : std::string("no line");
+}
+
 // The first setting in which b differs from a ("" when none), as "KEY (A vs B)".
 std::string first_difference(const RunRecord& a, const RunRecord& b) {
-  // a missing line differs from every value, whatever the value says
-  auto value_in = [](const RunRecord& r, const std::string& key) -> std::optional<std::string> {
-    for (const auto& [k, v] : r.settings)
-      if (k == key) return v;
-    return std::nullopt;
-  };
-  auto shown = [](const std::optional<std::string>& v) { return v ? *v : std::string("no line"); };
   for (const RunRecord* r : {&a, &b})
     for (const auto& kv : r->settings) {
-      const std::optional<std::string> va = value_in(a, kv.first), vb = value_in(b, kv.first);
+      const std::optional<std::string> va = setting_value(a, kv.first),
+                                       vb = setting_value(b, kv.first);
       if (va != vb) return kv.first + " (" + shown(va) + " vs " + shown(vb) + ")";
     }
   return "";
@@ -326,6 +331,48 @@ std::string grouped(std::uint64_t n) {
   return s;
 }
 
+// The config.txt lines every run shares, and per run the ones they do not. A report pools
+// seeds of one setting only, but puts cells of different settings side by side (a task run
+// with a lever beside one without), and whoever compares the cells must see that.
+std::string settings_section(const Report& r) {
+  if (r.runs.empty()) return "";
+  std::vector<std::string> keys;  // in the order the runs list them
+  for (const RunRecord& c : r.runs)
+    for (const auto& kv : c.settings)
+      if (std::find(keys.begin(), keys.end(), kv.first) == keys.end()) keys.push_back(kv.first);
+  std::vector<std::string> shared, differing;
+  for (const std::string& k : keys) {
+    bool same = true;
+    for (const RunRecord& c : r.runs)
+      same = same && setting_value(c, k) == setting_value(r.runs[0], k);
+    if (same)
+      shared.push_back(k + " " + *setting_value(r.runs[0], k));
+    else
+      differing.push_back(k);
+  }
+  std::ostringstream o;
+  o << "\n## Settings\n\nEvery run's config.txt has, besides its task, agent and seed:";
+  for (std::size_t i = 0; i < shared.size(); ++i) o << (i == 0 ? " `" : ", `") << shared[i] << "`";
+  if (shared.empty()) o << " no other line";
+  o << ".\n";
+  if (differing.empty()) {
+    o << "\nNo other line differs between the runs.\n";
+    return o.str();
+  }
+  o << "\nThe lines that differ (\"no line\": the run's config.txt has none, which for a "
+       "setting added later means it was off):\n\n| task | agent | seed |";
+  for (const std::string& k : differing) o << " " << k << " |";
+  o << "\n| --- | --- | --- |";
+  for (std::size_t i = 0; i < differing.size(); ++i) o << " --- |";
+  o << "\n";
+  for (const RunRecord& c : r.runs) {
+    o << "| " << c.task << " | " << c.agent << " | " << c.seed << " |";
+    for (const std::string& k : differing) o << " " << shown(setting_value(c, k)) << " |";
+    o << "\n";
+  }
+  return o.str();
+}
+
 // Each run's training wall time (summary.txt) and the total of the finished runs.
 std::string compute_section(const Report& r) {
   std::ostringstream o;
@@ -427,6 +474,7 @@ std::string report_markdown(const Report& r) {
     }
   }
   o << closest_to_oracle(r);
+  o << settings_section(r);
   o << compute_section(r);
   return o.str();
 }

@@ -1,7 +1,7 @@
 // Aggregation of training runs: per (task, agent) mean +- standard error of the evaluation
 // success rate over seeds, % of the oracle's success-rate AUC, the max-success table in the
-// layout of the paper's Table 3 (agents as rows, tasks as columns), and each run's training
-// wall time with their total.
+// layout of the paper's Table 3 (agents as rows, tasks as columns), the settings the runs
+// share and those in which they differ, and each run's training wall time with their total.
 //
 //   std::vector<agent::RunRecord> runs = agent::load_runs({"runs/"});   // dirs or parents
 //   agent::Report r = agent::aggregate(runs);

@@ -210,6 +210,36 @@ TEST(Report, RowsWithImpossibleValuesAreErrors) {
   }
 }
 
+// The Settings section: the lines every run shares, then a table of the ones they do not,
+// with a run that has no line for a setting said so; runs that share every line say that.
+TEST(Report, SettingsListWhatEveryRunSharesAndWhereTheyDiffer) {
+  const std::string root = ::testing::TempDir() + "loadkit_report_settings";
+  std::system(("rm -rf '" + root + "'").c_str());
+  fake_run(root + "/a", "load", 1, {0.2}, {}, {}, "steps 50000\nlr 0.0001\n");
+  fake_run(root + "/b", "load", 2, {0.4}, {}, {}, "steps 50000\nlr 0.0001\n");
+  fake_run(root + "/c", "oracle", 1, {0.5}, {}, {}, "steps 50000\nlr 0.0002\ntd_target_bound 1\n");
+  std::string md = agent::report_markdown(agent::aggregate(agent::load_runs({root})));
+  // a config.txt without visibility or layout lines is of a run made before either existed
+  EXPECT_NE(md.find("besides its task, agent and seed: `steps 50000`, `visibility rendered`, "
+                    "`layout 1`.\n"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| task | agent | seed | lr | td_target_bound |\n"
+                    "| --- | --- | --- | --- | --- |\n"
+                    "| fill-cup | load | 1 | 0.0001 | no line |\n"
+                    "| fill-cup | load | 2 | 0.0001 | no line |\n"
+                    "| fill-cup | oracle | 1 | 0.0002 | 1 |\n"),
+            std::string::npos)
+      << md;
+  std::system(("rm -rf '" + root + "/c'").c_str());
+  md = agent::report_markdown(agent::aggregate(agent::load_runs({root})));
+  EXPECT_NE(md.find("seed: `steps 50000`, `lr 0.0001`, `visibility rendered`, `layout 1`.\n\nNo "
+                    "other line differs between the runs.\n"),
+            std::string::npos)
+      << md;
+  EXPECT_EQ(md.find("| task | agent | seed | lr"), std::string::npos) << md;
+}
+
 // The Compute section: each run's training wall time from its summary.txt, the finished
 // runs' total, and the runs without one listed as not finished at their last row's step. A
 // damaged summary, or one of another run, is refused.
