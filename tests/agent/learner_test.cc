@@ -228,6 +228,14 @@ TEST(Learner, SamplesSilSevenToOne) {
   EXPECT_EQ(agent::update(L, main, empty).from_sil, 0);
 }
 
+// One episode of the bandit frame into m: `moves` step-penalty moves, then a success.
+void record_success(agent::ExperienceMemory& m, const agent::MemoryLayout& l, const FrameBuf& f,
+                    int moves, float success_reward) {
+  agent::memory_begin(m, f.view(l));
+  for (int t = 0; t < moves; ++t) agent::memory_step(m, 0, 0, -0.04f, false, f.view(l));
+  agent::memory_step(m, 8, 0, success_reward, true, f.view(l));
+}
+
 // With the return bound, a SIL sample's TD target is max(y, G): at values far below every
 // return (q_init -50) each SIL target is the return of its transition; without it, the
 // bootstrapped y near -50. Regular samples are never bounded.
@@ -241,9 +249,7 @@ TEST(Learner, SilReturnBoundLiftsTargetsToTheEpisodesReturn) {
   agent::memory_init(main, l, 64, 192, "main");
   agent::memory_init(sil, l, 64, 192, "sil");
   const FrameBuf f = bandit_frame(l, 0);
-  agent::memory_begin(sil, f.view(l));
-  for (int t = 0; t < 3; ++t) agent::memory_step(sil, 0, 0, -0.04f, false, f.view(l));
-  agent::memory_step(sil, 8, 0, 1.0f, true, f.view(l));
+  record_success(sil, l, f, 3, 1.0f);
   agent::memory_begin(main, f.view(l));
   agent::memory_step(main, 0, 0, -0.04f, false, f.view(l));
   std::vector<float> returns;
@@ -293,9 +299,7 @@ TEST(Learner, TdTargetBoundsClampTargetsToTheReturnsTheRewardsAllow) {
   agent::memory_init(main, l, 64, 192, "main");
   agent::memory_init(sil, l, 64, 192, "sil");
   const FrameBuf f = bandit_frame(l, 0);
-  agent::memory_begin(main, f.view(l));
-  for (int t = 0; t < 3; ++t) agent::memory_step(main, 0, 0, -0.04f, false, f.view(l));
-  agent::memory_step(main, 8, 0, 0.96f, true, f.view(l));
+  record_success(main, l, f, 3, 0.96f);
   for (const float q_init : {50.0f, -50.0f}) {
     for (const bool bounded : {false, true}) {
       agent::LearnerConfig c = bounded ? bounds : fast_config();
