@@ -44,68 +44,55 @@ void MeshBuilder::box(Vec3 c, Vec3 h, std::uint16_t m, bool inward) {
   }
 }
 
-void MeshBuilder::frustum(Vec3 c, float r0, float r1, float hh, int seg, std::uint16_t m,
-                          std::uint16_t cap) {
+template <typename Side>
+void MeshBuilder::ring(Vec3 c, float r0, float r1, float hh, int seg, Side&& side) {
   if (seg < 3) seg = 3;
-  const std::uint16_t bot_c = vertex({c.x, c.y - hh, c.z});
-  const std::uint16_t top_c = vertex({c.x, c.y + hh, c.z});
-  std::uint16_t first_b = 0, first_t = 0, prev_b = 0, prev_t = 0;
+  RingSide s{};
+  s.bottom_centre = vertex({c.x, c.y - hh, c.z});
+  s.top_centre = vertex({c.x, c.y + hh, c.z});
+  std::uint16_t first_b = 0, first_t = 0;
   for (int i = 0; i <= seg; ++i) {
-    std::uint16_t b, t;
     if (i == seg) {
-      b = first_b, t = first_t;
+      s.bottom = first_b, s.top = first_t;
     } else {
-      double s, co;
-      detmath::sincos(detmath::kTwoPi * i / seg, &s, &co);
-      const float sx = static_cast<float>(co), sz = static_cast<float>(s);
-      b = vertex({c.x + r0 * sx, c.y - hh, c.z + r0 * sz});
-      t = vertex({c.x + r1 * sx, c.y + hh, c.z + r1 * sz});
+      double sn, co;
+      detmath::sincos(detmath::kTwoPi * i / seg, &sn, &co);
+      const float sx = static_cast<float>(co), sz = static_cast<float>(sn);
+      s.bottom = vertex({c.x + r0 * sx, c.y - hh, c.z + r0 * sz});
+      s.top = vertex({c.x + r1 * sx, c.y + hh, c.z + r1 * sz});
     }
-    if (i == 0) {
-      first_b = b, first_t = t;
-    } else {
-      // angle grows from +x towards +z: seen from outside that is clockwise, so flip
-      tri(prev_b, t, b, m);
-      if (r1 > 0) tri(prev_b, prev_t, t, m);
-      tri(bot_c, prev_b, b, cap);
-      if (r1 > 0) tri(top_c, t, prev_t, cap);
-    }
-    prev_b = b, prev_t = t;
+    if (i == 0)
+      first_b = s.bottom, first_t = s.top;
+    else
+      side(s);
+    s.prev_bottom = s.bottom, s.prev_top = s.top;
   }
 }
 
+void MeshBuilder::frustum(Vec3 c, float r0, float r1, float hh, int seg, std::uint16_t m,
+                          std::uint16_t cap) {
+  ring(c, r0, r1, hh, seg, [&](const RingSide& s) {
+    // angle grows from +x towards +z: seen from outside that is clockwise, so flip
+    tri(s.prev_bottom, s.top, s.bottom, m);
+    if (r1 > 0) tri(s.prev_bottom, s.prev_top, s.top, m);
+    tri(s.bottom_centre, s.prev_bottom, s.bottom, cap);
+    if (r1 > 0) tri(s.top_centre, s.top, s.prev_top, cap);
+  });
+}
+
 void MeshBuilder::cylinder(Vec3 c, float r, float hh, int seg, std::uint16_t m, bool open_top) {
-  if (seg < 3) seg = 3;
-  const std::uint16_t bot_c = vertex({c.x, c.y - hh, c.z});
-  const std::uint16_t top_c = vertex({c.x, c.y + hh, c.z});
-  std::uint16_t first_b = 0, first_t = 0, prev_b = 0, prev_t = 0;
-  for (int i = 0; i <= seg; ++i) {
-    std::uint16_t b, t;
-    if (i == seg) {
-      b = first_b, t = first_t;
+  ring(c, r, r, hh, seg, [&](const RingSide& s) {
+    tri(s.prev_bottom, s.top, s.bottom, m);
+    tri(s.prev_bottom, s.prev_top, s.top, m);
+    tri(s.bottom_centre, s.prev_bottom, s.bottom, m);
+    if (open_top) {
+      // inner wall, so an open vessel shows its inside
+      tri(s.prev_bottom, s.bottom, s.top, m);
+      tri(s.prev_bottom, s.top, s.prev_top, m);
     } else {
-      double s, co;
-      detmath::sincos(detmath::kTwoPi * i / seg, &s, &co);
-      const float sx = static_cast<float>(co), sz = static_cast<float>(s);
-      b = vertex({c.x + r * sx, c.y - hh, c.z + r * sz});
-      t = vertex({c.x + r * sx, c.y + hh, c.z + r * sz});
+      tri(s.top_centre, s.top, s.prev_top, m);
     }
-    if (i == 0) {
-      first_b = b, first_t = t;
-    } else {
-      tri(prev_b, t, b, m);
-      tri(prev_b, prev_t, t, m);
-      tri(bot_c, prev_b, b, m);
-      if (open_top) {
-        // inner wall, so an open vessel shows its inside
-        tri(prev_b, b, t, m);
-        tri(prev_b, t, prev_t, m);
-      } else {
-        tri(top_c, t, prev_t, m);
-      }
-    }
-    prev_b = b, prev_t = t;
-  }
+  });
 }
 
 void MeshBuilder::ellipsoid(Vec3 c, Vec3 rad, int rings, int seg, std::uint16_t m) {

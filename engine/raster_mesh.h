@@ -47,6 +47,15 @@ class MeshBuilder {
  private:
   std::uint16_t vertex(Vec3 p);
   void tri(std::uint16_t a, std::uint16_t b, std::uint16_t c, std::uint16_t m);
+  // The vertex indices of one side of a ring around the local y axis: the two axis centres,
+  // the side's bottom and top vertices at the previous angle and at this one.
+  struct RingSide {
+    std::uint16_t bottom_centre, top_centre, prev_bottom, prev_top, bottom, top;
+  };
+  // Makes the axis centres, then walks `segments` sides of radius r0 at the bottom and r1
+  // at the top (the last side closes on the first vertices), calling side(RingSide) per side.
+  template <typename Side>
+  void ring(Vec3 center, float r0, float r1, float half_height, int segments, Side&& side);
   Vec3* v_;
   MeshTriangle* t_;
   int nv_ = 0, nt_ = 0, max_v_, max_t_;
