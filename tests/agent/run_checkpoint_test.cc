@@ -15,8 +15,8 @@
 #include "agent/serialize.h"
 #include "agent/slim_checkpoint.h"
 #include "agent/train.h"
-#include "engine/fingerprint.h"
 #include "kitchen/data.h"
+#include "tests/agent/old_run_headers.h"
 #include "tests/agent/sealed_sections.h"
 #include "tests/agent/tiny_config.h"
 
@@ -120,36 +120,7 @@ TEST(RunCheckpoint, Version8HeadersReadWithTheirSettingsProtocol) {
       c.sil_return_bound = true;
     }
     const std::string path = dir + (results ? "/results.bin" : "/other.bin");
-    {
-      agent::Writer w;
-      w.open(path);
-      const char magic[8] = {'L', 'K', 'R', 'U', 'N', 'C', 'K', 'P'};
-      w.bytes(magic, sizeof magic);
-      w.pod(std::uint32_t{8});
-      w.pod(engine::build_fingerprint().hash);
-      // the version-8 layout: version 9's fields without the protocol
-      w.str(c.task);
-      w.str(c.agent);
-      w.str(c.preset);
-      w.pod(c.seed);
-      w.pod(c.steps);
-      w.pod(c.eval_every);
-      w.pod(c.eval_frames);
-      w.pod(c.eval_epsilon);
-      w.pod(c.learn_start);
-      w.pod(c.update_every);
-      w.pod(c.epsilon);
-      w.pod(c.lr);
-      w.pod(c.target_tau);
-      w.pod(c.q_init);
-      w.pod(c.model_temperature);
-      w.pod(static_cast<std::uint8_t>(c.sil_return_bound ? 1 : 0));
-      w.pod(c.replay_frames);
-      w.pod(c.sil_frames);
-      w.pod(c.patch);
-      w.section_end();
-      w.commit();
-    }
+    agent_test::write_old_run_header(path, c, 8);
     agent::Reader r(path);
     std::uint32_t version = 0;
     const agent::TrainConfig back = agent::read_run_header(r, &version);

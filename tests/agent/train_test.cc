@@ -21,8 +21,8 @@
 #include "agent/serialize.h"
 #include "agent/slim_checkpoint.h"
 #include "arena/alloc_counter.h"
-#include "engine/fingerprint.h"
 #include "nets/gemm.h"
+#include "tests/agent/old_run_headers.h"
 #include "tests/agent/tiny_config.h"
 
 namespace {
@@ -520,34 +520,7 @@ TEST(Train, SilBoundIsTheRunsOwnAndVersion6HeadersStillRead) {
   }
   // the version-6 header: the same fields without sil_return_bound
   const std::string old = dir + "/v6.bin";
-  {
-    agent::Writer w;
-    w.open(old);
-    const char magic[8] = {'L', 'K', 'R', 'U', 'N', 'C', 'K', 'P'};
-    w.bytes(magic, sizeof magic);
-    w.pod(std::uint32_t{6});
-    w.pod(engine::build_fingerprint().hash);
-    w.str(c.task);
-    w.str(c.agent);
-    w.str(c.preset);
-    w.pod(c.seed);
-    w.pod(c.steps);
-    w.pod(c.eval_every);
-    w.pod(c.eval_frames);
-    w.pod(c.eval_epsilon);
-    w.pod(c.learn_start);
-    w.pod(c.update_every);
-    w.pod(c.epsilon);
-    w.pod(c.lr);
-    w.pod(c.target_tau);
-    w.pod(c.q_init);
-    w.pod(c.model_temperature);
-    w.pod(c.replay_frames);
-    w.pod(c.sil_frames);
-    w.pod(c.patch);
-    w.section_end();
-    w.commit();
-  }
+  agent_test::write_old_run_header(old, c, 6);
   agent::Reader r(old);
   const agent::TrainConfig back = agent::read_run_header(r);
   EXPECT_FALSE(back.sil_return_bound);
