@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <atomic>
+#include <cstring>
 
 namespace nets {
 
@@ -103,6 +104,34 @@ int needed_row_ranges(const float* need, std::int64_t m, std::int64_t min_rows, 
     n = w;
   }
   return n;
+}
+
+std::int64_t gathered_rows(const RowRange* ranges, int n) {
+  std::int64_t total = 0;
+  for (int i = 0; i < n; ++i) total += ranges[i].r1 - ranges[i].r0;
+  return total;
+}
+
+void gather_rows(const float* x, std::int64_t width, const RowRange* ranges, int n, float* xg) {
+  for (int i = 0; i < n; ++i) {
+    const std::int64_t count = (ranges[i].r1 - ranges[i].r0) * width;
+    std::memcpy(xg, x + ranges[i].r0 * width, sizeof(float) * count);
+    xg += count;
+  }
+}
+
+void scatter_rows(const float* xg, std::int64_t width, const RowRange* ranges, int n,
+                  std::int64_t rows, float* x) {
+  std::int64_t done = 0;
+  for (int i = 0; i <= n; ++i) {
+    const std::int64_t r0 = i < n ? ranges[i].r0 : rows;
+    if (r0 > done) std::memset(x + done * width, 0, sizeof(float) * (r0 - done) * width);
+    if (i == n) break;
+    const std::int64_t count = (ranges[i].r1 - r0) * width;
+    std::memcpy(x + r0 * width, xg, sizeof(float) * count);
+    xg += count;
+    done = ranges[i].r1;
+  }
 }
 
 void gemm_xwt_rows(const float* x, const float* w, float* y, std::int64_t k, std::int64_t n,

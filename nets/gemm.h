@@ -85,6 +85,36 @@ inline std::int64_t max_row_ranges(std::int64_t m) {
 std::int64_t min_range_rows(std::int64_t in, std::int64_t out);
 int needed_row_ranges(const float* need, std::int64_t m, std::int64_t min_rows, RowRange* out);
 
+// The rows of such ranges gathered: copied one range after another into consecutive rows,
+// so that a layer multiplies them in a few calls rather than one per range (each call packs
+// the weights again). The calls are made of whole ranges, at most kGemmChunk rows each.
+// Every range starts at a multiple of 4 from its block's start and ends at one, except at the
+// end of the last (shorter) block, which is the last range: so each gathered row lies at the
+// same offset mod 4 from its call's start as from its block's, a misaligned end stays at its
+// call's end, and each row keeps the bits of the whole product. A range shorter than
+// min_rows (a whole short last block, where Eigen may take its matrix-vector or
+// coefficient-wise path) is a call of its own, as it is in the whole product.
+std::int64_t gathered_rows(const RowRange* ranges, int n);
+void gather_rows(const float* x, std::int64_t width, const RowRange* ranges, int n, float* xg);
+// The inverse: gathered rows back to their places in [0, rows); every other row is set to 0.
+void scatter_rows(const float* xg, std::int64_t width, const RowRange* ranges, int n,
+                  std::int64_t rows, float* x);
+// f(first gathered row, rows) for each call, in order (min_rows: needed_row_ranges').
+template <typename F>
+void for_each_gathered_call(const RowRange* ranges, int n, std::int64_t min_rows, F&& f) {
+  std::int64_t start = 0, len = 0;
+  for (int i = 0; i < n; ++i) {
+    const std::int64_t r = ranges[i].r1 - ranges[i].r0;
+    if (len > 0 && (len + r > kGemmChunk || r < min_rows)) {
+      f(start, len);
+      start += len;
+      len = 0;
+    }
+    len += r;
+  }
+  if (len > 0) f(start, len);
+}
+
 // Whole products, split over pool (nullptr: this thread).
 void gemm_xwt(ThreadPool* pool, const float* x, const float* w, float* y, std::int64_t m,
               std::int64_t k, std::int64_t n, bool accumulate);

@@ -166,22 +166,31 @@ void forward(const Params& p, const Linear& l, const float* x, int rows, float* 
   });
 }
 
-void forward_ranges(const Params& p, const Linear& l, const float* x, int rows, float* y,
-                    const RowRange* ranges, int nranges, Act act, ThreadPool* pool) {
+void forward_gathered(const Params& p, const Linear& l, const float* x, float* y,
+                      const RowRange* ranges, int nranges, std::int64_t min_rows, Act act,
+                      ThreadPool* pool) {
   const float* w = value(p, l.w);
   const float* b = value(p, l.b);
-  // the rows between ranges (and after the last) are zero
-  std::int64_t done = 0;
-  for (int i = 0; i <= nranges; ++i) {
-    const std::int64_t r0 = i < nranges ? ranges[i].r0 : rows;
-    if (r0 > done) std::memset(y + done * l.out, 0, sizeof(float) * (r0 - done) * l.out);
-    if (i < nranges) done = ranges[i].r1;
-  }
-  parallel_for(pool, nranges, [&](int t, int) {
-    const std::int64_t r0 = ranges[t].r0, r1 = ranges[t].r1;
-    set_bias_rows(y, b, l.out, r0, r1);
-    gemm_xwt_rows(x, w, y, l.in, l.out, r0, r1, true);
-    activate_rows(act, y, l.out, r0, r1);
+  const int threads = pool_threads(pool);
+  const double macs = static_cast<double>(l.in) * l.out;
+  // each call split like a product of its rows (nets/gemm.h: the same bits at any count)
+  int tasks = 0;
+  for_each_gathered_call(ranges, nranges, min_rows, [&](std::int64_t, std::int64_t len) {
+    tasks += split_rows(len, macs, threads).tasks();
+  });
+  parallel_for(pool, tasks, [&](int t, int) {
+    int first = 0;
+    for_each_gathered_call(ranges, nranges, min_rows, [&](std::int64_t start, std::int64_t len) {
+      const RowSplit s = split_rows(len, macs, threads);
+      if (t >= first && t < first + s.tasks()) {
+        std::int64_t r0, r1;
+        s.range(t - first, &r0, &r1);
+        set_bias_rows(y, b, l.out, start + r0, start + r1);
+        gemm_xwt_rows(x, w, y, l.in, l.out, start + r0, start + r1, true);
+        activate_rows(act, y, l.out, start + r0, start + r1);
+      }
+      first += s.tasks();
+    });
   });
 }
 

@@ -52,11 +52,12 @@ void forward(const Params& p, const Linear& l, const float* x, int rows, float* 
              Act act = Act::kNone, ThreadPool* pool = nullptr);
 void backward(Params& p, const Linear& l, const float* x, const float* dy, int rows, float* dx,
               bool accumulate, ThreadPool* pool = nullptr);
-// The forward pass on the rows of `ranges` only (nets::needed_row_ranges of this layer's
-// rows; each range one task): those rows get the bits of the whole forward pass, every other
-// row of y is set to 0.
-void forward_ranges(const Params& p, const Linear& l, const float* x, int rows, float* y,
-                    const RowRange* ranges, int nranges, Act act, ThreadPool* pool = nullptr);
+// The forward pass on gathered rows (nets::gather_rows of this layer's input by the
+// nets::needed_row_ranges of its rows, cut with min_rows): x and y hold gathered_rows(ranges) rows,
+// and each gets the bits the whole forward pass gives its row.
+void forward_gathered(const Params& p, const Linear& l, const float* x, float* y,
+                      const RowRange* ranges, int nranges, std::int64_t min_rows, Act act,
+                      ThreadPool* pool = nullptr);
 
 struct Conv2d {
   int cin = 0, cout = 0, k = 0, stride = 1, pad = 0;

@@ -97,10 +97,12 @@ std::size_t scratch_floats(const Model& m) {
   t += B * (m.d_nav_in + 2 * m.cfg.q_hidden + m.cfg.n_nav);
   t += static_cast<std::size_t>(max_row_ranges(static_cast<std::int64_t>(BN))) *
        (sizeof(RowRange) / sizeof(float));  // the Q_int head's row ranges
+  // and its gathered rows (during the forward pass only)
+  const std::size_t gathered = BN * (m.d_int_in + 2 * m.cfg.q_hidden + m.cfg.n_int);
   const std::size_t slack = 256 * (arena::kAlign / sizeof(float));
   // attention backward's dS, one slot per pool thread (any pool attached later)
   const std::size_t ds = static_cast<std::size_t>(kMaxThreads) * ((N * N + 15) & ~std::size_t{15});
-  return t * 5 / 2 + enc + 2 * cols + BN * 4 * (m.cfg.d_k + m.d_o) + ds + slack;
+  return t * 5 / 2 + gathered + enc + 2 * cols + BN * 4 * (m.cfg.d_k + m.d_o) + ds + slack;
 }
 
 float* alloc(arena::Arena& a, std::size_t n) {
@@ -161,9 +163,18 @@ void head_forward_present(const Params& p, const Linear* fc, const float* x, con
   std::int64_t min_rows = 4;
   for (int i = 0; i < 3; ++i) min_rows = std::max(min_rows, min_range_rows(fc[i].in, fc[i].out));
   const int n = needed_row_ranges(mask, rows, min_rows, ranges);
-  forward_ranges(p, fc[0], x, rows, h[0], ranges, n, Act::kLeaky, pool);
-  forward_ranges(p, fc[1], h[0], rows, h[1], ranges, n, Act::kLeaky, pool);
-  forward_ranges(p, fc[2], h[1], rows, q, ranges, n, Act::kNone, pool);
+  // the layers run on the ranges' rows gathered, each layer packing its weights once per call
+  const std::size_t g = static_cast<std::size_t>(gathered_rows(ranges, n));
+  float* xg = alloc(scratch, std::max<std::size_t>(g, 1) * fc[0].in);
+  float* hg[2];
+  for (int i = 0; i < 2; ++i) hg[i] = alloc(scratch, std::max<std::size_t>(g, 1) * fc[i].out);
+  float* qg = alloc(scratch, std::max<std::size_t>(g, 1) * fc[2].out);
+  gather_rows(x, fc[0].in, ranges, n, xg);
+  forward_gathered(p, fc[0], xg, hg[0], ranges, n, min_rows, Act::kLeaky, pool);
+  forward_gathered(p, fc[1], hg[0], hg[1], ranges, n, min_rows, Act::kLeaky, pool);
+  forward_gathered(p, fc[2], hg[1], qg, ranges, n, min_rows, Act::kNone, pool);
+  for (int i = 0; i < 2; ++i) scatter_rows(hg[i], fc[i].out, ranges, n, rows, h[i]);
+  scatter_rows(qg, fc[2].out, ranges, n, rows, q);
 }
 
 float* head_backward(Params& p, const Linear* fc, const float* x, float* const* h, const float* dq,

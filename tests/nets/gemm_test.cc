@@ -150,9 +150,13 @@ TEST(Gemm, RowSplitsCoverEveryRowOnceOnAlignedBoundaries) {
 
 // Rows computed on needed_row_ranges only (the Q_int head on present objects) carry the bits
 // of the whole product, for masks from dense to one row in twenty, and every needed row is
-// covered by a range that follows the cut's rules.
+// covered by a range that follows the cut's rules. So do they gathered (gather_rows), in the
+// calls of whole ranges and their thread parts, scattered back with every other row 0.
 TEST(Gemm, NeededRowRangesGiveTheWholeProductsBits) {
   engine::pin_eigen_cache_sizes();
+  const double saved_min_macs = nets::min_task_macs();
+  nets::set_min_task_macs(0);  // split every call that can be split
+  int split_calls = 0;
   engine::Rng rng = engine::Rng::from_seed(26);
   int compared = 0;
   for (const Shape& sh : shapes()) {
@@ -183,16 +187,53 @@ TEST(Gemm, NeededRowRangesGiveTheWholeProductsBits) {
         nets::gemm_xwt_rows(x.data(), w.data(), y.data(), k, n, r.r0, r.r1, true);
         for (std::int64_t j = r.r0; j < r.r1; ++j) covered[j] = 1;
       }
+      // the same rows gathered, multiplied in calls of whole ranges (each split into the
+      // parts of 1 and of 3 threads), and scattered back
+      const std::int64_t g = nets::gathered_rows(ranges.data(), nr);
+      std::vector<float> xg(std::max<std::int64_t>(g, 1) * k);
+      nets::gather_rows(x.data(), k, ranges.data(), nr, xg.data());
+      std::vector<std::vector<float>> scattered;
+      for (const int threads : {1, 3}) {
+        std::vector<float> yg(std::max<std::int64_t>(g, 1) * n, 0.0f);
+        std::int64_t next = 0;
+        nets::for_each_gathered_call(
+            ranges.data(), nr, min_rows, [&](std::int64_t start, std::int64_t len) {
+              EXPECT_EQ(start, next);
+              EXPECT_LE(len, nets::kGemmChunk);
+              next = start + len;
+              const nets::RowSplit s = nets::split_rows(len, static_cast<double>(k) * n, threads);
+              if (s.tasks() > 1) ++split_calls;
+              for (int t = 0; t < s.tasks(); ++t) {
+                std::int64_t r0, r1;
+                s.range(t, &r0, &r1);
+                nets::gemm_xwt_rows(xg.data(), w.data(), yg.data(), k, n, start + r0, start + r1,
+                                    true);
+              }
+            });
+        EXPECT_EQ(next, g);
+        scattered.emplace_back(m * n, 1.0f);
+        nets::scatter_rows(yg.data(), n, ranges.data(), nr, m, scattered.back().data());
+      }
       for (std::int64_t j = 0; j < m; ++j) {
+        if (!covered[j]) {
+          for (const auto& ys : scattered)
+            for (std::int64_t c = 0; c < n; ++c) ASSERT_EQ(ys[j * n + c], 0.0f) << "row " << j;
+        }
         if (need[j] == 0.0f) continue;
         ASSERT_TRUE(covered[j]) << "row " << j << " of " << m;
         ASSERT_EQ(std::memcmp(&y[j * n], &ref[j * n], sizeof(float) * n), 0)
             << "row " << j << ", m " << m << " k " << k << " n " << n << " density " << density;
+        for (const auto& ys : scattered)
+          ASSERT_EQ(std::memcmp(&ys[j * n], &ref[j * n], sizeof(float) * n), 0)
+              << "gathered row " << j << ", m " << m << " k " << k << " n " << n << " density "
+              << density;
         ++compared;
       }
     }
   }
+  nets::set_min_task_macs(saved_min_macs);
   EXPECT_GT(compared, 10000);
+  EXPECT_GT(split_calls, 20);
 }
 
 }  // namespace
