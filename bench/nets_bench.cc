@@ -50,4 +50,25 @@ void BM_NetsLinearQint(benchmark::State& state) {
 }
 BENCHMARK(BM_NetsLinearQint)->Arg(1000)->Unit(benchmark::kMillisecond);
 
+// Forward passes of the compact preset's first convolutions, one learner batch: the ego
+// image (50 x 84x84x1 -> 20x20x16, 8x8 stride 4) and 200 object patches (32x32x1 -> 8x8x16,
+// 4x4 stride 4).
+void BM_NetsConvForward(benchmark::State& state, int n, int side, int k, int stride) {
+  engine::pin_eigen_cache_sizes();
+  nets::Params p;
+  const int out = (side - k) / stride + 1;
+  nets::Conv2d c = nets::make_conv(p, 1, 16, k, stride, 0, side, side, "c");
+  nets::finalize(p);
+  arena::Arena scratch(16 << 20, "scratch");
+  std::vector<float> x(n * nets::in_size(c), 0.5f), y(n * nets::out_size(c));
+  for (auto _ : state) {
+    nets::forward(p, c, x.data(), n, y.data(), scratch, nets::Act::kLeaky);
+    benchmark::DoNotOptimize(y.data());
+  }
+  state.counters["GFLOPS"] = benchmark::Counter(
+      2.0 * n * out * out * 16 * k * k * state.iterations() / 1e9, benchmark::Counter::kIsRate);
+}
+BENCHMARK_CAPTURE(BM_NetsConvForward, compact_ego1, 50, 84, 8, 4)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_NetsConvForward, compact_obj1, 200, 32, 4, 4)->Unit(benchmark::kMicrosecond);
+
 }  // namespace

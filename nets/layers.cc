@@ -11,6 +11,7 @@
 #endif
 
 #include "engine/detmath.h"
+#include "nets/direct_conv.h"
 #include "nets/gemm.h"
 
 namespace nets {
@@ -260,7 +261,16 @@ void forward(const Params& p, const Conv2d& c, const float* x, int n, float* y,
   const float* w = value(p, c.w);
   const float* b = value(p, c.b);
   arena::Mark mark(scratch);
-  float* cols = LK_ALLOC(scratch, float, static_cast<std::size_t>(std::min(chunk, n)) * pos * kk);
+  // the first layers read their images directly (nets/direct_conv.h: the same bits)
+  const bool direct = direct_conv_applies(c);
+  float* wt = nullptr;
+  float* cols = nullptr;
+  if (direct) {
+    wt = LK_ALLOC(scratch, float, static_cast<std::size_t>(kk) * kDirectConvChannels);
+    transpose_conv_weights(c, w, wt);
+  } else {
+    cols = LK_ALLOC(scratch, float, static_cast<std::size_t>(std::min(chunk, n)) * pos * kk);
+  }
   for (int i0 = 0; i0 < n; i0 += chunk) {
     const int cn = std::min(chunk, n - i0);
     const float* xc = x + i0 * in_size(c);
@@ -271,9 +281,13 @@ void forward(const Params& p, const Conv2d& c, const float* x, int n, float* y,
     parallel_for(pool, s.tasks(), [&](int t, int) {
       std::int64_t r0, r1;
       s.range(t, &r0, &r1);
-      im2col_rows(c, xc, r0, r1, cols);
-      set_bias_rows(yc, b, c.cout, r0, r1);
-      gemm_xwt_rows(cols, w, yc, kk, c.cout, r0, r1, true);
+      if (direct) {
+        direct_conv_rows(c, xc, wt, b, r0, r1, yc);
+      } else {
+        im2col_rows(c, xc, r0, r1, cols);
+        set_bias_rows(yc, b, c.cout, r0, r1);
+        gemm_xwt_rows(cols, w, yc, kk, c.cout, r0, r1, true);
+      }
       activate_rows(act, yc, c.cout, r0, r1);
     });
   }

@@ -1,0 +1,100 @@
+// nets/direct_conv.h: the first layers computed from their images give the im2col path's
+// bits, at any thread count; other layers keep the im2col path.
+#include "nets/direct_conv.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <vector>
+
+#include "arena/arena.h"
+#include "engine/fingerprint.h"
+#include "nets/gemm.h"
+#include "nets/models.h"
+#include "nets/thread_pool.h"
+#include "tests/nets/grad_check.h"
+
+namespace {
+
+struct Shape {
+  int cin, side, k, stride;
+};
+
+// Values of both signs, with exact zeros of both signs among them (their products and sums
+// are where a changed order or a skipped tap would flip a zero's sign).
+void fill_with_zeros(std::vector<float>& v, engine::Rng& rng) {
+  nets_test::fill_uniform(v.data(), v.size(), rng, -2.0f, 2.0f);
+  for (float& f : v) {
+    const std::uint32_t r = rng.below(16);
+    if (r == 0) f = 0.0f;
+    if (r == 1) f = -0.0f;
+  }
+}
+
+std::vector<float> conv_forward(nets::Params& p, const nets::Conv2d& c, const std::vector<float>& x,
+                                int n, nets::Act act, nets::ThreadPool* pool, bool direct) {
+  arena::Arena scratch(std::size_t{32} << 20, "direct conv test");
+  std::vector<float> y(static_cast<std::size_t>(n) * nets::out_size(c), 7.0f);
+  nets::set_direct_conv_enabled(direct);
+  nets::forward(p, c, x.data(), n, y.data(), scratch, act, pool);
+  nets::set_direct_conv_enabled(true);
+  return y;
+}
+
+TEST(DirectConv, GivesTheIm2colPathsBitsAtAnyThreadCount) {
+  engine::pin_eigen_cache_sizes();
+  const double saved_min_macs = nets::min_task_macs();
+  nets::set_min_task_macs(0);  // split every product that can be split
+  nets::ThreadPool pool2(2), pool3(3);
+  nets::ThreadPool* pools[] = {nullptr, &pool2, &pool3};
+  // the compact preset's ego and patch layers (32 and 64 px patches), and other tap counts
+  const Shape shapes[] = {{1, 84, 8, 4}, {1, 32, 4, 4}, {1, 64, 4, 4}, {4, 12, 3, 1},
+                          {1, 9, 8, 1},  {2, 7, 1, 2},  {3, 10, 2, 3}};
+  engine::Rng rng = engine::Rng::from_seed(41);
+  int compared = 0;
+  for (const Shape& sh : shapes) {
+    nets::Params p;
+    const nets::Conv2d c = nets::make_conv(p, sh.cin, nets::kDirectConvChannels, sh.k, sh.stride, 0,
+                                           sh.side, sh.side, "c");
+    nets::finalize(p);
+    ASSERT_TRUE(nets::direct_conv_applies(c)) << "side " << sh.side << " k " << sh.k;
+    std::vector<float> w(static_cast<std::size_t>(c.cout) * c.k * c.k * c.cin), b(c.cout);
+    fill_with_zeros(w, rng);
+    fill_with_zeros(b, rng);
+    std::memcpy(nets::value(p, c.w), w.data(), sizeof(float) * w.size());
+    std::memcpy(nets::value(p, c.b), b.data(), sizeof(float) * b.size());
+    // image counts whose rows end a 512-row call on every remainder of 4
+    for (const int n : {1, 2, 3, 9, 13}) {
+      std::vector<float> x(static_cast<std::size_t>(n) * nets::in_size(c));
+      fill_with_zeros(x, rng);
+      for (const nets::Act act : {nets::Act::kNone, nets::Act::kLeaky}) {
+        const std::vector<float> ref = conv_forward(p, c, x, n, act, nullptr, false);
+        for (nets::ThreadPool* pool : pools) {
+          const std::vector<float> y = conv_forward(p, c, x, n, act, pool, true);
+          ASSERT_EQ(std::memcmp(y.data(), ref.data(), sizeof(float) * y.size()), 0)
+              << "cin " << sh.cin << " side " << sh.side << " k " << sh.k << " stride " << sh.stride
+              << " images " << n << " threads " << nets::pool_threads(pool);
+          ++compared;
+        }
+      }
+    }
+  }
+  nets::set_min_task_macs(saved_min_macs);
+  EXPECT_EQ(compared, 7 * 5 * 2 * 3);
+}
+
+TEST(DirectConv, AppliesToTheFirstLayersOnly) {
+  nets::Params p;
+  nets::Model m(nets::compact_config(), 1);
+  EXPECT_TRUE(nets::direct_conv_applies(m.ego_conv[0]));
+  EXPECT_TRUE(nets::direct_conv_applies(m.obj_conv[0]));
+  EXPECT_FALSE(nets::direct_conv_applies(m.ego_conv[1]));                        // 32 channels
+  EXPECT_FALSE(nets::direct_conv_applies(m.obj_conv[1]));                        // padded
+  const nets::Conv2d wide = nets::make_conv(p, 2, 16, 8, 4, 0, 84, 84, "wide");  // 128 taps
+  EXPECT_FALSE(nets::direct_conv_applies(wide));
+  nets::set_direct_conv_enabled(false);
+  EXPECT_FALSE(nets::direct_conv_applies(m.ego_conv[0]));
+  nets::set_direct_conv_enabled(true);
+}
+
+}  // namespace
