@@ -25,9 +25,6 @@ bool direct_conv_applies(const Conv2d& c) {
 void set_direct_conv_enabled(bool on) {
   g_direct_conv.store(on, std::memory_order_relaxed);
 }
-bool direct_conv_enabled() {
-  return g_direct_conv.load(std::memory_order_relaxed);
-}
 
 void transpose_conv_weights(const Conv2d& c, const float* w, float* wt) {
   const int taps = c.k * c.k * c.cin;

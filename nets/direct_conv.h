@@ -31,7 +31,6 @@ inline constexpr int kDirectConvChannels = 16;
 bool direct_conv_applies(const Conv2d& c);
 // Tests compare the two paths: off makes forward() build im2col columns for every layer.
 void set_direct_conv_enabled(bool on);
-bool direct_conv_enabled();
 
 // wt[t * 16 + o] = w[o * taps + t].
 void transpose_conv_weights(const Conv2d& c, const float* w, float* wt);

@@ -105,7 +105,8 @@ void for_each_gathered_call(const RowRange* ranges, int n, std::int64_t min_rows
   std::int64_t start = 0, len = 0;
   for (int i = 0; i < n; ++i) {
     const std::int64_t r = ranges[i].r1 - ranges[i].r0;
-    if (len > 0 && (len + r > kGemmChunk || r < min_rows)) {
+    // a short range (only ever the last) neither joins a call nor is joined
+    if (len > 0 && (len + r > kGemmChunk || r < min_rows || len < min_rows)) {
       f(start, len);
       start += len;
       len = 0;
