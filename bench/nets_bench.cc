@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "engine/fingerprint.h"
+#include "nets/direct_conv.h"
 #include "nets/layers.h"
 
 namespace {
@@ -50,25 +51,48 @@ void BM_NetsLinearQint(benchmark::State& state) {
 }
 BENCHMARK(BM_NetsLinearQint)->Arg(1000)->Unit(benchmark::kMillisecond);
 
-// Forward passes of the compact preset's first convolutions, one learner batch: the ego
-// image (50 x 84x84x1 -> 20x20x16, 8x8 stride 4) and 200 object patches (32x32x1 -> 8x8x16,
-// 4x4 stride 4).
-void BM_NetsConvForward(benchmark::State& state, int n, int side, int k, int stride) {
+// Forward passes of the compact preset's convolutions on one learner batch, computed from
+// the images (nets/direct_conv.h) and, for the ratio, through im2col columns: the ego image
+// (50 x 84x84x1 -> 20x20x16, 8x8 stride 4 -> 9x9x32, 4x4 stride 2) and 200 object patches
+// (32x32x1 -> 8x8x16, 4x4 stride 4 -> 4x4x32, 4x4 stride 2 padding 1).
+struct ConvShape {
+  int n, cin, cout, side, k, stride, pad;
+};
+void BM_NetsConvForward(benchmark::State& state, ConvShape s, bool direct) {
   engine::pin_eigen_cache_sizes();
   nets::Params p;
-  const int out = (side - k) / stride + 1;
-  nets::Conv2d c = nets::make_conv(p, 1, 16, k, stride, 0, side, side, "c");
+  nets::Conv2d c = nets::make_conv(p, s.cin, s.cout, s.k, s.stride, s.pad, s.side, s.side, "c");
   nets::finalize(p);
   arena::Arena scratch(16 << 20, "scratch");
-  std::vector<float> x(n * nets::in_size(c), 0.5f), y(n * nets::out_size(c));
+  std::vector<float> x(s.n * nets::in_size(c), 0.5f), y(s.n * nets::out_size(c));
+  nets::set_direct_conv_enabled(direct);
   for (auto _ : state) {
-    nets::forward(p, c, x.data(), n, y.data(), scratch, nets::Act::kLeaky);
+    nets::forward(p, c, x.data(), s.n, y.data(), scratch, nets::Act::kLeaky);
     benchmark::DoNotOptimize(y.data());
   }
-  state.counters["GFLOPS"] = benchmark::Counter(
-      2.0 * n * out * out * 16 * k * k * state.iterations() / 1e9, benchmark::Counter::kIsRate);
+  nets::set_direct_conv_enabled(true);
+  state.counters["GFLOPS"] =
+      benchmark::Counter(2.0 * s.n * c.hout * c.wout * s.cout * s.k * s.k * s.cin *
+                             static_cast<double>(state.iterations()) / 1e9,
+                         benchmark::Counter::kIsRate);
 }
-BENCHMARK_CAPTURE(BM_NetsConvForward, compact_ego1, 50, 84, 8, 4)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_NetsConvForward, compact_obj1, 200, 32, 4, 4)->Unit(benchmark::kMicrosecond);
+constexpr ConvShape kEgo1{50, 1, 16, 84, 8, 4, 0}, kEgo2{50, 16, 32, 20, 4, 2, 0};
+constexpr ConvShape kObj1{200, 1, 16, 32, 4, 4, 0}, kObj2{200, 16, 32, 8, 4, 2, 1};
+// the paper preset's first layers: 32 channels from 64 and 16 taps (32 px patches)
+constexpr ConvShape kPaperEgo1{50, 1, 32, 84, 8, 4, 0}, kPaperObj1{200, 1, 32, 32, 4, 2, 1};
+BENCHMARK_CAPTURE(BM_NetsConvForward, paper_ego1, kPaperEgo1, true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_NetsConvForward, paper_ego1_im2col, kPaperEgo1, false)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_NetsConvForward, paper_obj1, kPaperObj1, true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_NetsConvForward, paper_obj1_im2col, kPaperObj1, false)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_NetsConvForward, ego1, kEgo1, true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_NetsConvForward, ego1_im2col, kEgo1, false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_NetsConvForward, ego2, kEgo2, true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_NetsConvForward, ego2_im2col, kEgo2, false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_NetsConvForward, obj1, kObj1, true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_NetsConvForward, obj1_im2col, kObj1, false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_NetsConvForward, obj2, kObj2, true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_NetsConvForward, obj2_im2col, kObj2, false)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -2,8 +2,11 @@
 
 #include <immintrin.h>
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <atomic>
+
+#include "nets/im2col.h"
 
 namespace nets {
 
@@ -11,61 +14,42 @@ namespace {
 
 std::atomic<bool> g_direct_conv{true};
 
-// Four output rows at once (Eigen's nr): 8 accumulators, so the fused multiply-adds of one
-// tap do not wait on each other.
+// Four output rows at once: Eigen's nr, and 8 (16 channels) or 12 (32 channels)
+// accumulators, so the fused multiply-adds of one tap do not wait on each other.
 constexpr int kRowsAtOnce = 4;
+// The one-packet kernel's peeling: its even/odd accumulators cover the first taps & ~7.
+constexpr int kPeel = 8;
 
-}  // namespace
-
-bool direct_conv_applies(const Conv2d& c) {
-  return c.cout == kDirectConvChannels && c.pad == 0 && c.k * c.k * c.cin <= kMaxDirectTaps &&
-         g_direct_conv.load(std::memory_order_relaxed);
+int taps_of(const Conv2d& c) {
+  return c.k * c.k * c.cin;
 }
 
-void set_direct_conv_enabled(bool on) {
-  g_direct_conv.store(on, std::memory_order_relaxed);
-}
-
-void transpose_conv_weights(const Conv2d& c, const float* w, float* wt) {
-  const int taps = c.k * c.k * c.cin;
-  for (int o = 0; o < kDirectConvChannels; ++o)
-    for (int t = 0; t < taps; ++t) wt[t * kDirectConvChannels + o] = w[o * taps + t];
-}
-
-void direct_conv_rows(const Conv2d& c, const float* x, const float* wt, const float* bias,
-                      std::int64_t r0, std::int64_t r1, float* y) {
-  const int taps = c.k * c.k * c.cin;
+// 16 channels: each row's taps read in place from its window (no padding).
+void rows16(const Conv2d& c, const float* x, const float* wt, const float* bias, std::int64_t r0,
+            std::int64_t r1, float* y) {
+  constexpr int kC = 16;
+  const int taps = taps_of(c);
   // each tap's offset from its window's first value, in column order (ky, kx, channel)
-  int offset[kMaxDirectTaps];
+  int offset[kMaxDirectTaps16];
   for (int ky = 0, t = 0; ky < c.k; ++ky)
     for (int kx = 0; kx < c.k; ++kx)
       for (int ch = 0; ch < c.cin; ++ch) offset[t++] = (ky * c.win + kx) * c.cin + ch;
-  const std::int64_t pos = static_cast<std::int64_t>(c.hout) * c.wout;
   const std::int64_t img_floats = in_size(c);
-  std::int64_t image = r0 / pos;
-  int oy = static_cast<int>((r0 % pos) / c.wout), ox = static_cast<int>((r0 % pos) % c.wout);
+  ConvPosition at = conv_position(c, r0);
   const __m256 b0 = _mm256_loadu_ps(bias), b1 = _mm256_loadu_ps(bias + 8);
   for (std::int64_t r = r0; r < r1;) {
     const int rows = static_cast<int>(std::min<std::int64_t>(kRowsAtOnce, r1 - r));
     const float* window[kRowsAtOnce];
-    for (int j = 0; j < rows; ++j) {
-      window[j] = x + image * img_floats +
-                  (static_cast<std::int64_t>(oy) * c.stride * c.win + ox * c.stride) * c.cin;
-      if (++ox == c.wout) {
-        ox = 0;
-        if (++oy == c.hout) {
-          oy = 0;
-          ++image;
-        }
-      }
-    }
-    float* out = y + r * kDirectConvChannels;
+    for (int j = 0; j < rows; ++j, next_position(c, at))
+      window[j] = x + at.image * img_floats +
+                  (static_cast<std::int64_t>(at.oy) * c.stride * c.win + at.ox * c.stride) * c.cin;
+    float* out = y + r * kC;
     if (rows == kRowsAtOnce) {
       __m256 a0 = _mm256_setzero_ps(), a1 = a0, a2 = a0, a3 = a0;
       __m256 c0 = a0, c1 = a0, c2 = a0, c3 = a0;
       for (int t = 0; t < taps; ++t) {
-        const __m256 w0 = _mm256_loadu_ps(wt + t * kDirectConvChannels);
-        const __m256 w1 = _mm256_loadu_ps(wt + t * kDirectConvChannels + 8);
+        const __m256 w0 = _mm256_loadu_ps(wt + t * kC);
+        const __m256 w1 = _mm256_loadu_ps(wt + t * kC + 8);
         const int o = offset[t];
         const __m256 x0 = _mm256_broadcast_ss(window[0] + o);
         const __m256 x1 = _mm256_broadcast_ss(window[1] + o);
@@ -93,15 +77,141 @@ void direct_conv_rows(const Conv2d& c, const float* x, const float* wt, const fl
         __m256 a = _mm256_setzero_ps(), b = a;
         for (int t = 0; t < taps; ++t) {
           const __m256 xv = _mm256_broadcast_ss(window[j] + offset[t]);
-          a = _mm256_fmadd_ps(_mm256_loadu_ps(wt + t * kDirectConvChannels), xv, a);
-          b = _mm256_fmadd_ps(_mm256_loadu_ps(wt + t * kDirectConvChannels + 8), xv, b);
+          a = _mm256_fmadd_ps(_mm256_loadu_ps(wt + t * kC), xv, a);
+          b = _mm256_fmadd_ps(_mm256_loadu_ps(wt + t * kC + 8), xv, b);
         }
-        _mm256_storeu_ps(out + j * kDirectConvChannels, _mm256_add_ps(b0, a));
-        _mm256_storeu_ps(out + j * kDirectConvChannels + 8, _mm256_add_ps(b1, b));
+        _mm256_storeu_ps(out + j * kC, _mm256_add_ps(b0, a));
+        _mm256_storeu_ps(out + j * kC + 8, _mm256_add_ps(b1, b));
       }
     }
     r += rows;
   }
+}
+
+// 32 channels, 4 rows whose columns are cols[j * taps + t]: channels 0-23 as Eigen's
+// three-packet kernel (taps in order), 24-31 as its one-packet kernel on 4 columns (even
+// and odd taps apart over the peeled taps).
+void group32(const float* cols, int taps, const float* wt, const float* bias, float* out) {
+  constexpr int kC = 32;
+  {
+    __m256 acc[kRowsAtOnce][3];
+    for (auto& row : acc)
+      for (__m256& a : row) a = _mm256_setzero_ps();
+    for (int t = 0; t < taps; ++t) {
+      const float* w = wt + t * kC;
+      const __m256 w0 = _mm256_loadu_ps(w), w1 = _mm256_loadu_ps(w + 8),
+                   w2 = _mm256_loadu_ps(w + 16);
+      for (int j = 0; j < kRowsAtOnce; ++j) {
+        const __m256 xv = _mm256_broadcast_ss(cols + j * taps + t);
+        acc[j][0] = _mm256_fmadd_ps(w0, xv, acc[j][0]);
+        acc[j][1] = _mm256_fmadd_ps(w1, xv, acc[j][1]);
+        acc[j][2] = _mm256_fmadd_ps(w2, xv, acc[j][2]);
+      }
+    }
+    for (int j = 0; j < kRowsAtOnce; ++j)
+      for (int p = 0; p < 3; ++p)
+        _mm256_storeu_ps(out + j * kC + 8 * p,
+                         _mm256_add_ps(_mm256_loadu_ps(bias + 8 * p), acc[j][p]));
+  }
+  const int peeled = taps & ~(kPeel - 1);
+  __m256 even[kRowsAtOnce], odd[kRowsAtOnce];
+  for (int j = 0; j < kRowsAtOnce; ++j) even[j] = odd[j] = _mm256_setzero_ps();
+  for (int t = 0; t < peeled; t += 2) {
+    const __m256 we = _mm256_loadu_ps(wt + t * kC + 24);
+    const __m256 wo = _mm256_loadu_ps(wt + (t + 1) * kC + 24);
+    for (int j = 0; j < kRowsAtOnce; ++j) {
+      even[j] = _mm256_fmadd_ps(we, _mm256_broadcast_ss(cols + j * taps + t), even[j]);
+      odd[j] = _mm256_fmadd_ps(wo, _mm256_broadcast_ss(cols + j * taps + t + 1), odd[j]);
+    }
+  }
+  for (int j = 0; j < kRowsAtOnce; ++j) even[j] = _mm256_add_ps(even[j], odd[j]);
+  for (int t = peeled; t < taps; ++t) {
+    const __m256 w = _mm256_loadu_ps(wt + t * kC + 24);
+    for (int j = 0; j < kRowsAtOnce; ++j)
+      even[j] = _mm256_fmadd_ps(w, _mm256_broadcast_ss(cols + j * taps + t), even[j]);
+  }
+  const __m256 b3 = _mm256_loadu_ps(bias + 24);
+  for (int j = 0; j < kRowsAtOnce; ++j)
+    _mm256_storeu_ps(out + j * kC + 24, _mm256_add_ps(b3, even[j]));
+}
+
+// 32 channels, one of a call's last rows: every channel's taps in order.
+void row32(const float* col, int taps, const float* wt, const float* bias, float* out) {
+  constexpr int kC = 32;
+  __m256 a0 = _mm256_setzero_ps(), a1 = a0, a2 = a0, a3 = a0;
+  for (int t = 0; t < taps; ++t) {
+    const float* w = wt + t * kC;
+    const __m256 xv = _mm256_broadcast_ss(col + t);
+    a0 = _mm256_fmadd_ps(_mm256_loadu_ps(w), xv, a0);
+    a1 = _mm256_fmadd_ps(_mm256_loadu_ps(w + 8), xv, a1);
+    a2 = _mm256_fmadd_ps(_mm256_loadu_ps(w + 16), xv, a2);
+    a3 = _mm256_fmadd_ps(_mm256_loadu_ps(w + 24), xv, a3);
+  }
+  _mm256_storeu_ps(out, _mm256_add_ps(_mm256_loadu_ps(bias), a0));
+  _mm256_storeu_ps(out + 8, _mm256_add_ps(_mm256_loadu_ps(bias + 8), a1));
+  _mm256_storeu_ps(out + 16, _mm256_add_ps(_mm256_loadu_ps(bias + 16), a2));
+  _mm256_storeu_ps(out + 24, _mm256_add_ps(_mm256_loadu_ps(bias + 24), a3));
+}
+
+void rows32(const Conv2d& c, const float* x, const float* wt, const float* bias, std::int64_t r0,
+            std::int64_t r1, float* y) {
+  constexpr int kC = 32;
+  const int taps = taps_of(c);
+  const std::int64_t img_floats = in_size(c);
+  // the columns of 4 rows: 8 KB at most, in L1 while the kernels read them
+  alignas(32) float cols[kRowsAtOnce * kMaxDirectTaps32];
+  ConvPosition at = conv_position(c, r0);
+  const std::int64_t grouped = r0 + (r1 - r0) / kRowsAtOnce * kRowsAtOnce;
+  for (std::int64_t r = r0; r < r1;) {
+    const int rows = r < grouped ? kRowsAtOnce : 1;
+    for (int j = 0; j < rows; ++j, next_position(c, at))
+      im2col_row(c, x + at.image * img_floats, at.oy, at.ox, cols + j * taps);
+    if (rows == kRowsAtOnce)
+      group32(cols, taps, wt, bias, y + r * kC);
+    else
+      row32(cols, taps, wt, bias, y + r * kC);
+    r += rows;
+  }
+}
+
+}  // namespace
+
+bool direct_conv_applies(const Conv2d& c) {
+  if (!g_direct_conv.load(std::memory_order_relaxed)) return false;
+  const int taps = taps_of(c);
+  if (c.cout == 16) return c.pad == 0 && taps <= kMaxDirectTaps16;
+  return c.cout == 32 && taps <= kMaxDirectTaps32;
+}
+
+bool direct_conv_call_fits(const Conv2d& c, std::int64_t rows) {
+  if (rows < 2) return false;
+  // as Eigen's gemm_blocking_space for Y^T = W X^T: kc over the taps, mc over the channels,
+  // nc over the rows. Channel blocks of a multiple of mr (24: three packets) send every
+  // channel to the kernel it has in one block; row blocks of a multiple of 4 keep every
+  // group of 4 rows where it was.
+  constexpr Eigen::Index kMr = Eigen::internal::gebp_traits<float, float>::mr;
+  Eigen::Index kc = taps_of(c), mc = c.cout, nc = rows;
+  Eigen::internal::computeProductBlockingSizes<float, float, 1>(kc, mc, nc, Eigen::Index{1});
+  return kc == taps_of(c) && (mc >= c.cout || mc % kMr == 0) &&
+         (nc >= rows || nc % kRowsAtOnce == 0);
+}
+
+void set_direct_conv_enabled(bool on) {
+  g_direct_conv.store(on, std::memory_order_relaxed);
+}
+
+void transpose_conv_weights(const Conv2d& c, const float* w, float* wt) {
+  const int taps = taps_of(c);
+  for (int o = 0; o < c.cout; ++o)
+    for (int t = 0; t < taps; ++t) wt[t * c.cout + o] = w[o * taps + t];
+}
+
+void direct_conv_rows(const Conv2d& c, const float* x, const float* wt, const float* bias,
+                      std::int64_t r0, std::int64_t r1, float* y) {
+  if (c.cout == 16)
+    rows16(c, x, wt, bias, r0, r1, y);
+  else
+    rows32(c, x, wt, bias, r0, r1, y);
 }
 
 }  // namespace nets

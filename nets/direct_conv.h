@@ -1,20 +1,27 @@
-// Direct convolution for the presets' first layers (16 output channels, no padding, at most
-// kMaxDirectTaps taps): each output row computed from the image itself, without building
-// its im2col columns, and with the arithmetic Eigen's product gives it on those columns, so
-// the bits are the im2col path's.
+// Direct convolution for the presets' layers: each output row computed from the image
+// itself, without a chunk's im2col columns, and with the arithmetic Eigen's product gives
+// it on those columns, so the bits are the im2col path's.
 //
 //   if (nets::direct_conv_applies(c)) {
-//     nets::transpose_conv_weights(c, w, wt);                       // wt [taps, 16]
-//     nets::direct_conv_rows(c, images, wt, bias, r0, r1, y);       // rows as im2col_rows
+//     nets::transpose_conv_weights(c, w, wt);                     // wt [taps, cout]
+//     if (nets::direct_conv_call_fits(c, r1 - r0))                // rows of one product call
+//       nets::direct_conv_rows(c, images, wt, bias, r0, r1, y);   // rows as im2col_rows
 //   }
 //
-// Why the bits are the same (Eigen 3.4's gebp on Y^T = W X^T, W being its left operand):
-// with 16 output channels every channel goes through its two-packet micro kernel, which
-// keeps one accumulator per output element, starts it at +0 and adds each tap's w * x with
-// one fused multiply-add, in column order; then y = bias + accumulator (y was preset to the
-// bias). The depth is one kc block and one mc block holds the 16 channels at these sizes.
-// This file does exactly that per element (padding taps would be +0 values; there are none
-// here). tests/nets/direct_conv_test.cc compares it bit for bit with the im2col path.
+// Why the bits are the same (Eigen 3.4's gebp on Y^T = W X^T, W being its left operand, the
+// call's rows its right-hand columns, 4 at a time from the call's start, the rest one by
+// one): each output element has one accumulator, started at +0, which gets each tap's w * x
+// by one fused multiply-add; then y = bias + accumulator (y was preset to the bias). With
+// 16 channels every channel goes through the two-packet kernel, which adds the taps in
+// column order. With 32 channels, 0-23 go through the three-packet kernel (column order
+// too) and 24-31 through the one-packet kernel, which for a group of 4 rows sums the even
+// and the odd taps of the first taps & ~7 in two accumulators, adds them, then the rest in
+// order; for the call's last rows % 4 (one by one) it adds all taps in order. All of that
+// holds while the depth is one kc block and Eigen's blocks over the channels and the rows
+// keep each channel in its kernel and each row in its group, which direct_conv_call_fits
+// checks with Eigen's own blocking. This file does exactly that per
+// element; a padding tap is a +0 value, as in the columns. tests/nets/direct_conv_test.cc
+// compares it bit for bit with the im2col path.
 #pragma once
 
 #include <cstdint>
@@ -23,19 +30,26 @@
 
 namespace nets {
 
-// Taps (k * k * cin) up to which the direct path is used: the presets' first layers have
-// 64 (8x8 on the ego image) and 16 (4x4 on a patch), far inside one of Eigen's kc blocks.
-inline constexpr int kMaxDirectTaps = 64;
-inline constexpr int kDirectConvChannels = 16;
+// 16 channels: the presets' first layers (8x8 on the ego image: 64 taps; 4x4 on a patch:
+// 16), read in place from the image, so no padding.
+inline constexpr int kMaxDirectTaps16 = 64;
+// 32 channels: the presets' second layers (4x4 over 16 channels: 256 taps), from 4 rows of
+// columns built at a time on the stack (the window may pad); one kc block holds 288 taps at
+// the pinned cache sizes.
+inline constexpr int kMaxDirectTaps32 = 512;
 
 bool direct_conv_applies(const Conv2d& c);
+// Whether one product call of `rows` rows has the single kc and mc block the kernels assume
+// (and is a matrix product at all: Eigen takes one row as a matrix-vector product).
+bool direct_conv_call_fits(const Conv2d& c, std::int64_t rows);
 // Tests compare the two paths: off makes forward() build im2col columns for every layer.
 void set_direct_conv_enabled(bool on);
 
-// wt[t * 16 + o] = w[o * taps + t].
+// wt[t * cout + o] = w[o * taps + t].
 void transpose_conv_weights(const Conv2d& c, const float* w, float* wt);
 // y rows [r0, r1) of a chunk of NHWC images x (row r = image r / positions, position r %
-// positions; y row r at y + r * 16) = bias + the convolution; no activation.
+// positions; y row r at y + r * cout) = bias + the convolution; no activation. [r0, r1) is
+// one product call's rows.
 void direct_conv_rows(const Conv2d& c, const float* x, const float* wt, const float* bias,
                       std::int64_t r0, std::int64_t r1, float* y);
 

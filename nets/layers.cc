@@ -13,6 +13,7 @@
 #include "engine/detmath.h"
 #include "nets/direct_conv.h"
 #include "nets/gemm.h"
+#include "nets/im2col.h"
 
 namespace nets {
 
@@ -23,101 +24,6 @@ using CMap = Eigen::Map<const MatR, Eigen::Unaligned>;
 using MMap = Eigen::Map<MatR, Eigen::Unaligned>;
 using CVec = Eigen::Map<const Eigen::VectorXf, Eigen::Unaligned>;
 using MVec = Eigen::Map<Eigen::VectorXf, Eigen::Unaligned>;
-
-// n floats from s to d. The convolutions' rows are short (4 to 64 floats for the presets'
-// first layers) and a libc call per row cost more than the copy: those widths get copies of
-// a size the compiler knows, which it inlines.
-inline void copy_floats(float* d, const float* s, int n) {
-  switch (n) {
-    case 4:
-      std::memcpy(d, s, 4 * sizeof(float));
-      return;
-    case 8:
-      std::memcpy(d, s, 8 * sizeof(float));
-      return;
-    default:
-      break;
-  }
-  if (n % 8 == 0 && n <= 64) {
-    for (int i = 0; i < n; i += 8) std::memcpy(d + i, s + i, 8 * sizeof(float));
-    return;
-  }
-  std::memcpy(d, s, sizeof(float) * n);
-}
-
-// One im2col row: output position (oy, ox) of an NHWC image -> k*k*cin values, zero padding.
-void im2col_row(const Conv2d& c, const float* img, int oy, int ox, float* out) {
-  const int kc = c.k * c.cin;
-  const int iy0 = oy * c.stride - c.pad, ix0 = ox * c.stride - c.pad;
-  const bool inside_x = ix0 >= 0 && ix0 + c.k <= c.win;
-  for (int ky = 0; ky < c.k; ++ky) {
-    float* dst = out + ky * kc;
-    const int iy = iy0 + ky;
-    if (iy < 0 || iy >= c.hin) {
-      std::memset(dst, 0, sizeof(float) * kc);
-      continue;
-    }
-    if (inside_x) {
-      copy_floats(dst, img + (static_cast<std::int64_t>(iy) * c.win + ix0) * c.cin, kc);
-      continue;
-    }
-    for (int kx = 0; kx < c.k; ++kx) {
-      const int ix = ix0 + kx;
-      if (ix < 0 || ix >= c.win)
-        std::memset(dst + kx * c.cin, 0, sizeof(float) * c.cin);
-      else
-        copy_floats(dst + kx * c.cin, img + (static_cast<std::int64_t>(iy) * c.win + ix) * c.cin,
-                    c.cin);
-    }
-  }
-}
-
-// im2col rows [r0, r1) of a chunk of NHWC images x (row r = image r / pos, position r % pos)
-// into cols [rows, k*k*cin] (row r at cols + r * k*k*cin).
-void im2col_rows(const Conv2d& c, const float* x, std::int64_t r0, std::int64_t r1, float* cols) {
-  const std::int64_t pos = static_cast<std::int64_t>(c.hout) * c.wout;
-  const std::int64_t row_len = static_cast<std::int64_t>(c.k) * c.k * c.cin;
-  const std::int64_t img_floats = in_size(c);
-  // walk the positions instead of dividing per row
-  std::int64_t i = r0 / pos;
-  int oy = static_cast<int>((r0 % pos) / c.wout), ox = static_cast<int>((r0 % pos) % c.wout);
-  for (std::int64_t r = r0; r < r1; ++r) {
-    im2col_row(c, x + i * img_floats, oy, ox, cols + r * row_len);
-    if (++ox == c.wout) {
-      ox = 0;
-      if (++oy == c.hout) {
-        oy = 0;
-        ++i;
-      }
-    }
-  }
-}
-
-// col2im of one image: dx_img = sum of its columns' entries (written, not accumulated).
-void col2im_image(const Conv2d& c, const float* cols, float* img) {
-  const int kc = c.k * c.cin;
-  const std::int64_t row_len = static_cast<std::int64_t>(c.k) * kc;
-  std::memset(img, 0, sizeof(float) * in_size(c));
-  const float* src = cols;
-  for (int oy = 0; oy < c.hout; ++oy) {
-    for (int ox = 0; ox < c.wout; ++ox) {
-      const int iy0 = oy * c.stride - c.pad, ix0 = ox * c.stride - c.pad;
-      for (int ky = 0; ky < c.k; ++ky) {
-        const int iy = iy0 + ky;
-        if (iy < 0 || iy >= c.hin) continue;
-        const float* s = src + ky * kc;
-        for (int kx = 0; kx < c.k; ++kx) {
-          const int ix = ix0 + kx;
-          if (ix < 0 || ix >= c.win) continue;
-          float* d = img + (static_cast<std::int64_t>(iy) * c.win + ix) * c.cin;
-          const float* sk = s + kx * c.cin;
-          for (int ch = 0; ch < c.cin; ++ch) d[ch] += sk[ch];
-        }
-      }
-      src += row_len;
-    }
-  }
-}
 
 // Y rows [r0, r1) = bias, then the activation after the product is added (one pass).
 void set_bias_rows(float* y, const float* b, std::int64_t n, std::int64_t r0, std::int64_t r1) {
@@ -261,27 +167,39 @@ void forward(const Params& p, const Conv2d& c, const float* x, int n, float* y,
   const float* w = value(p, c.w);
   const float* b = value(p, c.b);
   arena::Mark mark(scratch);
-  // the first layers read their images directly (nets/direct_conv.h: the same bits)
+  // the presets' layers read their images directly (nets/direct_conv.h: the same bits);
+  // a call that does not fit that path builds its columns
   const bool direct = direct_conv_applies(c);
   float* wt = nullptr;
-  float* cols = nullptr;
   if (direct) {
-    wt = LK_ALLOC(scratch, float, static_cast<std::size_t>(kk) * kDirectConvChannels);
+    wt = LK_ALLOC(scratch, float, static_cast<std::size_t>(kk) * c.cout);
     transpose_conv_weights(c, w, wt);
-  } else {
-    cols = LK_ALLOC(scratch, float, static_cast<std::size_t>(std::min(chunk, n)) * pos * kk);
   }
+  // each task builds the columns of its own rows and multiplies them while they are hot
+  const auto split_of = [&](int i0) {
+    return split_rows(static_cast<std::int64_t>(std::min(chunk, n - i0)) * pos,
+                      static_cast<double>(kk) * c.cout, pool_threads(pool));
+  };
+  bool all_direct = direct;
+  for (int i0 = 0; i0 < n && all_direct; i0 += chunk) {
+    const RowSplit s = split_of(i0);
+    for (int t = 0; t < s.tasks(); ++t) {
+      std::int64_t r0, r1;
+      s.range(t, &r0, &r1);
+      all_direct = all_direct && direct_conv_call_fits(c, r1 - r0);
+    }
+  }
+  float* cols = all_direct ? nullptr
+                           : LK_ALLOC(scratch, float,
+                                      static_cast<std::size_t>(std::min(chunk, n)) * pos * kk);
   for (int i0 = 0; i0 < n; i0 += chunk) {
-    const int cn = std::min(chunk, n - i0);
     const float* xc = x + i0 * in_size(c);
     float* yc = y + i0 * out_size(c);
-    // each task builds the columns of its own rows and multiplies them while they are hot
-    const RowSplit s = split_rows(static_cast<std::int64_t>(cn) * pos,
-                                  static_cast<double>(kk) * c.cout, pool_threads(pool));
+    const RowSplit s = split_of(i0);
     parallel_for(pool, s.tasks(), [&](int t, int) {
       std::int64_t r0, r1;
       s.range(t, &r0, &r1);
-      if (direct) {
+      if (direct && direct_conv_call_fits(c, r1 - r0)) {
         direct_conv_rows(c, xc, wt, b, r0, r1, yc);
       } else {
         im2col_rows(c, xc, r0, r1, cols);

@@ -1,4 +1,4 @@
-// nets/direct_conv.h: the first layers computed from their images give the im2col path's
+// nets/direct_conv.h: the presets' layers computed from their images give the im2col path's
 // bits, at any thread count; other layers keep the im2col path.
 #include "nets/direct_conv.h"
 
@@ -17,7 +17,7 @@
 namespace {
 
 struct Shape {
-  int cin, side, k, stride;
+  int cout, cin, side, k, stride, pad;
 };
 
 // Values of both signs, with exact zeros of both signs among them (their products and sums
@@ -47,17 +47,26 @@ TEST(DirectConv, GivesTheIm2colPathsBitsAtAnyThreadCount) {
   nets::set_min_task_macs(0);  // split every product that can be split
   nets::ThreadPool pool2(2), pool3(3);
   nets::ThreadPool* pools[] = {nullptr, &pool2, &pool3};
-  // the compact preset's ego and patch layers (32 and 64 px patches), and other tap counts
-  const Shape shapes[] = {{1, 84, 8, 4}, {1, 32, 4, 4}, {1, 64, 4, 4}, {4, 12, 3, 1},
-                          {1, 9, 8, 1},  {2, 7, 1, 2},  {3, 10, 2, 3}};
+  // 16 channels: the compact preset's first ego and patch layers (32 and 64 px patches),
+  // and other tap counts; 32 channels: its second layers (the patch one padded), the paper
+  // preset's first ones, and tap counts on both sides of the one-packet kernel's peeling by
+  // 8 (1, 27, 45 taps)
+  const Shape shapes[] = {{16, 1, 84, 8, 4, 0},  {16, 1, 32, 4, 4, 0},  {16, 1, 64, 4, 4, 0},
+                          {16, 4, 12, 3, 1, 0},  {16, 1, 9, 8, 1, 0},   {16, 2, 7, 1, 2, 0},
+                          {16, 3, 10, 2, 3, 0},  {32, 16, 20, 4, 2, 0}, {32, 16, 8, 4, 2, 1},
+                          {32, 16, 16, 4, 2, 1}, {32, 1, 84, 8, 4, 0},  {32, 1, 32, 4, 2, 1},
+                          {32, 1, 6, 1, 1, 0},   {32, 3, 9, 3, 1, 1},   {32, 5, 11, 3, 2, 2}};
   engine::Rng rng = engine::Rng::from_seed(41);
   int compared = 0;
   for (const Shape& sh : shapes) {
     nets::Params p;
-    const nets::Conv2d c = nets::make_conv(p, sh.cin, nets::kDirectConvChannels, sh.k, sh.stride, 0,
-                                           sh.side, sh.side, "c");
+    const nets::Conv2d c =
+        nets::make_conv(p, sh.cin, sh.cout, sh.k, sh.stride, sh.pad, sh.side, sh.side, "c");
     nets::finalize(p);
+    // the comparison below would pass by itself if every call fell back to the columns
     ASSERT_TRUE(nets::direct_conv_applies(c)) << "side " << sh.side << " k " << sh.k;
+    ASSERT_TRUE(nets::direct_conv_call_fits(c, 2)) << "side " << sh.side << " k " << sh.k;
+    ASSERT_TRUE(nets::direct_conv_call_fits(c, nets::kGemmChunk)) << "side " << sh.side;
     std::vector<float> w(static_cast<std::size_t>(c.cout) * c.k * c.k * c.cin), b(c.cout);
     fill_with_zeros(w, rng);
     fill_with_zeros(b, rng);
@@ -72,28 +81,41 @@ TEST(DirectConv, GivesTheIm2colPathsBitsAtAnyThreadCount) {
         for (nets::ThreadPool* pool : pools) {
           const std::vector<float> y = conv_forward(p, c, x, n, act, pool, true);
           ASSERT_EQ(std::memcmp(y.data(), ref.data(), sizeof(float) * y.size()), 0)
-              << "cin " << sh.cin << " side " << sh.side << " k " << sh.k << " stride " << sh.stride
-              << " images " << n << " threads " << nets::pool_threads(pool);
+              << "cout " << sh.cout << " cin " << sh.cin << " side " << sh.side << " k " << sh.k
+              << " stride " << sh.stride << " images " << n << " threads "
+              << nets::pool_threads(pool);
           ++compared;
         }
       }
     }
   }
   nets::set_min_task_macs(saved_min_macs);
-  EXPECT_EQ(compared, 7 * 5 * 2 * 3);
+  EXPECT_EQ(compared, 15 * 5 * 2 * 3);
 }
 
-TEST(DirectConv, AppliesToTheFirstLayersOnly) {
+TEST(DirectConv, AppliesToThePresetsLayersOf16And32Channels) {
+  engine::pin_eigen_cache_sizes();
   nets::Params p;
-  nets::Model m(nets::compact_config(), 1);
-  EXPECT_TRUE(nets::direct_conv_applies(m.ego_conv[0]));
-  EXPECT_TRUE(nets::direct_conv_applies(m.obj_conv[0]));
-  EXPECT_FALSE(nets::direct_conv_applies(m.ego_conv[1]));                        // 32 channels
-  EXPECT_FALSE(nets::direct_conv_applies(m.obj_conv[1]));                        // padded
+  nets::Model compact(nets::compact_config(), 1), paper(nets::paper_config(), 1);
+  for (const nets::Model* m : {&compact, &paper}) {
+    EXPECT_TRUE(nets::direct_conv_applies(m->ego_conv[0]));
+    EXPECT_TRUE(nets::direct_conv_applies(m->obj_conv[0]));
+  }
+  EXPECT_TRUE(nets::direct_conv_applies(compact.ego_conv[1]));
+  EXPECT_TRUE(nets::direct_conv_applies(compact.obj_conv[1]));
+  EXPECT_FALSE(nets::direct_conv_applies(paper.ego_conv[1]));  // 64 channels
+  EXPECT_FALSE(nets::direct_conv_applies(paper.obj_conv[1]));
   const nets::Conv2d wide = nets::make_conv(p, 2, 16, 8, 4, 0, 84, 84, "wide");  // 128 taps
   EXPECT_FALSE(nets::direct_conv_applies(wide));
+  const nets::Conv2d padded = nets::make_conv(p, 1, 16, 4, 2, 1, 32, 32, "padded");
+  EXPECT_FALSE(nets::direct_conv_applies(padded));  // the 16-channel path reads in place
+  // one row is a matrix-vector product in Eigen; 512 taps are more than one kc block
+  EXPECT_FALSE(nets::direct_conv_call_fits(compact.obj_conv[1], 1));
+  const nets::Conv2d deep = nets::make_conv(p, 32, 32, 4, 1, 0, 8, 8, "deep");  // 512 taps
+  EXPECT_TRUE(nets::direct_conv_applies(deep));
+  EXPECT_FALSE(nets::direct_conv_call_fits(deep, 64));
   nets::set_direct_conv_enabled(false);
-  EXPECT_FALSE(nets::direct_conv_applies(m.ego_conv[0]));
+  EXPECT_FALSE(nets::direct_conv_applies(compact.ego_conv[0]));
   nets::set_direct_conv_enabled(true);
 }
 

@@ -1,0 +1,42 @@
+// A convolution's input windows as the rows of a matrix (im2col), the layout its products
+// take, the way back (col2im), and the walk over a chunk's output positions that every
+// row-wise pass over a convolution shares.
+//
+//   nets::im2col_rows(c, images, r0, r1, cols);      // rows [r0, r1) of a chunk's columns
+//   nets::col2im_image(c, image_cols, image_grad);   // one image's column gradient summed
+//   for (nets::ConvPosition at = nets::conv_position(c, r0); ...; nets::next_position(c, at))
+//
+// Row r of a chunk of NHWC images is image r / positions at position r % positions (oy, ox);
+// its k * k * cin values run in (ky, kx, channel) order, +0 where the window leaves the
+// image (padding).
+#pragma once
+
+#include <cstdint>
+
+#include "nets/layers.h"
+
+namespace nets {
+
+struct ConvPosition {
+  std::int64_t image = 0;
+  int oy = 0, ox = 0;
+};
+
+ConvPosition conv_position(const Conv2d& c, std::int64_t row);
+// the position of the next row (row-major over positions, then the next image)
+inline void next_position(const Conv2d& c, ConvPosition& at) {
+  if (++at.ox < c.wout) return;
+  at.ox = 0;
+  if (++at.oy < c.hout) return;
+  at.oy = 0;
+  ++at.image;
+}
+
+// One row: the window of output position (oy, ox) of one NHWC image -> k*k*cin values.
+void im2col_row(const Conv2d& c, const float* img, int oy, int ox, float* out);
+// Rows [r0, r1) of a chunk of images x into cols (row r at cols + r * k*k*cin).
+void im2col_rows(const Conv2d& c, const float* x, std::int64_t r0, std::int64_t r1, float* cols);
+// One image's gradient from its columns' gradients (written, not accumulated).
+void col2im_image(const Conv2d& c, const float* cols, float* img);
+
+}  // namespace nets
