@@ -11,12 +11,16 @@ namespace {
 
 const TrainConfig kDefaults{};
 
-// docs/results.md: every agent of the Table 3 runs got one update per 4 frames, lr 1e-4,
-// target smoothing 0.005 and the SIL return bound; `load` its model temperature 0.05.
+// docs/results.md: every agent of the two-task runs got one update per 4 frames, lr 1e-4,
+// target smoothing 0.005 and the SIL return bound; `load` its model temperature 0.05. The
+// gate runs of the harder tasks needed the TD target bound (cook-potato) and epsilon from
+// the first success (make-salad), and slice-apple-potato-lettuce both: `matrix` has both.
 const Protocol kProtocols[] = {
     {"paper", kDefaults.update_every, kDefaults.lr, kDefaults.target_tau,
-     kDefaults.model_temperature, kDefaults.sil_return_bound},
-    {"results", 4, 1e-4f, 0.005f, 0.05f, true},
+     kDefaults.model_temperature, kDefaults.sil_return_bound, kDefaults.td_target_bound,
+     kDefaults.epsilon_from_first_success},
+    {"results", 4, 1e-4f, 0.005f, 0.05f, true, false, false},
+    {"matrix", 4, 1e-4f, 0.005f, 0.05f, true, true, true},
 };
 
 bool has_object_model(const std::string& agent_slug) {
@@ -51,6 +55,9 @@ void apply_protocol(TrainConfig& c, const std::string& name, const ProtocolOverr
     c.model_temperature =
         has_object_model(c.agent) ? p->model_temperature : kDefaults.model_temperature;
   if (!keep.sil_return_bound) c.sil_return_bound = p->sil_return_bound;
+  if (!keep.td_target_bound) c.td_target_bound = p->td_target_bound;
+  if (!keep.epsilon_from_first_success)
+    c.epsilon_from_first_success = p->epsilon_from_first_success;
 }
 
 std::string protocol_of(const TrainConfig& c) {

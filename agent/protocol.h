@@ -8,8 +8,10 @@
 //   agent::apply_protocol(c, "results", keep);      // ... keeps the value it has
 //
 // `paper` is TrainConfig's defaults (the paper's hyperparameters, the preset's update
-// ratio); `results` is the protocol of docs/results.md. The run records the name
-// (config.txt, checkpoint) beside every value it ran with.
+// ratio); `results` is the protocol of docs/results.md's two-task runs; `matrix` is
+// `results` with the TD target bound and epsilon from the first success, the one protocol
+// under which the oracle learns every task (docs/results.md "Every task learnable"). The
+// run records the name (config.txt, checkpoint) beside every value it ran with.
 #pragma once
 
 #include <string>
@@ -24,7 +26,9 @@ namespace agent {
   X(lr)                       \
   X(target_tau)               \
   X(model_temperature)        \
-  X(sil_return_bound)
+  X(sil_return_bound)         \
+  X(td_target_bound)          \
+  X(epsilon_from_first_success)
 
 struct Protocol {
   const char* name;
@@ -32,6 +36,8 @@ struct Protocol {
   float lr, target_tau;
   float model_temperature;  // for agents with the LOAD object model (others: the default)
   bool sil_return_bound;
+  bool td_target_bound;
+  bool epsilon_from_first_success;
 };
 
 // Which protocol settings were given explicitly (apply_protocol leaves them as they are).
@@ -42,7 +48,7 @@ struct ProtocolOverrides {
 };
 
 const Protocol* find_protocol(const std::string& name);  // nullptr: unknown
-std::string protocol_list();                             // "paper, results" for errors
+std::string protocol_list();                             // "paper, results, matrix" for errors
 
 // Sets c.protocol and every setting of the protocol that `keep` does not name; the model
 // temperature follows c.agent (set it first). Throws std::invalid_argument (one line that

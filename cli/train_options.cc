@@ -16,9 +16,10 @@ void add_train_config_options(CLI::App* cmd, agent::TrainConfig& c) {
                   "aodqn|load|ocn|cobra|oracle|dqn|dqn-avg|load-noattn|oracle-category");
   cmd->add_option("--seed", c.seed, "Run seed");
   cmd->add_option("--protocol", c.protocol,
-                  "Learning protocol, the base the flags below override: paper (the defaults) "
-                  "or results (docs/results.md: --update-every 4 --lr 1e-4 --target-tau 0.005 "
-                  "--sil-bound, and --model-temperature 0.05 for load)");
+                  "Learning protocol, the base the flags below override: paper (the defaults), "
+                  "results (docs/results.md: --update-every 4 --lr 1e-4 --target-tau 0.005 "
+                  "--sil-bound, and --model-temperature 0.05 for load) or matrix (results "
+                  "with --td-bound --epsilon-from-first-success)");
   cmd->add_option("--preset", c.preset, "Network preset: compact|paper|tiny");
   cmd->add_option("--update-every", c.update_every,
                   "Env steps per gradient step (default: 8 for compact, 4 for paper/tiny)")
@@ -26,9 +27,11 @@ void add_train_config_options(CLI::App* cmd, agent::TrainConfig& c) {
   cmd->add_option("--epsilon-fraction", c.epsilon.fraction,
                   "Fraction of the steps over which epsilon goes 1 -> 0.1")
       ->check(real(0, 1));
-  cmd->add_flag("--epsilon-from-first-success", c.epsilon_from_first_success,
+  cmd->add_flag("--epsilon-from-first-success,!--no-epsilon-from-first-success",
+                c.epsilon_from_first_success,
                 "Epsilon stays at 1 until a training episode first succeeds, and its schedule "
-                "runs from there (off: from step 0, the paper's)");
+                "runs from there (off: from step 0, the paper's); --no-epsilon-from-first-success "
+                "turns it off");
   cmd->add_option("--lr", c.lr, "Adam learning rate (paper: 1.8e-5)")
       ->check(real(0, 1, Open::Both));
   cmd->add_option("--target-tau", c.target_tau,
@@ -44,9 +47,9 @@ void add_train_config_options(CLI::App* cmd, agent::TrainConfig& c) {
   cmd->add_flag("--sil-bound,!--no-sil-bound", c.sil_return_bound,
                 "SIL samples' TD targets bounded below by their return to success (Oh et al. "
                 "2018; off: the paper's text); --no-sil-bound turns it off");
-  cmd->add_flag("--td-bound", c.td_target_bound,
+  cmd->add_flag("--td-bound,!--no-td-bound", c.td_target_bound,
                 "Every TD target clamped to the returns the rewards allow, [-4, 0.96] "
-                "(off: the paper's)");
+                "(off: the paper's); --no-td-bound turns it off");
   cmd->add_option("--replay", c.replay_frames,
                   "Replay buffer frames, the experience memory (paper: 150000)")
       ->check(integer(1024, kMaxBufferFrames));
@@ -73,6 +76,8 @@ void apply_train_protocol(CLI::App* cmd, agent::TrainConfig& c) {
   keep.target_tau = given("--target-tau");
   keep.model_temperature = given("--model-temperature");
   keep.sil_return_bound = given("--sil-bound");
+  keep.td_target_bound = given("--td-bound");
+  keep.epsilon_from_first_success = given("--epsilon-from-first-success");
   try {
     agent::apply_protocol(c, c.protocol, keep);
   } catch (const std::invalid_argument& e) {
