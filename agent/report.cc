@@ -107,6 +107,14 @@ double trapezoid(const std::vector<double>& x, const std::vector<double>& y, dou
   return a;
 }
 
+// The area under a curve from (0, 0) to its last step, over that step: the mean success.
+double auc_from_zero(std::vector<double> x, std::vector<double> y) {
+  if (x.empty() || x.back() <= 0) return 0.0;
+  x.insert(x.begin(), 0.0);
+  y.insert(y.begin(), 0.0);
+  return trapezoid(x, y, x.back()) / x.back();
+}
+
 // Mean and standard error (sd / sqrt(n), 0 for one value) of the seeds' values.
 std::pair<double, double> mean_se(const std::vector<double>& v) {
   double mean = 0;
@@ -211,6 +219,7 @@ Report aggregate(const std::vector<RunRecord>& runs) {
     c.task = key.first;
     c.agent = slugs[key];
     c.seeds = static_cast<int>(rs.size());
+    std::vector<std::vector<double>> own(rs.size());  // each seed's values at c.step
     // the steps every seed has reached
     for (std::size_t i = 0; i < rs[0]->step.size(); ++i) {
       const double s = rs[0]->step[i];
@@ -222,6 +231,7 @@ Report aggregate(const std::vector<RunRecord>& runs) {
         t.push_back(r->train_success[it - r->step.begin()]);
       }
       if (v.size() != rs.size()) continue;
+      for (std::size_t j = 0; j < rs.size(); ++j) own[j].push_back(v[j]);
       const auto [mean, se] = mean_se(v);
       const auto [train_mean, train_se] = mean_se(t);
       c.step.push_back(s);
@@ -233,6 +243,11 @@ Report aggregate(const std::vector<RunRecord>& runs) {
     }
     for (const RunRecord* r : rs)
       c.seed_went_further |= !c.step.empty() && !r->step.empty() && r->step.back() > c.step.back();
+    for (std::size_t j = 0; j < rs.size(); ++j) {
+      c.seed.push_back(rs[j]->seed);
+      c.seed_max.push_back(own[j].empty() ? 0.0 : *std::max_element(own[j].begin(), own[j].end()));
+      c.seed_auc.push_back(auc_from_zero(c.step, own[j]));
+    }
     rep.curves.push_back(c);
     if (std::find(rep.tasks.begin(), rep.tasks.end(), c.task) == rep.tasks.end())
       rep.tasks.push_back(c.task);
@@ -251,7 +266,7 @@ Report aggregate(const std::vector<RunRecord>& runs) {
     x.insert(x.begin(), 0.0);
     y.insert(y.begin(), 0.0);
     const double end = c.step.empty() ? 0.0 : c.step.back();
-    c.auc = end > 0 ? trapezoid(x, y, end) / end : 0.0;
+    c.auc = auc_from_zero(c.step, c.mean);
     if (oracle == nullptr || oracle->step.empty() || c.step.empty()) continue;
     std::vector<double> ox = oracle->step, oy = oracle->mean;
     ox.insert(ox.begin(), 0.0);
@@ -320,6 +335,50 @@ std::string closest_to_oracle(const Report& r) {
     o << b;
   }
   o << " tasks it was compared on (a tie counts for each agent tied).\n";
+  return o.str();
+}
+
+// The cells of two or more seeds whose seeds differ by more than kSeedDisagreement in max
+// success or AUC, each seed's figures beside them.
+std::string seeds_that_disagree(const Report& r) {
+  std::ostringstream o;
+  char b[64];
+  int pooled = 0, listed = 0;
+  const auto spread = [](const std::vector<double>& v) {
+    return *std::max_element(v.begin(), v.end()) - *std::min_element(v.begin(), v.end());
+  };
+  const auto percents = [&b](const std::vector<double>& v) {
+    std::string s;
+    for (double x : v) {
+      std::snprintf(b, sizeof b, "%s%.1f", s.empty() ? "" : ", ", 100 * x);
+      s += b;
+    }
+    return s;
+  };
+  std::string rows;
+  for (const Curve& c : r.curves) {
+    if (c.seeds < 2) continue;
+    ++pooled;
+    if (spread(c.seed_max) <= kSeedDisagreement && spread(c.seed_auc) <= kSeedDisagreement)
+      continue;
+    ++listed;
+    std::string seeds;
+    for (std::uint64_t s : c.seed) seeds += (seeds.empty() ? "" : ", ") + std::to_string(s);
+    rows += "| " + c.task + " | " + c.agent + " | " + seeds + " | " + percents(c.seed_max) + " | " +
+            percents(c.seed_auc) + " |\n";
+  }
+  if (pooled == 0) return "";
+  o << "\n## Seeds that disagree\n\nCells whose seeds differ by more than "
+    << static_cast<int>(100 * kSeedDisagreement + 0.5)
+    << " points in max success or in AUC (each seed on the steps every seed reached): the "
+       "cells that get seeds 3-5. ";
+  if (listed == 0) {
+    o << "None of the " << pooled << " cells of two or more seeds.\n";
+    return o.str();
+  }
+  o << listed << " of the " << pooled << " cells of two or more seeds:\n\n| task | agent | "
+    << "seeds | max success per seed (%) | AUC per seed (%) |\n| --- | --- | --- | --- | --- |\n"
+    << rows;
   return o.str();
 }
 
@@ -474,6 +533,7 @@ std::string report_markdown(const Report& r) {
     }
   }
   o << closest_to_oracle(r);
+  o << seeds_that_disagree(r);
   o << settings_section(r);
   o << compute_section(r);
   return o.str();

@@ -1,7 +1,8 @@
 // Aggregation of training runs: per (task, agent) mean +- standard error of the evaluation
 // success rate over seeds, % of the oracle's success-rate AUC, the max-success table in the
 // layout of the paper's Table 3 (agents as rows, tasks as columns), the settings the runs
-// share and those in which they differ, and each run's training wall time with their total.
+// share and those in which they differ, the cells whose seeds disagree, and each run's
+// training wall time with their total.
 //
 //   std::vector<agent::RunRecord> runs = agent::load_runs({"runs/"});   // dirs or parents
 //   agent::Report r = agent::aggregate(runs);
@@ -45,7 +46,14 @@ struct Curve {
   bool seed_went_further = false;            // some seed has rows past step.back()
   double oracle_auc_pct = -1;                // 100 * auc / oracle's auc on the same steps; -1 n/a
   double oracle_auc_to = 0;                  // the last of those steps (the shorter curve's end)
+  // each seed's own max and AUC on the same steps, in seed order: where seeds disagree
+  std::vector<std::uint64_t> seed;
+  std::vector<double> seed_max, seed_auc;
 };
+
+// Seeds of one cell whose max success or AUC differ by more than this (10 points) are
+// the cells the paper's matrix gives seeds 3-5.
+inline constexpr double kSeedDisagreement = 0.10;
 
 struct Report {
   std::vector<Curve> curves;  // sorted by task, then agent slug order

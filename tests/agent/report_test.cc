@@ -105,6 +105,35 @@ TEST(Report, ClosestToTheOracleCountsTasksAndTies) {
   EXPECT_FALSE(agent::paper_max_success("no-such-task", "load", &mean, &se));
 }
 
+// Seeds 3-5 go to the cells whose seeds 1-2 differ by more than 10 points of max success or
+// AUC: the report lists those cells with each seed's figures, and says when there are none.
+TEST(Report, SeedsThatDisagreeAreListedWithEachSeedsFigures) {
+  const std::string root = ::testing::TempDir() + "loadkit_report_seeds";
+  std::system(("rm -rf '" + root + "'").c_str());
+  fake_run(root + "/l1", "load", 1, {0.2, 0.6});
+  fake_run(root + "/l2", "load", 2, {0.4, 0.8});  // max 20 points apart
+  fake_run(root + "/a1", "aodqn", 1, {0.5, 1.0});
+  fake_run(root + "/a2", "aodqn", 2, {0.5, 0.95});  // 5 and 1.25 points: agree
+  fake_run(root + "/o3", "oracle", 3, {0.1, 0.5});
+  fake_run(root + "/o4", "oracle", 4, {0.5, 0.5, 1});  // AUC 20 points apart on 0-50K
+  const agent::Report r = agent::aggregate(agent::load_runs({root}));
+  const std::string md = agent::report_markdown(r);
+  EXPECT_NE(md.find("## Seeds that disagree"), std::string::npos) << md;
+  EXPECT_NE(md.find("2 of the 3 cells of two or more seeds"), std::string::npos) << md;
+  // AUC from (0, 0) to 50K: load (0.1 + 0.4) / 2 and (0.2 + 0.6) / 2
+  EXPECT_NE(md.find("| fill-cup | load | 1, 2 | 60.0, 80.0 | 25.0, 40.0 |"), std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| fill-cup | oracle | 3, 4 | 50.0, 50.0 | 17.5, 37.5 |"), std::string::npos)
+      << md;
+  EXPECT_EQ(md.find("| fill-cup | aodqn | 1, 2 |"), std::string::npos) << md;
+  std::system(("rm -rf '" + root + "/l2' '" + root + "/o4'").c_str());
+  const std::string agree = agent::report_markdown(agent::aggregate(agent::load_runs({root})));
+  EXPECT_NE(agree.find("None of the 1 cells of two or more seeds."), std::string::npos) << agree;
+  std::system(("rm -rf '" + root + "/a2'").c_str());
+  const std::string single = agent::report_markdown(agent::aggregate(agent::load_runs({root})));
+  EXPECT_EQ(single.find("Seeds that disagree"), std::string::npos) << single;
+}
+
 // metrics.csv counts training episodes cumulatively; the report's training curve is the
 // success rate of the episodes that ended in each interval, averaged over seeds.
 TEST(Report, TrainingSuccessIsPerIntervalAndPlotted) {
