@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <atomic>
+#include <cstring>
 
 #include "nets/im2col.h"
 
@@ -24,25 +25,32 @@ int taps_of(const Conv2d& c) {
   return c.k * c.k * c.cin;
 }
 
+// Each tap's offset from its window's first value, in column order (ky, kx, channel).
+void tap_offsets(const Conv2d& c, int* offset) {
+  for (int ky = 0, t = 0; ky < c.k; ++ky)
+    for (int kx = 0; kx < c.k; ++kx)
+      for (int ch = 0; ch < c.cin; ++ch) offset[t++] = (ky * c.win + kx) * c.cin + ch;
+}
+
+// The first value of the window of position `at` (no padding: the window is inside).
+const float* window_start(const Conv2d& c, const float* x, const ConvPosition& at) {
+  return x + at.image * in_size(c) +
+         (static_cast<std::int64_t>(at.oy) * c.stride * c.win + at.ox * c.stride) * c.cin;
+}
+
 // 16 channels: each row's taps read in place from its window (no padding).
 void rows16(const Conv2d& c, const float* x, const float* wt, const float* bias, std::int64_t r0,
             std::int64_t r1, float* y) {
   constexpr int kC = 16;
   const int taps = taps_of(c);
-  // each tap's offset from its window's first value, in column order (ky, kx, channel)
   int offset[kMaxDirectTaps16];
-  for (int ky = 0, t = 0; ky < c.k; ++ky)
-    for (int kx = 0; kx < c.k; ++kx)
-      for (int ch = 0; ch < c.cin; ++ch) offset[t++] = (ky * c.win + kx) * c.cin + ch;
-  const std::int64_t img_floats = in_size(c);
+  tap_offsets(c, offset);
   ConvPosition at = conv_position(c, r0);
   const __m256 b0 = _mm256_loadu_ps(bias), b1 = _mm256_loadu_ps(bias + 8);
   for (std::int64_t r = r0; r < r1;) {
     const int rows = static_cast<int>(std::min<std::int64_t>(kRowsAtOnce, r1 - r));
     const float* window[kRowsAtOnce];
-    for (int j = 0; j < rows; ++j, next_position(c, at))
-      window[j] = x + at.image * img_floats +
-                  (static_cast<std::int64_t>(at.oy) * c.stride * c.win + at.ox * c.stride) * c.cin;
+    for (int j = 0; j < rows; ++j, next_position(c, at)) window[j] = window_start(c, x, at);
     float* out = y + r * kC;
     if (rows == kRowsAtOnce) {
       __m256 a0 = _mm256_setzero_ps(), a1 = a0, a2 = a0, a3 = a0;
@@ -88,10 +96,11 @@ void rows16(const Conv2d& c, const float* x, const float* wt, const float* bias,
   }
 }
 
-// 32 channels, 4 rows whose columns are cols[j * taps + t]: channels 0-23 as Eigen's
+// 32 channels, 4 rows whose tap t is row[j][offset[t]]: channels 0-23 as Eigen's
 // three-packet kernel (taps in order), 24-31 as its one-packet kernel on 4 columns (even
 // and odd taps apart over the peeled taps).
-void group32(const float* cols, int taps, const float* wt, const float* bias, float* out) {
+void group32(const float* const* row, const int* offset, int taps, const float* wt,
+             const float* bias, float* out) {
   constexpr int kC = 32;
   {
     __m256 acc[kRowsAtOnce][3];
@@ -102,7 +111,7 @@ void group32(const float* cols, int taps, const float* wt, const float* bias, fl
       const __m256 w0 = _mm256_loadu_ps(w), w1 = _mm256_loadu_ps(w + 8),
                    w2 = _mm256_loadu_ps(w + 16);
       for (int j = 0; j < kRowsAtOnce; ++j) {
-        const __m256 xv = _mm256_broadcast_ss(cols + j * taps + t);
+        const __m256 xv = _mm256_broadcast_ss(row[j] + offset[t]);
         acc[j][0] = _mm256_fmadd_ps(w0, xv, acc[j][0]);
         acc[j][1] = _mm256_fmadd_ps(w1, xv, acc[j][1]);
         acc[j][2] = _mm256_fmadd_ps(w2, xv, acc[j][2]);
@@ -120,15 +129,15 @@ void group32(const float* cols, int taps, const float* wt, const float* bias, fl
     const __m256 we = _mm256_loadu_ps(wt + t * kC + 24);
     const __m256 wo = _mm256_loadu_ps(wt + (t + 1) * kC + 24);
     for (int j = 0; j < kRowsAtOnce; ++j) {
-      even[j] = _mm256_fmadd_ps(we, _mm256_broadcast_ss(cols + j * taps + t), even[j]);
-      odd[j] = _mm256_fmadd_ps(wo, _mm256_broadcast_ss(cols + j * taps + t + 1), odd[j]);
+      even[j] = _mm256_fmadd_ps(we, _mm256_broadcast_ss(row[j] + offset[t]), even[j]);
+      odd[j] = _mm256_fmadd_ps(wo, _mm256_broadcast_ss(row[j] + offset[t + 1]), odd[j]);
     }
   }
   for (int j = 0; j < kRowsAtOnce; ++j) even[j] = _mm256_add_ps(even[j], odd[j]);
   for (int t = peeled; t < taps; ++t) {
     const __m256 w = _mm256_loadu_ps(wt + t * kC + 24);
     for (int j = 0; j < kRowsAtOnce; ++j)
-      even[j] = _mm256_fmadd_ps(w, _mm256_broadcast_ss(cols + j * taps + t), even[j]);
+      even[j] = _mm256_fmadd_ps(w, _mm256_broadcast_ss(row[j] + offset[t]), even[j]);
   }
   const __m256 b3 = _mm256_loadu_ps(bias + 24);
   for (int j = 0; j < kRowsAtOnce; ++j)
@@ -136,12 +145,13 @@ void group32(const float* cols, int taps, const float* wt, const float* bias, fl
 }
 
 // 32 channels, one of a call's last rows: every channel's taps in order.
-void row32(const float* col, int taps, const float* wt, const float* bias, float* out) {
+void row32(const float* row, const int* offset, int taps, const float* wt, const float* bias,
+           float* out) {
   constexpr int kC = 32;
   __m256 a0 = _mm256_setzero_ps(), a1 = a0, a2 = a0, a3 = a0;
   for (int t = 0; t < taps; ++t) {
     const float* w = wt + t * kC;
-    const __m256 xv = _mm256_broadcast_ss(col + t);
+    const __m256 xv = _mm256_broadcast_ss(row + offset[t]);
     a0 = _mm256_fmadd_ps(_mm256_loadu_ps(w), xv, a0);
     a1 = _mm256_fmadd_ps(_mm256_loadu_ps(w + 8), xv, a1);
     a2 = _mm256_fmadd_ps(_mm256_loadu_ps(w + 16), xv, a2);
@@ -153,23 +163,82 @@ void row32(const float* col, int taps, const float* wt, const float* bias, float
   _mm256_storeu_ps(out + 24, _mm256_add_ps(_mm256_loadu_ps(bias + 24), a3));
 }
 
+// A padded layer's image copied with its zero border, so that its windows are read in
+// place as an unpadded layer's: up to 8,192 floats (a 64 px patch's 66 x 66 x 1 is 4,356).
+constexpr std::int64_t kMaxPaddedFloats = 8192;
+
+Conv2d unpadded(const Conv2d& c) {
+  Conv2d u = c;
+  u.hin = c.hin + 2 * c.pad;
+  u.win = c.win + 2 * c.pad;
+  u.pad = 0;
+  return u;
+}
+
+void pad_image(const Conv2d& c, const float* img, float* out) {
+  const int wp = c.win + 2 * c.pad, row = wp * c.cin;
+  for (int y = 0; y < c.hin + 2 * c.pad; ++y) {
+    float* d = out + static_cast<std::int64_t>(y) * row;
+    const int iy = y - c.pad;
+    if (iy < 0 || iy >= c.hin) {
+      std::memset(d, 0, sizeof(float) * row);
+      continue;
+    }
+    std::memset(d, 0, sizeof(float) * c.pad * c.cin);
+    std::memcpy(d + c.pad * c.cin, img + static_cast<std::int64_t>(iy) * c.win * c.cin,
+                sizeof(float) * c.win * c.cin);
+    std::memset(d + (c.pad + c.win) * c.cin, 0, sizeof(float) * c.pad * c.cin);
+  }
+}
+
+// The taps are read in place from the windows: of the images themselves without padding,
+// of padded copies (two, for a group of 4 rows across two images) with it, or, for a padded
+// image too large for those or of fewer than 4 positions, from the columns of 4 rows at a
+// time built on the stack (8 KB at most, in L1 while the kernels read them).
 void rows32(const Conv2d& c, const float* x, const float* wt, const float* bias, std::int64_t r0,
             std::int64_t r1, float* y) {
   constexpr int kC = 32;
   const int taps = taps_of(c);
-  const std::int64_t img_floats = in_size(c);
-  // the columns of 4 rows: 8 KB at most, in L1 while the kernels read them
+  const Conv2d u = unpadded(c);
+  const std::int64_t padded_floats = in_size(u);
+  const bool copies = c.pad > 0 && padded_floats <= kMaxPaddedFloats &&
+                      static_cast<std::int64_t>(c.hout) * c.wout >= kRowsAtOnce;
+  const bool columns = c.pad > 0 && !copies;
+  int offset[kMaxDirectTaps32];
+  if (columns)
+    for (int t = 0; t < taps; ++t) offset[t] = t;
+  else
+    tap_offsets(u, offset);
   alignas(32) float cols[kRowsAtOnce * kMaxDirectTaps32];
+  alignas(32) float padded[2][kMaxPaddedFloats];
+  std::int64_t padded_image[2] = {-1, -1};
   ConvPosition at = conv_position(c, r0);
   const std::int64_t grouped = r0 + (r1 - r0) / kRowsAtOnce * kRowsAtOnce;
   for (std::int64_t r = r0; r < r1;) {
     const int rows = r < grouped ? kRowsAtOnce : 1;
-    for (int j = 0; j < rows; ++j, next_position(c, at))
-      im2col_row(c, x + at.image * img_floats, at.oy, at.ox, cols + j * taps);
+    const float* row[kRowsAtOnce];
+    for (int j = 0; j < rows; ++j, next_position(c, at)) {
+      const float* img = x + at.image * in_size(c);
+      if (columns) {
+        im2col_row(c, img, at.oy, at.ox, cols + j * taps);
+        row[j] = cols + j * taps;
+      } else if (copies) {
+        const int slot = static_cast<int>(at.image & 1);
+        if (padded_image[slot] != at.image) {
+          pad_image(c, img, padded[slot]);
+          padded_image[slot] = at.image;
+        }
+        ConvPosition in_copy = at;
+        in_copy.image = 0;
+        row[j] = window_start(u, padded[slot], in_copy);
+      } else {
+        row[j] = window_start(c, x, at);
+      }
+    }
     if (rows == kRowsAtOnce)
-      group32(cols, taps, wt, bias, y + r * kC);
+      group32(row, offset, taps, wt, bias, y + r * kC);
     else
-      row32(cols, taps, wt, bias, y + r * kC);
+      row32(row[0], offset, taps, wt, bias, y + r * kC);
     r += rows;
   }
 }

@@ -33,9 +33,9 @@ namespace nets {
 // 16 channels: the presets' first layers (8x8 on the ego image: 64 taps; 4x4 on a patch:
 // 16), read in place from the image, so no padding.
 inline constexpr int kMaxDirectTaps16 = 64;
-// 32 channels: the presets' second layers (4x4 over 16 channels: 256 taps), from 4 rows of
-// columns built at a time on the stack (the window may pad); one kc block holds 288 taps at
-// the pinned cache sizes.
+// 32 channels: the presets' second layers (4x4 over 16 channels: 256 taps), padded or not;
+// one kc block holds 288 taps at the pinned cache sizes. A padded layer's windows are read
+// from a copy of the image with its zero border, on the stack.
 inline constexpr int kMaxDirectTaps32 = 512;
 
 bool direct_conv_applies(const Conv2d& c);

@@ -50,12 +50,14 @@ TEST(DirectConv, GivesTheIm2colPathsBitsAtAnyThreadCount) {
   // 16 channels: the compact preset's first ego and patch layers (32 and 64 px patches),
   // and other tap counts; 32 channels: its second layers (the patch one padded), the paper
   // preset's first ones, and tap counts on both sides of the one-packet kernel's peeling by
-  // 8 (1, 27, 45 taps)
+  // 8 (1, 27, 45 taps), padded images read from their padded copies and, for one of a
+  // single position and one too large to copy, from columns
   const Shape shapes[] = {{16, 1, 84, 8, 4, 0},  {16, 1, 32, 4, 4, 0},  {16, 1, 64, 4, 4, 0},
                           {16, 4, 12, 3, 1, 0},  {16, 1, 9, 8, 1, 0},   {16, 2, 7, 1, 2, 0},
                           {16, 3, 10, 2, 3, 0},  {32, 16, 20, 4, 2, 0}, {32, 16, 8, 4, 2, 1},
                           {32, 16, 16, 4, 2, 1}, {32, 1, 84, 8, 4, 0},  {32, 1, 32, 4, 2, 1},
-                          {32, 1, 6, 1, 1, 0},   {32, 3, 9, 3, 1, 1},   {32, 5, 11, 3, 2, 2}};
+                          {32, 1, 6, 1, 1, 0},   {32, 3, 9, 3, 1, 1},   {32, 5, 11, 3, 2, 2},
+                          {32, 4, 3, 3, 3, 1},   {32, 3, 60, 3, 2, 1}};
   engine::Rng rng = engine::Rng::from_seed(41);
   int compared = 0;
   for (const Shape& sh : shapes) {
@@ -90,7 +92,7 @@ TEST(DirectConv, GivesTheIm2colPathsBitsAtAnyThreadCount) {
     }
   }
   nets::set_min_task_macs(saved_min_macs);
-  EXPECT_EQ(compared, 15 * 5 * 2 * 3);
+  EXPECT_EQ(compared, 17 * 5 * 2 * 3);
 }
 
 TEST(DirectConv, AppliesToThePresetsLayersOf16And32Channels) {
