@@ -58,11 +58,16 @@ BENCHMARK(BM_NetsLinearQint)->Arg(1000)->Unit(benchmark::kMillisecond);
 struct ConvShape {
   int n, cin, cout, side, k, stride, pad;
 };
-void BM_NetsConvForward(benchmark::State& state, ConvShape s, bool direct) {
+nets::Conv2d bench_conv(nets::Params& p, const ConvShape& s) {
   engine::pin_eigen_cache_sizes();
-  nets::Params p;
-  nets::Conv2d c = nets::make_conv(p, s.cin, s.cout, s.k, s.stride, s.pad, s.side, s.side, "c");
+  const nets::Conv2d c =
+      nets::make_conv(p, s.cin, s.cout, s.k, s.stride, s.pad, s.side, s.side, "c");
   nets::finalize(p);
+  return c;
+}
+void BM_NetsConvForward(benchmark::State& state, ConvShape s, bool direct) {
+  nets::Params p;
+  const nets::Conv2d c = bench_conv(p, s);
   arena::Arena scratch(16 << 20, "scratch");
   std::vector<float> x(s.n * nets::in_size(c), 0.5f), y(s.n * nets::out_size(c));
   nets::set_direct_conv_enabled(direct);
@@ -78,6 +83,21 @@ void BM_NetsConvForward(benchmark::State& state, ConvShape s, bool direct) {
 }
 constexpr ConvShape kEgo1{50, 1, 16, 84, 8, 4, 0}, kEgo2{50, 16, 32, 20, 4, 2, 0};
 constexpr ConvShape kObj1{200, 1, 16, 32, 4, 4, 0}, kObj2{200, 16, 32, 8, 4, 2, 1};
+// The backward pass of the same layers (weight, bias and, but for the first layers, input
+// gradients), the weight gradient read from the images and, for the ratio, from columns.
+void BM_NetsConvBackward(benchmark::State& state, ConvShape s, bool direct) {
+  nets::Params p;
+  const nets::Conv2d c = bench_conv(p, s);
+  arena::Arena scratch(24 << 20, "scratch");
+  std::vector<float> x(s.n * nets::in_size(c), 0.5f), dy(s.n * nets::out_size(c), 0.25f);
+  std::vector<float> dx(s.cin > 1 ? x.size() : 0);
+  nets::set_direct_conv_enabled(direct);
+  for (auto _ : state) {
+    nets::backward(p, c, x.data(), dy.data(), s.n, dx.empty() ? nullptr : dx.data(), scratch);
+    benchmark::DoNotOptimize(nets::grad(p, c.w));
+  }
+  nets::set_direct_conv_enabled(true);
+}
 // the paper preset's first layers: 32 channels from 64 and 16 taps (32 px patches)
 constexpr ConvShape kPaperEgo1{50, 1, 32, 84, 8, 4, 0}, kPaperObj1{200, 1, 32, 32, 4, 2, 1};
 BENCHMARK_CAPTURE(BM_NetsConvForward, paper_ego1, kPaperEgo1, true)->Unit(benchmark::kMicrosecond);
@@ -94,5 +114,12 @@ BENCHMARK_CAPTURE(BM_NetsConvForward, obj1, kObj1, true)->Unit(benchmark::kMicro
 BENCHMARK_CAPTURE(BM_NetsConvForward, obj1_im2col, kObj1, false)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_NetsConvForward, obj2, kObj2, true)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_NetsConvForward, obj2_im2col, kObj2, false)->Unit(benchmark::kMicrosecond);
+
+BENCHMARK_CAPTURE(BM_NetsConvBackward, ego1, kEgo1, true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_NetsConvBackward, ego1_im2col, kEgo1, false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_NetsConvBackward, ego2, kEgo2, true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_NetsConvBackward, ego2_im2col, kEgo2, false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_NetsConvBackward, obj2, kObj2, true)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_NetsConvBackward, obj2_im2col, kObj2, false)->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -25,19 +25,6 @@ int taps_of(const Conv2d& c) {
   return c.k * c.k * c.cin;
 }
 
-// Each tap's offset from its window's first value, in column order (ky, kx, channel).
-void tap_offsets(const Conv2d& c, int* offset) {
-  for (int ky = 0, t = 0; ky < c.k; ++ky)
-    for (int kx = 0; kx < c.k; ++kx)
-      for (int ch = 0; ch < c.cin; ++ch) offset[t++] = (ky * c.win + kx) * c.cin + ch;
-}
-
-// The first value of the window of position `at` (no padding: the window is inside).
-const float* window_start(const Conv2d& c, const float* x, const ConvPosition& at) {
-  return x + at.image * in_size(c) +
-         (static_cast<std::int64_t>(at.oy) * c.stride * c.win + at.ox * c.stride) * c.cin;
-}
-
 // 16 channels: each row's taps read in place from its window (no padding).
 void rows16(const Conv2d& c, const float* x, const float* wt, const float* bias, std::int64_t r0,
             std::int64_t r1, float* y) {
@@ -167,30 +154,6 @@ void row32(const float* row, const int* offset, int taps, const float* wt, const
 // place as an unpadded layer's: up to 8,192 floats (a 64 px patch's 66 x 66 x 1 is 4,356).
 constexpr std::int64_t kMaxPaddedFloats = 8192;
 
-Conv2d unpadded(const Conv2d& c) {
-  Conv2d u = c;
-  u.hin = c.hin + 2 * c.pad;
-  u.win = c.win + 2 * c.pad;
-  u.pad = 0;
-  return u;
-}
-
-void pad_image(const Conv2d& c, const float* img, float* out) {
-  const int wp = c.win + 2 * c.pad, row = wp * c.cin;
-  for (int y = 0; y < c.hin + 2 * c.pad; ++y) {
-    float* d = out + static_cast<std::int64_t>(y) * row;
-    const int iy = y - c.pad;
-    if (iy < 0 || iy >= c.hin) {
-      std::memset(d, 0, sizeof(float) * row);
-      continue;
-    }
-    std::memset(d, 0, sizeof(float) * c.pad * c.cin);
-    std::memcpy(d + c.pad * c.cin, img + static_cast<std::int64_t>(iy) * c.win * c.cin,
-                sizeof(float) * c.win * c.cin);
-    std::memset(d + (c.pad + c.win) * c.cin, 0, sizeof(float) * c.pad * c.cin);
-  }
-}
-
 // The taps are read in place from the windows: of the images themselves without padding,
 // of padded copies (two, for a group of 4 rows across two images) with it, or, for a padded
 // image too large for those or of fewer than 4 positions, from the columns of 4 rows at a
@@ -267,6 +230,9 @@ bool direct_conv_call_fits(const Conv2d& c, std::int64_t rows) {
 
 void set_direct_conv_enabled(bool on) {
   g_direct_conv.store(on, std::memory_order_relaxed);
+}
+bool direct_conv_enabled() {
+  return g_direct_conv.load(std::memory_order_relaxed);
 }
 
 void transpose_conv_weights(const Conv2d& c, const float* w, float* wt) {

@@ -42,8 +42,10 @@ bool direct_conv_applies(const Conv2d& c);
 // Whether one product call of `rows` rows has the single kc and mc block the kernels assume
 // (and is a matrix product at all: Eigen takes one row as a matrix-vector product).
 bool direct_conv_call_fits(const Conv2d& c, std::int64_t rows);
-// Tests compare the two paths: off makes forward() build im2col columns for every layer.
+// Tests compare the two paths: off makes forward() and backward() build im2col columns for
+// every layer.
 void set_direct_conv_enabled(bool on);
+bool direct_conv_enabled();
 
 // wt[t * cout + o] = w[o * taps + t].
 void transpose_conv_weights(const Conv2d& c, const float* w, float* wt);
@@ -52,5 +54,26 @@ void transpose_conv_weights(const Conv2d& c, const float* w, float* wt);
 // one product call's rows.
 void direct_conv_rows(const Conv2d& c, const float* x, const float* wt, const float* bias,
                       std::int64_t r0, std::int64_t r1, float* y);
+
+// The weight gradient without the chunk's columns: gw += dY^T X over one chunk of images
+// (rows = images * positions), for channels [o0, o1) (one task of gemm_dytx's split), with
+// the arithmetic Eigen's product on the columns gives it (nets/direct_conv_weight_grad.cc):
+//
+//   if (nets::direct_weight_grad_applies(c) && nets::direct_weight_grad_call_fits(c, rows, o1 -
+//   o0))
+//     nets::direct_weight_grad(c, images, dy, rows, o0, o1, gw);   // padded layers: the
+//                                                                  // images' padded copies
+//
+// Eigen computes dW^T = X^T dY: the taps are its left-hand rows, 24 at a time through its
+// three-packet kernel and a last 16 through its two-packet one (both add in order), the
+// channels its right-hand columns, 4 at a time; the rows are the depth, in kc blocks. Each
+// element gets, per kc block in order, an accumulator started at +0 that adds x * dy by one
+// fused multiply-add per row, then gw + accumulator. That holds for taps % 24 of 0 or 16,
+// whole groups of 4 channels, taps read 8 at a time in place (k * cin a multiple of 8), and
+// Eigen's blocks over the taps and the channels leaving each element in its kernel.
+bool direct_weight_grad_applies(const Conv2d& c);
+bool direct_weight_grad_call_fits(const Conv2d& c, std::int64_t rows, std::int64_t channels);
+void direct_weight_grad(const Conv2d& c, const float* x, const float* dy, std::int64_t rows,
+                        std::int64_t o0, std::int64_t o1, float* gw);
 
 }  // namespace nets

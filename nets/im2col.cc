@@ -38,6 +38,41 @@ ConvPosition conv_position(const Conv2d& c, std::int64_t row) {
   return at;
 }
 
+const float* window_start(const Conv2d& c, const float* x, const ConvPosition& at) {
+  return x + at.image * in_size(c) +
+         (static_cast<std::int64_t>(at.oy) * c.stride * c.win + at.ox * c.stride) * c.cin;
+}
+
+void tap_offsets(const Conv2d& c, int* offset) {
+  for (int ky = 0, t = 0; ky < c.k; ++ky)
+    for (int kx = 0; kx < c.k; ++kx)
+      for (int ch = 0; ch < c.cin; ++ch) offset[t++] = (ky * c.win + kx) * c.cin + ch;
+}
+
+Conv2d unpadded(const Conv2d& c) {
+  Conv2d u = c;
+  u.hin = c.hin + 2 * c.pad;
+  u.win = c.win + 2 * c.pad;
+  u.pad = 0;
+  return u;
+}
+
+void pad_image(const Conv2d& c, const float* img, float* out) {
+  const int wp = c.win + 2 * c.pad, row = wp * c.cin;
+  for (int y = 0; y < c.hin + 2 * c.pad; ++y) {
+    float* d = out + static_cast<std::int64_t>(y) * row;
+    const int iy = y - c.pad;
+    if (iy < 0 || iy >= c.hin) {
+      std::memset(d, 0, sizeof(float) * row);
+      continue;
+    }
+    std::memset(d, 0, sizeof(float) * c.pad * c.cin);
+    std::memcpy(d + c.pad * c.cin, img + static_cast<std::int64_t>(iy) * c.win * c.cin,
+                sizeof(float) * c.win * c.cin);
+    std::memset(d + (c.pad + c.win) * c.cin, 0, sizeof(float) * c.pad * c.cin);
+  }
+}
+
 void im2col_row(const Conv2d& c, const float* img, int oy, int ox, float* out) {
   const int kc = c.k * c.cin;
   const int iy0 = oy * c.stride - c.pad, ix0 = ox * c.stride - c.pad;

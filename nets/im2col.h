@@ -32,6 +32,17 @@ inline void next_position(const Conv2d& c, ConvPosition& at) {
   ++at.image;
 }
 
+// Reading windows in place (no padding: every window is inside its image):
+// the first value of position `at`'s window in the chunk x,
+const float* window_start(const Conv2d& c, const float* x, const ConvPosition& at);
+// and each tap's offset from it, in column order (offset[t] for t < k*k*cin).
+void tap_offsets(const Conv2d& c, int* offset);
+// A padded layer read in place from copies of its images with their zero border: the
+// geometry of those copies (the same layer without padding) and the copy of one image
+// (in_size(unpadded(c)) floats).
+Conv2d unpadded(const Conv2d& c);
+void pad_image(const Conv2d& c, const float* img, float* out);
+
 // One row: the window of output position (oy, ox) of one NHWC image -> k*k*cin values.
 void im2col_row(const Conv2d& c, const float* img, int oy, int ox, float* out);
 // Rows [r0, r1) of a chunk of images x into cols (row r at cols + r * k*k*cin).

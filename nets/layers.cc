@@ -222,21 +222,42 @@ void backward(Params& p, const Conv2d& c, const float* x, const float* dy, int n
   const float* w = value(p, c.w);
   arena::Mark mark(scratch);
   const std::size_t cap = static_cast<std::size_t>(std::min(chunk, n)) * pos * kk;
+  // the weight gradient reads the images (or their padded copies) when it can (the same
+  // bits, nets/direct_conv.h), else the chunk's columns
+  const std::size_t padded = static_cast<std::size_t>(in_size(unpadded(c)));
+  const bool direct = direct_weight_grad_applies(c) && padded <= cap / std::min(chunk, n);
   float* cols = LK_ALLOC(scratch, float, cap);
   float* dcols = dx != nullptr ? LK_ALLOC(scratch, float, cap) : nullptr;
   for (int i0 = 0; i0 < n; i0 += chunk) {
     const int cn = std::min(chunk, n - i0);
     const std::int64_t rows = static_cast<std::int64_t>(cn) * pos;
     const float* dyc = dy + i0 * out_size(c);
-    // the columns of the whole chunk (the weight gradient sums over all of them)
-    const RowSplit sc = split_rows(rows, static_cast<double>(kk) * c.cout, threads);
-    parallel_for(pool, sc.tasks(), [&](int t, int) {
-      std::int64_t r0, r1;
-      sc.range(t, &r0, &r1);
-      im2col_rows(c, x + i0 * in_size(c), r0, r1, cols);
-    });
+    const float* xc = x + i0 * in_size(c);
     // weight gradient by its rows, bias gradient as one task, column gradient by its rows
     const RowSplit sw = split_rows(c.cout, static_cast<double>(rows) * kk, threads, kMinGradRows);
+    bool direct_chunk = direct;
+    for (int t = 0; t < sw.tasks() && direct_chunk; ++t) {
+      std::int64_t r0, r1;
+      sw.range(t, &r0, &r1);
+      direct_chunk = direct_weight_grad_call_fits(c, rows, r1 - r0);
+    }
+    // the images' padded copies, or the columns of the whole chunk (the weight gradient
+    // sums over all of them), in the same buffer
+    const float* xw = direct_chunk && c.pad == 0 ? xc : cols;
+    if (!direct_chunk || c.pad > 0) {
+      const RowSplit sc =
+          split_rows(direct_chunk ? cn : rows, static_cast<double>(kk) * c.cout, threads);
+      parallel_for(pool, sc.tasks(), [&](int t, int) {
+        std::int64_t r0, r1;
+        sc.range(t, &r0, &r1);
+        if (!direct_chunk) {
+          im2col_rows(c, xc, r0, r1, cols);
+          return;
+        }
+        for (std::int64_t i = r0; i < r1; ++i)
+          pad_image(c, xc + i * in_size(c), cols + i * static_cast<std::int64_t>(padded));
+      });
+    }
     const RowSplit sx =
         split_rows(dx != nullptr ? rows : 0, static_cast<double>(c.cout) * kk, threads);
     const int nw = sw.tasks();
@@ -244,7 +265,10 @@ void backward(Params& p, const Conv2d& c, const float* x, const float* dy, int n
       std::int64_t r0, r1;
       if (t < nw) {
         sw.range(t, &r0, &r1);
-        gemm_dytx_rows(dyc, cols, gw, rows, c.cout, kk, r0, r1);
+        if (direct_chunk)
+          direct_weight_grad(c, xw, dyc, rows, r0, r1, gw);
+        else
+          gemm_dytx_rows(dyc, xw, gw, rows, c.cout, kk, r0, r1);
       } else if (t == nw) {
         sum_rows(dyc, rows, c.cout, gb);
       } else {

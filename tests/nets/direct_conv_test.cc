@@ -31,6 +31,13 @@ void fill_with_zeros(std::vector<float>& v, engine::Rng& rng) {
   }
 }
 
+nets::Conv2d conv_of(nets::Params& p, const Shape& sh) {
+  const nets::Conv2d c =
+      nets::make_conv(p, sh.cin, sh.cout, sh.k, sh.stride, sh.pad, sh.side, sh.side, "c");
+  nets::finalize(p);
+  return c;
+}
+
 std::vector<float> conv_forward(nets::Params& p, const nets::Conv2d& c, const std::vector<float>& x,
                                 int n, nets::Act act, nets::ThreadPool* pool, bool direct) {
   arena::Arena scratch(std::size_t{32} << 20, "direct conv test");
@@ -62,9 +69,7 @@ TEST(DirectConv, GivesTheIm2colPathsBitsAtAnyThreadCount) {
   int compared = 0;
   for (const Shape& sh : shapes) {
     nets::Params p;
-    const nets::Conv2d c =
-        nets::make_conv(p, sh.cin, sh.cout, sh.k, sh.stride, sh.pad, sh.side, sh.side, "c");
-    nets::finalize(p);
+    const nets::Conv2d c = conv_of(p, sh);
     // the comparison below would pass by itself if every call fell back to the columns
     ASSERT_TRUE(nets::direct_conv_applies(c)) << "side " << sh.side << " k " << sh.k;
     ASSERT_TRUE(nets::direct_conv_call_fits(c, 2)) << "side " << sh.side << " k " << sh.k;
@@ -93,6 +98,72 @@ TEST(DirectConv, GivesTheIm2colPathsBitsAtAnyThreadCount) {
   }
   nets::set_min_task_macs(saved_min_macs);
   EXPECT_EQ(compared, 17 * 5 * 2 * 3);
+}
+
+// The weight gradient read from the images (or their padded copies) gives the columns'
+// bits, added onto a gradient that holds values already, over several chunks of images and
+// several of Eigen's kc blocks, at 1 to 3 threads; the bias and input gradients are the
+// columns path's too.
+TEST(DirectConv, WeightGradientGivesTheColumnsBitsAtAnyThreadCount) {
+  engine::pin_eigen_cache_sizes();
+  const double saved_min_macs = nets::min_task_macs();
+  nets::set_min_task_macs(0);
+  nets::ThreadPool pool2(2), pool3(3);
+  nets::ThreadPool* pools[] = {nullptr, &pool2, &pool3};
+  // the compact preset's ego layers and padded patch layer (32 and 64 px), the paper
+  // preset's ego layer, and 72 taps (three whole panels of 24), unpadded and padded
+  const Shape shapes[] = {{16, 1, 84, 8, 4, 0},  {32, 16, 20, 4, 2, 0}, {32, 16, 8, 4, 2, 1},
+                          {32, 16, 16, 4, 2, 1}, {32, 1, 84, 8, 4, 0},  {16, 8, 9, 3, 1, 0},
+                          {32, 8, 10, 3, 2, 1}};
+  engine::Rng rng = engine::Rng::from_seed(43);
+  int compared = 0;
+  for (const Shape& sh : shapes) {
+    nets::Params p;
+    const nets::Conv2d c = conv_of(p, sh);
+    ASSERT_TRUE(nets::direct_weight_grad_applies(c)) << "side " << sh.side << " k " << sh.k;
+    const std::size_t nw = static_cast<std::size_t>(c.cout) * c.k * c.k * c.cin;
+    std::vector<float> w(nw), g0(nw), gb0(c.cout);
+    fill_with_zeros(w, rng);
+    fill_with_zeros(g0, rng);
+    fill_with_zeros(gb0, rng);
+    std::memcpy(nets::value(p, c.w), w.data(), sizeof(float) * nw);
+    // 1 and 3 images, and the images of two chunks of columns and one more
+    const std::size_t column_floats = static_cast<std::size_t>(c.hout) * c.wout * nw / c.cout;
+    const int chunk = static_cast<int>(nets::kConvColumnFloats / column_floats);
+    for (const int n : {1, 3, 2 * chunk + 1}) {
+      std::vector<float> x(static_cast<std::size_t>(n) * nets::in_size(c));
+      std::vector<float> dy(static_cast<std::size_t>(n) * nets::out_size(c));
+      fill_with_zeros(x, rng);
+      fill_with_zeros(dy, rng);
+      std::vector<float> ref_gw, ref_gb, ref_dx;
+      for (int path = 0; path < 4; ++path) {
+        const bool direct = path > 0;
+        nets::ThreadPool* pool = pools[path > 0 ? path - 1 : 0];
+        std::memcpy(nets::grad(p, c.w), g0.data(), sizeof(float) * nw);
+        std::memcpy(nets::grad(p, c.b), gb0.data(), sizeof(float) * c.cout);
+        std::vector<float> dx(x.size(), 7.0f);
+        arena::Arena scratch(std::size_t{64} << 20, "direct conv backward test");
+        nets::set_direct_conv_enabled(direct);
+        nets::backward(p, c, x.data(), dy.data(), n, dx.data(), scratch, pool);
+        nets::set_direct_conv_enabled(true);
+        std::vector<float> gw(nets::grad(p, c.w), nets::grad(p, c.w) + nw);
+        std::vector<float> gb(nets::grad(p, c.b), nets::grad(p, c.b) + c.cout);
+        if (!direct) {
+          ref_gw = gw, ref_gb = gb, ref_dx = dx;
+          continue;
+        }
+        const std::string where = "cout " + std::to_string(sh.cout) + " side " +
+                                  std::to_string(sh.side) + " images " + std::to_string(n) +
+                                  " threads " + std::to_string(nets::pool_threads(pool));
+        ASSERT_EQ(std::memcmp(gw.data(), ref_gw.data(), sizeof(float) * nw), 0) << where;
+        ASSERT_EQ(std::memcmp(gb.data(), ref_gb.data(), sizeof(float) * c.cout), 0) << where;
+        ASSERT_EQ(std::memcmp(dx.data(), ref_dx.data(), sizeof(float) * dx.size()), 0) << where;
+        ++compared;
+      }
+    }
+  }
+  nets::set_min_task_macs(saved_min_macs);
+  EXPECT_EQ(compared, 7 * 3 * 3);
 }
 
 TEST(DirectConv, AppliesToThePresetsLayersOf16And32Channels) {
