@@ -57,7 +57,7 @@ void direct_conv_rows(const Conv2d& c, const float* x, const float* wt, const fl
 
 // The weight gradient without the chunk's columns: gw += dY^T X over one chunk of images
 // (rows = images * positions), for channels [o0, o1) (one task of gemm_dytx's split), with
-// the arithmetic Eigen's product on the columns gives it (nets/direct_conv_weight_grad.cc):
+// the arithmetic Eigen's product on the columns gives it (nets/direct_conv_backward.cc):
 //
 //   if (nets::direct_weight_grad_applies(c) && nets::direct_weight_grad_call_fits(c, rows, o1 -
 //   o0))
@@ -75,5 +75,16 @@ bool direct_weight_grad_applies(const Conv2d& c);
 bool direct_weight_grad_call_fits(const Conv2d& c, std::int64_t rows, std::int64_t channels);
 void direct_weight_grad(const Conv2d& c, const float* x, const float* dy, std::int64_t rows,
                         std::int64_t o0, std::int64_t o1, float* gw);
+
+// The input gradient without the columns' gradient: dx of images [i0, i1) of a chunk =
+// col2im(dY W), each position's column values with Eigen's arithmetic for dY W (the taps
+// its left-hand rows through its three- and two-packet kernels, the channels the depth, one
+// kc block: each value an accumulator from +0 adding w * dy per channel in order), added
+// into dx position by position as col2im_image does. Any split into images gives the same
+// bits; direct_input_grad_call_fits checks each of gemm_dyw's calls of `rows` rows.
+bool direct_input_grad_applies(const Conv2d& c);
+bool direct_input_grad_call_fits(const Conv2d& c, std::int64_t rows);
+void direct_input_grad(const Conv2d& c, const float* dy, const float* w, std::int64_t i0,
+                       std::int64_t i1, float* dx);
 
 }  // namespace nets

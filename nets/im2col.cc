@@ -107,29 +107,28 @@ void im2col_rows(const Conv2d& c, const float* x, std::int64_t r0, std::int64_t 
     im2col_row(c, x + at.image * img_floats, at.oy, at.ox, cols + r * row_len);
 }
 
-void col2im_image(const Conv2d& c, const float* cols, float* img) {
+void col2im_row(const Conv2d& c, const float* row, int oy, int ox, float* img) {
   const int kc = c.k * c.cin;
-  const std::int64_t row_len = static_cast<std::int64_t>(c.k) * kc;
-  std::memset(img, 0, sizeof(float) * in_size(c));
-  const float* src = cols;
-  for (int oy = 0; oy < c.hout; ++oy) {
-    for (int ox = 0; ox < c.wout; ++ox) {
-      const int iy0 = oy * c.stride - c.pad, ix0 = ox * c.stride - c.pad;
-      for (int ky = 0; ky < c.k; ++ky) {
-        const int iy = iy0 + ky;
-        if (iy < 0 || iy >= c.hin) continue;
-        const float* s = src + ky * kc;
-        for (int kx = 0; kx < c.k; ++kx) {
-          const int ix = ix0 + kx;
-          if (ix < 0 || ix >= c.win) continue;
-          float* d = img + (static_cast<std::int64_t>(iy) * c.win + ix) * c.cin;
-          const float* sk = s + kx * c.cin;
-          for (int ch = 0; ch < c.cin; ++ch) d[ch] += sk[ch];
-        }
-      }
-      src += row_len;
+  const int iy0 = oy * c.stride - c.pad, ix0 = ox * c.stride - c.pad;
+  for (int ky = 0; ky < c.k; ++ky) {
+    const int iy = iy0 + ky;
+    if (iy < 0 || iy >= c.hin) continue;
+    const float* s = row + ky * kc;
+    for (int kx = 0; kx < c.k; ++kx) {
+      const int ix = ix0 + kx;
+      if (ix < 0 || ix >= c.win) continue;
+      float* d = img + (static_cast<std::int64_t>(iy) * c.win + ix) * c.cin;
+      const float* sk = s + kx * c.cin;
+      for (int ch = 0; ch < c.cin; ++ch) d[ch] += sk[ch];
     }
   }
+}
+
+void col2im_image(const Conv2d& c, const float* cols, float* img) {
+  const std::int64_t row_len = static_cast<std::int64_t>(c.k) * c.k * c.cin;
+  std::memset(img, 0, sizeof(float) * in_size(c));
+  for (int oy = 0; oy < c.hout; ++oy)
+    for (int ox = 0; ox < c.wout; ++ox, cols += row_len) col2im_row(c, cols, oy, ox, img);
 }
 
 }  // namespace nets

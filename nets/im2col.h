@@ -47,7 +47,9 @@ void pad_image(const Conv2d& c, const float* img, float* out);
 void im2col_row(const Conv2d& c, const float* img, int oy, int ox, float* out);
 // Rows [r0, r1) of a chunk of images x into cols (row r at cols + r * k*k*cin).
 void im2col_rows(const Conv2d& c, const float* x, std::int64_t r0, std::int64_t r1, float* cols);
-// One image's gradient from its columns' gradients (written, not accumulated).
+// One image's gradient from its columns' gradients (written, not accumulated), position
+// by position in row order, each position's taps in column order: col2im_row adds one.
 void col2im_image(const Conv2d& c, const float* cols, float* img);
+void col2im_row(const Conv2d& c, const float* row, int oy, int ox, float* img);
 
 }  // namespace nets

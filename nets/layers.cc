@@ -226,8 +226,27 @@ void backward(Params& p, const Conv2d& c, const float* x, const float* dy, int n
   // bits, nets/direct_conv.h), else the chunk's columns
   const std::size_t padded = static_cast<std::size_t>(in_size(unpadded(c)));
   const bool direct = direct_weight_grad_applies(c) && padded <= cap / std::min(chunk, n);
+  // the input gradient too, from dY and W without the columns' gradient, when every
+  // product call of the columns path fits
+  const auto input_split = [&](std::int64_t rows) {
+    return split_rows(dx != nullptr ? rows : 0, static_cast<double>(c.cout) * kk, threads);
+  };
+  const auto direct_input = [&](std::int64_t rows) {
+    if (dx == nullptr || !direct_input_grad_applies(c)) return false;
+    const RowSplit sx = input_split(rows);
+    for (int t = 0; t < sx.tasks(); ++t) {
+      std::int64_t r0, r1;
+      sx.range(t, &r0, &r1);
+      if (!direct_input_grad_call_fits(c, r1 - r0)) return false;
+    }
+    return true;
+  };
+  bool all_direct_input = true;
+  for (int i0 = 0; i0 < n; i0 += chunk)
+    all_direct_input =
+        all_direct_input && direct_input(std::int64_t{std::min(chunk, n - i0)} * pos);
   float* cols = LK_ALLOC(scratch, float, cap);
-  float* dcols = dx != nullptr ? LK_ALLOC(scratch, float, cap) : nullptr;
+  float* dcols = dx != nullptr && !all_direct_input ? LK_ALLOC(scratch, float, cap) : nullptr;
   for (int i0 = 0; i0 < n; i0 += chunk) {
     const int cn = std::min(chunk, n - i0);
     const std::int64_t rows = static_cast<std::int64_t>(cn) * pos;
@@ -258,8 +277,8 @@ void backward(Params& p, const Conv2d& c, const float* x, const float* dy, int n
           pad_image(c, xc + i * in_size(c), cols + i * static_cast<std::int64_t>(padded));
       });
     }
-    const RowSplit sx =
-        split_rows(dx != nullptr ? rows : 0, static_cast<double>(c.cout) * kk, threads);
+    const bool direct_dx = direct_input(rows);
+    const RowSplit sx = input_split(direct_dx ? 0 : rows);
     const int nw = sw.tasks();
     parallel_for(pool, nw + 1 + sx.tasks(), [&](int t, int) {
       std::int64_t r0, r1;
@@ -279,10 +298,16 @@ void backward(Params& p, const Conv2d& c, const float* x, const float* dy, int n
     if (dx == nullptr) continue;
     // col2im image by image (an image's gradient depends on its own columns only)
     const int parts = std::min(threads, cn);
+    float* dxc = dx + i0 * in_size(c);
     parallel_for(pool, parts, [&](int t, int) {
-      for (int i = t * cn / parts; i < (t + 1) * cn / parts; ++i)
+      const int first = t * cn / parts, end = (t + 1) * cn / parts;
+      if (direct_dx) {
+        direct_input_grad(c, dyc, w, first, end, dxc);
+        return;
+      }
+      for (int i = first; i < end; ++i)
         col2im_image(c, dcols + static_cast<std::int64_t>(i) * pos * kk,
-                     dx + (i0 + static_cast<std::int64_t>(i)) * in_size(c));
+                     dxc + static_cast<std::int64_t>(i) * in_size(c));
     });
   }
 }

@@ -19,7 +19,7 @@ clang++-14 -std=c++17 -O1 -g -fsanitize=thread -march=x86-64-v3 -ffp-contract=of
   -DLOADKIT_SANITIZE=1 -DEIGEN_RUNTIME_NO_MALLOC -DEIGEN_DONT_PARALLELIZE -DEIGEN_FAST_MATH=0 \
   -DEIGEN_STACK_ALLOCATION_LIMIT=2097152 -I. -I"$release/generated" -isystem /usr/include/eigen3 \
   nets/thread_pool.cc nets/gemm.cc nets/layers.cc nets/params.cc nets/models.cc \
-  nets/upsampled_conv.cc nets/direct_conv.cc nets/direct_conv_weight_grad.cc nets/im2col.cc \
+  nets/upsampled_conv.cc nets/direct_conv.cc nets/direct_conv_backward.cc nets/im2col.cc \
   arena/arena.cc \
   "$out/no_heap_redirect.cc" \
   arena/alloc_counter.cc \

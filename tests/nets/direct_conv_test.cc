@@ -100,11 +100,11 @@ TEST(DirectConv, GivesTheIm2colPathsBitsAtAnyThreadCount) {
   EXPECT_EQ(compared, 17 * 5 * 2 * 3);
 }
 
-// The weight gradient read from the images (or their padded copies) gives the columns'
-// bits, added onto a gradient that holds values already, over several chunks of images and
-// several of Eigen's kc blocks, at 1 to 3 threads; the bias and input gradients are the
-// columns path's too.
-TEST(DirectConv, WeightGradientGivesTheColumnsBitsAtAnyThreadCount) {
+// The weight and input gradients without columns (read from the images or their padded
+// copies; added into dx position by position) give the columns' bits, onto gradients that
+// hold values already, over several chunks of images and several of Eigen's kc blocks, at
+// 1 to 3 threads; the bias gradient is the columns path's too.
+TEST(DirectConv, BackwardGivesTheColumnsBitsAtAnyThreadCount) {
   engine::pin_eigen_cache_sizes();
   const double saved_min_macs = nets::min_task_macs();
   nets::set_min_task_macs(0);

@@ -1,8 +1,9 @@
-// The convolutions' weight gradient read from the images (nets/direct_conv.h).
+// The convolutions' weight and input gradients without columns (nets/direct_conv.h).
 #include <immintrin.h>
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <cstring>
 
 #include "nets/direct_conv.h"
 #include "nets/im2col.h"
@@ -55,6 +56,26 @@ void panel(const float* const* window, const int* packet_offset, const float* dy
     }
 }
 
+// R rows' column values for P packets of taps from t0: each an accumulator from +0 adding
+// w * dy per channel in order (w points at tap t0 of channel 0's row).
+template <int R, int P>
+void column_values(const float* dy, int cout, const float* w, int taps, float (*vals)[kMaxTaps],
+                   int t0) {
+  __m256 acc[R][P];
+  for (auto& row : acc)
+    for (__m256& a : row) a = _mm256_setzero_ps();
+  for (int o = 0; o < cout; ++o) {
+    __m256 wv[P];
+    for (int p = 0; p < P; ++p) wv[p] = _mm256_loadu_ps(w + o * taps + 8 * p);
+    for (int j = 0; j < R; ++j) {
+      const __m256 d = _mm256_broadcast_ss(dy + j * cout + o);
+      for (int p = 0; p < P; ++p) acc[j][p] = _mm256_fmadd_ps(wv[p], d, acc[j][p]);
+    }
+  }
+  for (int j = 0; j < R; ++j)
+    for (int p = 0; p < P; ++p) _mm256_storeu_ps(vals[j] + t0 + 8 * p, acc[j][p]);
+}
+
 }  // namespace
 
 bool direct_weight_grad_applies(const Conv2d& c) {
@@ -95,6 +116,50 @@ void direct_weight_grad(const Conv2d& c, const float* x, const float* dy, std::i
           panel<2>(window, packet_offset, dy, c.cout, k0, kb, static_cast<int>(o), gw + t0, taps);
       }
     }
+  }
+}
+
+bool direct_input_grad_applies(const Conv2d& c) {
+  const int taps = taps_of(c);
+  return direct_conv_enabled() && (c.cout == 16 || c.cout == 32) && taps <= kMaxTaps &&
+         (taps % kPanelTaps == 0 || taps % kPanelTaps == 16);
+}
+
+bool direct_input_grad_call_fits(const Conv2d& c, std::int64_t rows) {
+  if (rows < 2) return false;  // Eigen: a matrix-vector product
+  // as Eigen's blocking for dX = dY W: kc over the channels, mc over the taps
+  Eigen::Index kc = c.cout, mc = taps_of(c), nc = rows;
+  Eigen::internal::computeProductBlockingSizes<float, float, 1>(kc, mc, nc, Eigen::Index{1});
+  return kc == c.cout && (mc >= taps_of(c) || mc % kPanelTaps == 0);
+}
+
+void direct_input_grad(const Conv2d& c, const float* dy, const float* w, std::int64_t i0,
+                       std::int64_t i1, float* dx) {
+  const int taps = taps_of(c);
+  const std::int64_t pos = static_cast<std::int64_t>(c.hout) * c.wout;
+  for (std::int64_t i = i0; i < i1; ++i)
+    std::memset(dx + i * in_size(c), 0, sizeof(float) * in_size(c));
+  alignas(32) float vals[kChannelsAtOnce][kMaxTaps];
+  ConvPosition at = conv_position(c, i0 * pos);
+  for (std::int64_t r = i0 * pos; r < i1 * pos; r += kChannelsAtOnce) {
+    const int rows = static_cast<int>(std::min<std::int64_t>(kChannelsAtOnce, i1 * pos - r));
+    for (int t0 = 0; t0 < taps; t0 += kPanelTaps) {
+      const bool whole = taps - t0 >= kPanelTaps;
+      if (rows == kChannelsAtOnce && whole) {
+        column_values<kChannelsAtOnce, 3>(dy + r * c.cout, c.cout, w + t0, taps, vals, t0);
+      } else if (rows == kChannelsAtOnce) {
+        column_values<kChannelsAtOnce, 2>(dy + r * c.cout, c.cout, w + t0, taps, vals, t0);
+      } else {
+        for (int j = 0; j < rows; ++j) {
+          if (whole)
+            column_values<1, 3>(dy + (r + j) * c.cout, c.cout, w + t0, taps, vals + j, t0);
+          else
+            column_values<1, 2>(dy + (r + j) * c.cout, c.cout, w + t0, taps, vals + j, t0);
+        }
+      }
+    }
+    for (int j = 0; j < rows; ++j, next_position(c, at))
+      col2im_row(c, vals[j], at.oy, at.ox, dx + at.image * in_size(c));
   }
 }
 
