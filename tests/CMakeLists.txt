@@ -195,7 +195,7 @@ set_tests_properties(cli.report_committed_runs PROPERTIES
 # byte: the main matrix (docs/results/runs -> docs/results/report) and the gate runs of each
 # layout (docs/results/gate, docs/results/gate-layout2).
 add_test(NAME cli.committed_reports_regenerate
-         COMMAND sh -c "set -e; L='${PROJECT_BINARY_DIR}/loadkit'; D='${PROJECT_SOURCE_DIR}/docs/results'; for p in 'runs report' 'gate gate/report' 'gate-layout2 gate-layout2/report' 'gate-layout2-td-bound gate-layout2-td-bound/report'; do set -- $p; rm -rf cli_regen; $L report $D/$1 --out cli_regen > /dev/null; diff -r cli_regen $D/$2; done; echo regenerated-ok"
+         COMMAND sh -c "set -e; L='${PROJECT_BINARY_DIR}/loadkit'; D='${PROJECT_SOURCE_DIR}/docs/results'; for p in 'runs report' 'gate gate/report' 'gate-layout2 gate-layout2/report' 'gate-layout2-td-bound gate-layout2-td-bound/report' 'gate-layout2-matrix gate-layout2-matrix/report'; do set -- $p; rm -rf cli_regen; $L report $D/$1 --out cli_regen > /dev/null; diff -r cli_regen $D/$2; done; echo regenerated-ok"
          WORKING_DIRECTORY ${PROJECT_BINARY_DIR})
 set_tests_properties(cli.committed_reports_regenerate PROPERTIES
   PASS_REGULAR_EXPRESSION "regenerated-ok" LABELS cli)
