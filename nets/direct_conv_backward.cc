@@ -12,9 +12,11 @@ namespace nets {
 
 namespace {
 
-// Eigen's tile: 24 taps (three packets) by 4 channels.
+// Eigen's tile: 24 taps (three packets) by 4 channels (the weight gradient's right-hand
+// columns) or by 4 rows (the input gradient's).
 constexpr int kPanelTaps = 24;
 constexpr int kChannelsAtOnce = 4;
+constexpr int kRowsAtOnce = 4;
 // Rows per kc block: Eigen's kc is at most 288 at the pinned cache sizes.
 constexpr std::int64_t kMaxBlockRows = 512;
 constexpr int kMaxTaps = 512;
@@ -85,7 +87,7 @@ bool direct_weight_grad_applies(const Conv2d& c) {
 }
 
 bool direct_weight_grad_call_fits(const Conv2d& c, std::int64_t rows, std::int64_t channels) {
-  if (rows < 1 || channels % kChannelsAtOnce != 0 || channels < 2) return false;
+  if (rows < 1 || channels % kChannelsAtOnce != 0) return false;
   Eigen::Index kc, mc, nc;
   blocking(c, rows, channels, &kc, &mc, &nc);
   const int taps = taps_of(c);
@@ -139,16 +141,16 @@ void direct_input_grad(const Conv2d& c, const float* dy, const float* w, std::in
   const std::int64_t pos = static_cast<std::int64_t>(c.hout) * c.wout;
   for (std::int64_t i = i0; i < i1; ++i)
     std::memset(dx + i * in_size(c), 0, sizeof(float) * in_size(c));
-  alignas(32) float vals[kChannelsAtOnce][kMaxTaps];
+  alignas(32) float vals[kRowsAtOnce][kMaxTaps];
   ConvPosition at = conv_position(c, i0 * pos);
-  for (std::int64_t r = i0 * pos; r < i1 * pos; r += kChannelsAtOnce) {
-    const int rows = static_cast<int>(std::min<std::int64_t>(kChannelsAtOnce, i1 * pos - r));
+  for (std::int64_t r = i0 * pos; r < i1 * pos; r += kRowsAtOnce) {
+    const int rows = static_cast<int>(std::min<std::int64_t>(kRowsAtOnce, i1 * pos - r));
     for (int t0 = 0; t0 < taps; t0 += kPanelTaps) {
       const bool whole = taps - t0 >= kPanelTaps;
-      if (rows == kChannelsAtOnce && whole) {
-        column_values<kChannelsAtOnce, 3>(dy + r * c.cout, c.cout, w + t0, taps, vals, t0);
-      } else if (rows == kChannelsAtOnce) {
-        column_values<kChannelsAtOnce, 2>(dy + r * c.cout, c.cout, w + t0, taps, vals, t0);
+      if (rows == kRowsAtOnce && whole) {
+        column_values<kRowsAtOnce, 3>(dy + r * c.cout, c.cout, w + t0, taps, vals, t0);
+      } else if (rows == kRowsAtOnce) {
+        column_values<kRowsAtOnce, 2>(dy + r * c.cout, c.cout, w + t0, taps, vals, t0);
       } else {
         for (int j = 0; j < rows; ++j) {
           if (whole)
